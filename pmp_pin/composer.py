@@ -1,0 +1,99 @@
+"""The field composer: ``tau = sum of fields``, ``q_dot = C tau`` (eq. 6).
+
+The composer owns the robot state (one kinematics pass per configuration), the list of fields and the
+compliance. Adding a field never touches this module: any :class:`~pmp_pin.fields.base.Field` is
+summed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .errors import ModelError
+from .fields.base import Field
+from .robot import Robot
+from .state import RobotState
+
+
+class Composer:
+    """Sum force fields into a joint torque and map it to a joint velocity.
+
+    Args:
+        robot: The robot.
+        fields: The fields (unique names).
+        compliance: Diagonal of ``C``, shape (nv,) (see :func:`pmp_pin.compliance_vector`).
+    """
+
+    def __init__(self, robot: Robot, fields: Sequence[Field], compliance: np.ndarray):
+        names = [f.name for f in fields]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ModelError(f"field names must be unique, repeated: {', '.join(dup)}")
+        compliance = np.asarray(compliance, dtype=float)
+        if compliance.shape != (robot.nv,):
+            raise ModelError(f"compliance must have shape ({robot.nv},), got {compliance.shape}")
+        self.robot = robot
+        self.fields = list(fields)
+        self.compliance = compliance
+        self.state = RobotState(robot, with_com=any(f.needs_com for f in fields))
+
+    def field(self, name: str) -> Field:
+        """The field called ``name``."""
+        for f in self.fields:
+            if f.name == name:
+                return f
+        raise KeyError(name)
+
+    def with_compliance(self, compliance: np.ndarray) -> Composer:
+        """Change the compliance in place and return ``self``."""
+        compliance = np.asarray(compliance, dtype=float)
+        if compliance.shape != (self.robot.nv,):
+            raise ModelError(f"compliance must have shape ({self.robot.nv},)")
+        self.compliance = compliance
+        return self
+
+    def start(self, q: np.ndarray, t0: float = 0.0) -> None:
+        """Let every field capture the start state at ``q``."""
+        self.state.update(q)
+        for f in self.fields:
+            f.start(self.state, t0)
+
+    # ------------------------------------------------------------------ evaluation (state updated)
+    def torques(self, t: float) -> dict[str, np.ndarray]:
+        """Torque of each field at the current state, shape (nv,) each."""
+        return {f.name: f.torque(self.state, t) for f in self.fields}
+
+    def torque(self, t: float) -> np.ndarray:
+        """Total torque at the current state, shape (nv,)."""
+        tau = np.zeros(self.robot.nv)
+        for f in self.fields:
+            tau += f.torque(self.state, t)
+        return tau
+
+    def velocity(self, t: float) -> np.ndarray:
+        """``q_dot = C tau`` at the current state, shape (nv,)."""
+        return self.compliance * self.torque(t)
+
+    def linearize(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Total torque and stiffness ``K ~ -d tau / dq`` at the current state."""
+        nv = self.robot.nv
+        tau = np.zeros(nv)
+        stiff = np.zeros((nv, nv))
+        for f in self.fields:
+            tau_f, k_f = f.linearize(self.state, t)
+            tau += tau_f
+            if k_f is not None:
+                stiff += k_f
+        return tau, stiff
+
+    def potential(self, t: float) -> float:
+        """Sum of the field potentials at the current state [J]."""
+        return float(sum(f.potential(self.state, t) for f in self.fields))
+
+    # ------------------------------------------------------------------ convenience
+    def velocity_at(self, q: np.ndarray, t: float) -> np.ndarray:
+        """Update the state to ``q`` and return ``C tau(q, t)``."""
+        self.state.update(q)
+        return self.velocity(t)

@@ -1,0 +1,151 @@
+"""Joint torques of a planned motion by inverse dynamics (eqs. 13-14), and Q_peak (eq. 15).
+
+The paper turns the planned ``q(t)`` into generalised forces with the Lagrange equations; here
+``Q = rnea(q, q_dot, q_ddot)`` with gravity along -z, where
+
+* ``q_dot`` and ``q_ddot`` are the integrator's own, from its steps on the integration grid (see
+  :mod:`pmp_pin.simulate`), not differences of decimated samples;
+* the load is a point mass inside the model (:meth:`pmp_pin.Robot.with_load`), so RNEA and the CoM
+  both see it (the paper's eq. 14 keeps only its potential and rotational terms at link 7).
+
+For a floating base, RNEA's base rows are the wrench the ground must supply; it is shared between the
+held feet by the rule of :func:`contact_wrenches`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .composer import Composer
+from .robot import Robot
+from .simulate import Trajectory
+
+
+@dataclass
+class TorqueProfile:
+    """Joint torques of a planned motion.
+
+    Attributes:
+        t: Sample times [s], shape (N,).
+        tau: Actuated joint torques [N m], shape (N, n_actuated).
+        names: Actuated dof names.
+        tau_static: Gravity part ``g(q)`` of ``tau``, shape (N, n_actuated).
+        contact_wrenches: Per held foot, the ground wrench [N, N m], shape (N, n_feet, 6), or None.
+        base_residual: Largest base-row residual after the contact wrenches [N or N m] (floating base).
+    """
+
+    t: np.ndarray
+    tau: np.ndarray
+    names: tuple[str, ...]
+    tau_static: np.ndarray
+    contact_wrenches: np.ndarray | None = None
+    base_residual: float = 0.0
+
+    @property
+    def q_peak(self) -> float:
+        """``Q_peak = max over joints and time of |Q_i(t)|`` [N m] (eq. 15)."""
+        return float(np.max(np.abs(self.tau)))
+
+    @property
+    def peak_joint(self) -> str:
+        """Name of the joint where ``Q_peak`` occurs."""
+        return self.names[int(np.argmax(np.abs(self.tau).max(axis=0)))]
+
+    @property
+    def peak_time(self) -> float:
+        """Time of ``Q_peak`` [s]."""
+        return float(self.t[int(np.argmax(np.abs(self.tau).max(axis=1)))])
+
+    def per_joint_peak(self) -> dict[str, float]:
+        """Peak |torque| of each joint [N m]."""
+        return {n: float(v) for n, v in zip(self.names, np.abs(self.tau).max(axis=0), strict=True)}
+
+
+def contact_wrenches(
+    robot: Robot, data: pin.Data, foot_ids: list[int], base_wrench: np.ndarray
+) -> np.ndarray:
+    """Share the base wrench RNEA reports between the held feet.
+
+    Rule: the minimum-norm set of foot wrenches ``w_i`` (each [F; M] at the foot frame's origin,
+    world-aligned axes) with ``sum_i J_i,base^T w_i = tau_base``, i.e. the feet supply exactly what
+    the floating base needs. With one foot the solution is unique (single support); with two it splits
+    the load between them. (Friction cones and unilateral contact are not modelled.)
+
+    Args:
+        robot: The robot (floating base).
+        data: Pinocchio data with joint Jacobians computed at the sample.
+        foot_ids: Frame ids of the feet.
+        base_wrench: RNEA's base rows, shape (6,).
+
+    Returns:
+        Foot wrenches, shape (n_feet, 6).
+    """
+    base = robot.base_v_idx
+    jac = np.vstack(
+        [
+            pin.getFrameJacobian(robot.model, data, f, pin.LOCAL_WORLD_ALIGNED)[:, base]
+            for f in foot_ids
+        ]
+    )  # (6 n_feet, 6)
+    w = np.linalg.lstsq(jac.T, base_wrench, rcond=None)[0]
+    return w.reshape(len(foot_ids), 6)
+
+
+def torque_profile(
+    composer: Composer,
+    traj: Trajectory,
+    *,
+    feet: list[str] | None = None,
+    acceleration: np.ndarray | None = None,
+) -> TorqueProfile:
+    """Inverse dynamics of a planned motion.
+
+    Args:
+        composer: The composer that planned ``traj`` (its robot carries the load).
+        traj: The planned motion.
+        feet: Floating base: frames in contact with the ground (default: the composer's foot
+            anchors). Their wrenches absorb the base rows (see :func:`contact_wrenches`).
+        acceleration: ``q_ddot`` per sample (default: the trajectory's own).
+
+    Returns:
+        The actuated joint torques.
+    """
+    robot = composer.robot
+    model = robot.model
+    data = model.createData()
+    acc = traj.a if acceleration is None else acceleration
+    act = robot.actuated_v_idx
+    n = len(traj.t)
+    tau = np.zeros((n, len(act)))
+    static = np.zeros((n, len(act)))
+    wrenches = None
+    residual = 0.0
+    foot_ids: list[int] = []
+    if robot.floating_base:
+        if feet is None:
+            from .fields.feet import FootAnchorField
+
+            anchors = [f for f in composer.fields if isinstance(f, FootAnchorField)]
+            feet = anchors[0].frames if anchors else []
+        foot_ids = [robot.frame_id(f) for f in feet]
+        wrenches = np.zeros((n, len(foot_ids), 6))
+    for k in range(n):
+        q, v, a = traj.q[k], traj.v[k], acc[k]
+        full = pin.rnea(model, data, q, v, a).copy()
+        grav = pin.computeGeneralizedGravity(model, data, q).copy()
+        if robot.floating_base and foot_ids:
+            pin.computeJointJacobians(model, data, q)
+            w = contact_wrenches(robot, data, foot_ids, full[robot.base_v_idx])
+            wg = contact_wrenches(robot, data, foot_ids, grav[robot.base_v_idx])
+            for i, f in enumerate(foot_ids):
+                jac = pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)
+                full -= jac.T @ w[i]
+                grav -= jac.T @ wg[i]
+            wrenches[k] = w
+            residual = max(residual, float(np.abs(full[robot.base_v_idx]).max()))
+        tau[k] = full[act]
+        static[k] = grav[act]
+    return TorqueProfile(traj.t.copy(), tau, robot.actuated_dof_names, static, wrenches, residual)

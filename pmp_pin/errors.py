@@ -1,0 +1,68 @@
+"""Exception hierarchy of pmp_pin.
+
+Every error a user can cause by their input derives from :class:`PmpError`. Each carries an optional
+``file`` and ``key`` (a dotted path into the config) so that the CLI can print the single line
+``pmp-pin: error: <file>: <key.path>: <message>``. Library code raises with the message only; the
+config layer adds the file and key where it knows them (:meth:`PmpError.at`).
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+
+class PmpError(Exception):
+    """Base class of every pmp_pin error caused by the input (config, model, task)."""
+
+    def __init__(self, message: str, *, key: str | None = None, file: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.key = key
+        self.file = file
+
+    def at(self, *, key: str | None = None, file: str | None = None) -> PmpError:
+        """Attach a config key and file where they are not set yet, and return ``self``."""
+        if self.key is None and key is not None:
+            self.key = key
+        if self.file is None and file is not None:
+            self.file = file
+        return self
+
+    def __str__(self) -> str:
+        parts = [p for p in (self.file, self.key) if p]
+        return ": ".join([*parts, self.message])
+
+
+class ConfigError(PmpError):
+    """A config file or value is malformed: syntax, unknown key, wrong type or value."""
+
+
+class ModelError(PmpError):
+    """A robot model cannot be loaded or used: missing file, bad URDF, unknown frame or joint."""
+
+
+class TaskError(PmpError):
+    """A task cannot start: start posture outside the support or beyond joint limits."""
+
+
+class DivergenceError(PmpError):
+    """The integration produced a non-finite or runaway state."""
+
+
+def close_matches(name: str, candidates: Iterable[str], n: int = 3) -> list[str]:
+    """Return up to ``n`` names of ``candidates`` close to ``name`` (case-insensitive)."""
+    candidates = list(candidates)
+    lower = {c.lower(): c for c in candidates}
+    hits = difflib.get_close_matches(name.lower(), list(lower), n=n, cutoff=0.5)
+    contains = [c for c in candidates if name.lower() in c.lower() and c not in hits]
+    found = [lower[h] for h in hits] + contains
+    return found[:n]
+
+
+def suggestion(name: str, candidates: Iterable[str]) -> str:
+    """Return ``" (did you mean 'a', 'b'?)"`` for close matches, or an empty string."""
+    found = close_matches(name, candidates)
+    if not found:
+        return ""
+    return " (did you mean " + ", ".join(repr(f) for f in found) + "?)"

@@ -1,0 +1,9 @@
+"""Force fields: each maps the robot state to a joint torque of shape (nv,) and a potential."""
+
+from .base import Field
+from .com import ComField
+from .feet import FootAnchorField
+from .focal import FocalField
+from .rom import RomField
+
+__all__ = ["ComField", "Field", "FocalField", "FootAnchorField", "RomField"]

@@ -1,0 +1,63 @@
+"""The :class:`Field` interface: a generalised force on the robot, its potential and its stiffness.
+
+A field maps the shared :class:`~pmp_pin.state.RobotState` (and the time) to a torque of shape
+(nv,) in the tangent space of the configuration. Conservative fields are ``tau = -dU/dq`` for the
+potential ``U`` they report (derivatives taken through ``pin.integrate``, so they hold for a floating
+base as well). Each field can also give its *stiffness* ``K ~ -d tau / dq`` (nv, nv), which the
+linearly-implicit integrator uses to take large stable steps through stiff attractors and walls.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from ..robot import Robot
+from ..state import RobotState
+
+
+class Field(ABC):
+    """A force field acting on the robot.
+
+    Subclasses implement :meth:`torque` and :meth:`potential`; they may override :meth:`linearize`
+    (default: zero stiffness), :meth:`margin` (distance to a constraint) and :meth:`start`
+    (capture the start state, e.g. the hand's start position).
+
+    Attributes:
+        name: Unique name of the field in a composer (used in results and errors).
+    """
+
+    name: str = "field"
+    needs_com: bool = False
+    """Whether the field reads the centre of mass (the state then computes it)."""
+
+    def start(self, state: RobotState, t0: float) -> None:  # noqa: B027 - optional hook
+        """Capture what the field needs from the start state (default: nothing).
+
+        Args:
+            state: The state at the start of the motion.
+            t0: Start time of the motion [s].
+        """
+
+    @abstractmethod
+    def torque(self, state: RobotState, t: float) -> np.ndarray:
+        """Generalised force of the field, shape (nv,) [N m or N]."""
+
+    @abstractmethod
+    def potential(self, state: RobotState, t: float) -> float:
+        """Potential energy of the field [J]; ``torque = -gradient`` for conservative fields."""
+
+    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """Torque and stiffness ``K ~ -d tau / dq`` (nv, nv), or None for a non-stiff field."""
+        return self.torque(state, t), None
+
+    def margin(self, state: RobotState) -> float | None:
+        """Signed distance to the field's constraint (negative = violated), or None."""
+        return None
+
+    def check(self, robot: Robot) -> None:  # noqa: B027 - optional hook
+        """Validate the field against a robot (frames, joints); raise a ``PmpError``."""
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r})"

@@ -1,0 +1,120 @@
+"""The balance field (eqs. 10-11): keep the CoM's ground projection inside the support.
+
+For a support of half-planes ``n_i . p <= b_i`` (see :mod:`pmp_pin.support`) with distances
+``d_i = b_i - n_i . p_com`` the force in the ground plane is
+
+    F_c = -K_com sum_i exp(-d_i / D) n_i,     D = width / k,
+
+which for the planar interval ``[y_min, y_max]`` is the paper's eq. 10 with the sign that pushes the
+CoM back toward the middle: ``F_c = -K_com`` at ``y_max`` and ``+K_com`` at ``y_min``. Its potential
+is ``U = K_com D sum_i exp(-d_i / D)``. The force acts at a chosen frame (the paper: the centre of the
+pelvis, ``tau = J_c^T F_c``, which is not the gradient of U) or at the CoM itself
+(``tau = J_com^T F_c = -dU/dq``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..errors import ModelError
+from ..robot import Robot
+from ..state import RobotState
+from ..support import Support
+from .base import Field
+
+DEFAULT_GAIN = 400.0
+"""``K_com`` [N] (paper)."""
+DEFAULT_SHARPNESS = 50.0
+"""``k`` (paper): the wall length is the support's width / k."""
+
+
+class ComField(Field):
+    """Repel the CoM's ground projection from the edges of the support.
+
+    Args:
+        robot: The robot.
+        support: The support region, or a function giving it from the start state (a humanoid's
+            feet polygon).
+        gain: ``K_com`` [N].
+        sharpness: ``k`` (> 0).
+        frame: Frame where the force acts (default: the CoM itself).
+        name: Field name.
+    """
+
+    needs_com = True
+
+    def __init__(
+        self,
+        robot: Robot,
+        support: Support | Callable[[RobotState], Support],
+        *,
+        gain: float = DEFAULT_GAIN,
+        sharpness: float = DEFAULT_SHARPNESS,
+        frame: str | None = None,
+        name: str = "com",
+    ):
+        if not gain > 0:
+            raise ModelError(f"com gain must be > 0 N, got {gain}")
+        if not sharpness > 0:
+            raise ModelError(f"com sharpness must be > 0, got {sharpness}")
+        self.name = name
+        self.gain = float(gain)
+        self.sharpness = float(sharpness)
+        self.frame = frame
+        self.frame_id = None if frame is None else robot.frame_id(frame)
+        self._support_source = support
+        self.support: Support | None = support if isinstance(support, Support) else None
+        if self.support is not None:
+            self._set_support(self.support)
+
+    def _set_support(self, support: Support) -> None:
+        self.support = support
+        self.delta = support.width / self.sharpness
+        self._rows = list(support.axes)
+
+    def start(self, state: RobotState, t0: float) -> None:
+        """Build the support from the first start state when it was given as a function."""
+        if self.support is None:
+            self._set_support(self._support_source(state))
+
+    # ------------------------------------------------------------------ field
+    def ground_com(self, state: RobotState) -> np.ndarray:
+        """CoM in ground coordinates [m]."""
+        return state.com[self._rows]
+
+    def _weights(self, state: RobotState) -> np.ndarray:
+        d = self.support.edge_distances(self.ground_com(state))
+        return np.exp(-d / self.delta)
+
+    def force(self, state: RobotState) -> np.ndarray:
+        """``F_c`` [N] in ground coordinates, pointing into the support."""
+        return -self.gain * (self._weights(state) @ self.support.normals)
+
+    def _application_jacobian(self, state: RobotState) -> np.ndarray:
+        if self.frame_id is None:
+            return state.com_jacobian[self._rows]
+        return state.frame_jacobian(self.frame_id)[self._rows]
+
+    def torque(self, state: RobotState, t: float) -> np.ndarray:
+        """``J_c^T F_c``, shape (nv,)."""
+        return self._application_jacobian(state).T @ self.force(state)
+
+    def potential(self, state: RobotState, t: float) -> float:
+        """``K_com D sum_i exp(-d_i / D)`` [J]."""
+        return float(self.gain * self.delta * self._weights(state).sum())
+
+    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Torque and stiffness ``J_c^T (K_com / D) sum_i w_i n_i n_i^T J_com``."""
+        w = self._weights(state)
+        normals = self.support.normals
+        force = -self.gain * (w @ normals)
+        jac_app = self._application_jacobian(state)
+        jac_com = state.com_jacobian[self._rows]
+        hess = (self.gain / self.delta) * (normals.T * w) @ normals
+        return jac_app.T @ force, jac_app.T @ hess @ jac_com
+
+    def margin(self, state: RobotState) -> float | None:
+        """Signed distance of the CoM's ground projection to the support boundary [m]."""
+        return float(self.support.signed_distance(self.ground_com(state)))

@@ -1,0 +1,112 @@
+"""Foot anchors: stiff attractors holding frames (a humanoid's soles) where they started.
+
+For a floating-base robot nothing fixes the body to the ground, so each foot frame is held at its
+start placement ``(p0, R0)`` by a 6D spring, the same attractor idea as the focal field:
+
+    F = K_p (p0 - p),   M = -K_r R0 log3(R0^T R),   tau = J^T [F; M],
+
+with the frame's world-aligned Jacobian ``J``. The potential is
+``U = K_p |p - p0|^2 / 2 + K_r |log3(R0^T R)|^2 / 2`` and ``tau = -dU/dq`` exactly (the axis of
+``R0^T R`` is unchanged by that rotation, so the gradient of ``|log3|^2 / 2`` is the log itself).
+The reaction forces of these springs are the contact forces the feet feel during planning.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ModelError
+from ..robot import Robot
+from ..state import RobotState
+from .base import Field
+
+DEFAULT_STIFFNESS = 2.0e4
+"""``K_p`` [N/m]: drift below 0.1 mm with the linearly-implicit integrator on Talos."""
+DEFAULT_ROTATIONAL_STIFFNESS = 2.0e3
+"""``K_r`` [N m/rad]."""
+
+
+class FootAnchorField(Field):
+    """Hold frames at their start placements with 6D springs.
+
+    Args:
+        robot: The robot.
+        frames: Names of the frames to hold (e.g. both soles).
+        stiffness: Translational stiffness ``K_p`` [N/m].
+        rotational_stiffness: Rotational stiffness ``K_r`` [N m/rad].
+        name: Field name.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        frames: list[str],
+        *,
+        stiffness: float = DEFAULT_STIFFNESS,
+        rotational_stiffness: float = DEFAULT_ROTATIONAL_STIFFNESS,
+        name: str = "feet",
+    ):
+        if not frames:
+            raise ModelError("foot anchors need at least one frame")
+        if not stiffness > 0 or not rotational_stiffness > 0:
+            raise ModelError(
+                f"foot stiffness must be > 0, got {stiffness} N/m and {rotational_stiffness} N m/rad"
+            )
+        self.name = name
+        self.frames = list(frames)
+        self.frame_ids = [robot.frame_id(f) for f in frames]
+        self.stiffness = float(stiffness)
+        self.rotational_stiffness = float(rotational_stiffness)
+        self.anchors: list[pin.SE3] = []
+
+    def start(self, state: RobotState, t0: float) -> None:
+        """Anchor each frame at its current placement (only the first time)."""
+        if not self.anchors:
+            self.anchors = [state.frame_placement(f).copy() for f in self.frame_ids]
+
+    def _errors(self, state: RobotState, i: int) -> tuple[np.ndarray, np.ndarray]:
+        oMf = state.frame_placement(self.frame_ids[i])
+        anchor = self.anchors[i]
+        dp = oMf.translation - anchor.translation
+        dr = pin.log3(anchor.rotation.T @ oMf.rotation)
+        return dp, anchor.rotation @ dr
+
+    def wrench(self, state: RobotState, i: int) -> np.ndarray:
+        """Spring wrench [F; M] on foot ``i`` in world-aligned axes [N, N m]."""
+        dp, dr = self._errors(state, i)
+        return np.concatenate([-self.stiffness * dp, -self.rotational_stiffness * dr])
+
+    def torque(self, state: RobotState, t: float) -> np.ndarray:
+        """Sum of ``J_i^T w_i`` over the held frames, shape (nv,)."""
+        tau = np.zeros(state.model.nv)
+        for i, fid in enumerate(self.frame_ids):
+            tau += state.frame_jacobian(fid).T @ self.wrench(state, i)
+        return tau
+
+    def potential(self, state: RobotState, t: float) -> float:
+        """Spring energy [J]."""
+        total = 0.0
+        for i in range(len(self.frame_ids)):
+            dp, dr = self._errors(state, i)
+            total += 0.5 * (self.stiffness * dp @ dp + self.rotational_stiffness * dr @ dr)
+        return float(total)
+
+    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Torque and Gauss-Newton stiffness ``sum J^T diag(K_p, K_r) J``."""
+        nv = state.model.nv
+        tau = np.zeros(nv)
+        stiff = np.zeros((nv, nv))
+        gains = np.repeat([self.stiffness, self.rotational_stiffness], 3)
+        for i, fid in enumerate(self.frame_ids):
+            jac = state.frame_jacobian(fid)
+            tau += jac.T @ self.wrench(state, i)
+            stiff += jac.T @ (gains[:, None] * jac)
+        return tau, stiff
+
+    def drift(self, state: RobotState) -> float:
+        """Largest distance of a held frame from its anchor [m]."""
+        return max(
+            float(np.linalg.norm(state.frame_position(f) - a.translation))
+            for f, a in zip(self.frame_ids, self.anchors, strict=True)
+        )

@@ -1,0 +1,135 @@
+"""The focal field (eqs. 4-5): the end-effector pulled to the moving target.
+
+``F_e = K_e (p_mt(t) - p_e)`` along the task axes and ``tau_foc = J_e^T F_e``, with ``J_e`` the rows
+of the end-effector's world-aligned frame Jacobian for those axes. Its potential is
+``U = K_e |p_mt - p_e|^2 / 2`` and its Gauss-Newton stiffness ``K_e J_e^T J_e``.
+
+The pull saturates at ``max_force`` (a Huber potential: quadratic up to ``e_s = max_force / K_e``,
+linear beyond). A feasible reach lags by well under a millimetre (~1 N at 2000 N/m) and never meets
+the saturation; an unreachable target would otherwise pull with ``K_e`` times its distance (kN) and
+drag the CoM through its wall and the joints through theirs. With the default 100 N the balance and
+range walls (400 N at the pelvis, 300 N m per joint) always win, so such a task ends balanced and
+reports what stopped it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ModelError
+from ..moving_target import MovingTarget
+from ..robot import Robot
+from ..state import RobotState
+from .base import Field
+
+DEFAULT_STIFFNESS = 2000.0
+"""[N/m] tracking lags well under 1 mm on the planar body at C = 1 (``K_e`` is not in the paper)."""
+DEFAULT_MAX_FORCE = 100.0
+"""[N] saturation of the pull (only an unreachable target meets it)."""
+
+
+class FocalField(Field):
+    """Attract a frame to a minimum-jerk moving target.
+
+    Args:
+        robot: The robot.
+        duration: Movement time T [s].
+        goal: Absolute target along the task axes [m], or None to use ``offset``.
+        offset: Target relative to the frame's start position [m] (used when ``goal`` is None).
+        stiffness: ``K_e`` [N/m].
+        max_force: Saturation of the pull [N] (None: a linear spring, as printed).
+        frame: Frame to pull (default: the robot's end-effector).
+        axes: World axes of the task (default: the robot's task axes).
+        name: Field name.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        duration: float,
+        *,
+        goal: np.ndarray | None = None,
+        offset: np.ndarray | None = None,
+        stiffness: float = DEFAULT_STIFFNESS,
+        max_force: float | None = DEFAULT_MAX_FORCE,
+        frame: str | None = None,
+        axes: tuple[int, ...] | None = None,
+        name: str = "focal",
+    ):
+        self.name = name
+        self.frame = frame or robot.end_effector
+        self.frame_id = robot.frame_id(self.frame)
+        self.axes = tuple(robot.task_axes if axes is None else axes)
+        if (goal is None) == (offset is None):
+            raise ModelError("give exactly one of goal (absolute target) and offset")
+        k = len(self.axes)
+        for label, vec in (("goal", goal), ("offset", offset)):
+            if vec is not None and np.shape(vec) != (k,):
+                raise ModelError(
+                    f"{label} must have {k} components (task axes), got {np.shape(vec)}"
+                )
+        if not stiffness > 0:
+            raise ModelError(f"focal stiffness must be > 0 N/m, got {stiffness}")
+        if not duration > 0:
+            raise ModelError(f"duration must be > 0 s, got {duration}")
+        if max_force is not None and not max_force > 0:
+            raise ModelError(f"focal max_force must be > 0 N, got {max_force}")
+        self.stiffness = float(stiffness)
+        self.max_force = None if max_force is None else float(max_force)
+        self._e_sat = np.inf if max_force is None else self.max_force / self.stiffness
+        self.duration = float(duration)
+        self._goal = None if goal is None else np.asarray(goal, float).copy()
+        self._offset = None if offset is None else np.asarray(offset, float).copy()
+        self.target: MovingTarget | None = None
+
+    @property
+    def goal(self) -> np.ndarray | None:
+        """The absolute goal along the task axes [m] (known once the field has started)."""
+        return self._goal
+
+    def position(self, state: RobotState) -> np.ndarray:
+        """Position of the frame along the task axes [m]."""
+        return state.frame_position(self.frame_id)[list(self.axes)]
+
+    def start(self, state: RobotState, t0: float) -> None:
+        """Start the moving target at the frame's current position.
+
+        The goal is fixed in the world the first time (``offset`` is relative to that position);
+        a later call (after relaxing the start posture) only moves the moving target's start.
+        """
+        p0 = self.position(state).copy()
+        if self._goal is None:
+            self._goal = p0 + self._offset
+        self.target = MovingTarget(p0, self._goal, t0, self.duration)
+
+    def _jacobian(self, state: RobotState) -> np.ndarray:
+        return state.frame_jacobian(self.frame_id)[list(self.axes)]
+
+    def _error(self, state: RobotState, t: float) -> tuple[np.ndarray, float]:
+        err = self.target.position(t) - self.position(state)
+        return err, float(np.sqrt(err @ err))
+
+    def force(self, state: RobotState, t: float) -> np.ndarray:
+        """``F_e = K_e (p_mt - p_e)`` [N] along the task axes, saturated at ``max_force``."""
+        err, norm = self._error(state, t)
+        if norm <= self._e_sat:
+            return self.stiffness * err
+        return (self.max_force / norm) * err
+
+    def torque(self, state: RobotState, t: float) -> np.ndarray:
+        """``J_e^T F_e``, shape (nv,)."""
+        return self._jacobian(state).T @ self.force(state, t)
+
+    def potential(self, state: RobotState, t: float) -> float:
+        """``K_e |e|^2 / 2`` [J], continued linearly beyond the saturation."""
+        _, norm = self._error(state, t)
+        if norm <= self._e_sat:
+            return 0.5 * self.stiffness * norm**2
+        return self.max_force * (norm - 0.5 * self._e_sat)
+
+    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Torque and Gauss-Newton stiffness ``k J_e^T J_e`` (``k = |F| / |e|``)."""
+        jac = self._jacobian(state)
+        err, norm = self._error(state, t)
+        gain = self.stiffness if norm <= self._e_sat else self.max_force / norm
+        return jac.T @ (gain * err), gain * (jac.T @ jac)

@@ -1,0 +1,346 @@
+"""Plan a reach: relax the start posture, then integrate the PMP flow from the Go signal to T.
+
+:func:`simulate` returns a :class:`Trajectory` with everything later stages need: time, q, the
+integrator's own velocity and acceleration at each sample, the end-effector and its moving target,
+the CoM, each field's torque, and the constraint margins.
+
+Velocity and acceleration come from the integrator's own steps ``dq_n`` (``q_{n+1} = q_n + dq_n``):
+``q_dot_n = (dq_{n-1} + dq_n) / 2 dt`` and ``q_ddot_n = (dq_n - dq_{n-1}) / dt^2``, central and
+second-order accurate on the integration grid (before the Go signal the flow is the relaxed drift,
+after T one more step is taken). Evaluating ``d/dt [C tau]`` at a sample instead would amplify the
+sample's tiny distance from the slow manifold by the square of the stiff rates (``(K_e J C J^T)^2 ~
+1e7 s^-2``) and produce spurious torque spikes.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from .composer import Composer
+from .errors import TaskError
+from .fields.com import ComField
+from .fields.feet import FootAnchorField
+from .fields.focal import FocalField
+from .integrator import Integrator, check_step, implicit_step
+
+RELAX_DT = 1.0e-3
+"""[s] first step of the (linearly-implicit) relaxation; each next step is 1.5 times longer."""
+RELAX_TOLERANCE = 1.0e-3
+"""[rad/s] the start posture is relaxed when every joint moves slower than this."""
+RELAX_MAX_TIME = 2.0
+"""[s] longest relaxation (flow time): a joint released from a wall then drifts at ~ D / 2 s."""
+RELAX_GROWTH = 1.5
+MAX_BEYOND_WALLS = 10.0
+"""A start posture deeper than this many wall lengths into a wall is refused (exp(10) K)."""
+
+
+@dataclass
+class Relaxation:
+    """What relaxing the start posture to the fields' equilibrium changed.
+
+    Attributes:
+        steps: Relaxation steps taken.
+        time_s: Relaxation time [s] (of the flow, not of the computer).
+        converged: Whether every joint speed fell below the tolerance.
+        speed_before: Largest joint speed ``|C tau|`` of the unrelaxed start [rad/s].
+        speed_after: The same after relaxing [rad/s].
+        max_joint_change_deg: Largest change of an actuated joint [deg].
+        ee_displacement_m: How far the end-effector moved [m].
+    """
+
+    steps: int = 0
+    time_s: float = 0.0
+    converged: bool = True
+    speed_before: float = 0.0
+    speed_after: float = 0.0
+    max_joint_change_deg: float = 0.0
+    ee_displacement_m: float = 0.0
+
+    def as_dict(self) -> dict:
+        """Plain-Python view for JSON."""
+        return {
+            k: (float(v) if isinstance(v, float | np.floating) else v)
+            for k, v in vars(self).items()
+        }
+
+
+@dataclass
+class Trajectory:
+    """A planned motion, sampled every ``record_every`` integration steps (and at the end).
+
+    Attributes:
+        t: Sample times [s], shape (N,).
+        q: Configurations, shape (N, nq).
+        v: The integrator's velocity (central difference of its steps), shape (N, nv).
+        a: The integrator's acceleration (second difference of its steps), shape (N, nv).
+        tau: Total field torque, shape (N, nv).
+        field_torques: Torque of each field, name -> (N, nv).
+        p_ee: End-effector along the task axes [m], shape (N, k).
+        p_target: Moving target along the task axes [m], shape (N, k).
+        com: Centre of mass [m], shape (N, 3).
+        com_margin: Signed CoM distance to the support boundary [m], shape (N,), or None.
+        foot_drift: Largest held-frame drift [m], shape (N,), or None.
+        goal: Final target along the task axes [m], shape (k,).
+        start: End-effector start along the task axes [m], shape (k,).
+        integrator: The method and step used.
+        steps: Number of integration steps.
+        relaxation: What relaxing the start posture did.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+    field_torques: dict[str, np.ndarray]
+    p_ee: np.ndarray
+    p_target: np.ndarray
+    com: np.ndarray
+    com_margin: np.ndarray | None
+    foot_drift: np.ndarray | None
+    goal: np.ndarray
+    start: np.ndarray
+    integrator: Integrator
+    steps: int
+    relaxation: Relaxation = field(default_factory=Relaxation)
+
+    @property
+    def duration(self) -> float:
+        """Time from the first to the last sample [s]."""
+        return float(self.t[-1] - self.t[0])
+
+    def hand_speed(self, jacobian_rows: Callable | None = None) -> np.ndarray:
+        """End-effector speed [m/s] from the sampled positions (central differences)."""
+        return np.linalg.norm(np.gradient(self.p_ee, self.t, axis=0), axis=1)
+
+
+class _Recorder:
+    """Collects samples from the composer's current state."""
+
+    def __init__(self, composer: Composer):
+        self.composer = composer
+        self.focal = next((f for f in composer.fields if isinstance(f, FocalField)), None)
+        self.com_field = next((f for f in composer.fields if isinstance(f, ComField)), None)
+        self.feet = next((f for f in composer.fields if isinstance(f, FootAnchorField)), None)
+        self.rows: dict[str, list] = {
+            k: [] for k in ("t", "q", "v", "a", "tau", "p_ee", "p_mt", "com", "margin", "drift")
+        }
+        self.torques: dict[str, list] = {f.name: [] for f in composer.fields}
+
+    def record(self, q: np.ndarray, t: float) -> None:
+        """Record the composer's current state (at ``q``, time ``t``)."""
+        comp, st, rows = self.composer, self.composer.state, self.rows
+        torques = comp.torques(t)
+        tau = sum(torques.values()) if torques else np.zeros(comp.robot.nv)
+        for name, value in torques.items():
+            self.torques[name].append(value)
+        rows["t"].append(t)
+        rows["q"].append(q.copy())
+        rows["tau"].append(tau)
+        if self.focal is not None:
+            rows["p_ee"].append(self.focal.position(st).copy())
+            rows["p_mt"].append(self.focal.target.position(t))
+        else:
+            rows["p_ee"].append(st.p_world_ee.copy())
+            rows["p_mt"].append(st.p_world_ee.copy())
+        if st.with_com:
+            rows["com"].append(st.com.copy())
+        else:
+            rows["com"].append(pin.centerOfMass(comp.robot.model, st.data, q).copy())
+        if self.com_field is not None:
+            rows["margin"].append(self.com_field.margin(st))
+        if self.feet is not None:
+            rows["drift"].append(self.feet.drift(st))
+
+    def motion(self, before: np.ndarray, after: np.ndarray, dt: float) -> None:
+        """Record velocity and acceleration from the steps before and after the last sample."""
+        self.rows["v"].append((before + after) / (2.0 * dt))
+        self.rows["a"].append((after - before) / dt**2)
+
+    def finish(self, integrator: Integrator, steps: int, relaxation: Relaxation) -> Trajectory:
+        r = self.rows
+        goal = self.focal.goal if self.focal is not None else np.asarray(r["p_ee"][-1])
+        return Trajectory(
+            t=np.array(r["t"]),
+            q=np.array(r["q"]),
+            v=np.array(r["v"]),
+            a=np.array(r["a"]),
+            tau=np.array(r["tau"]),
+            field_torques={k: np.array(v) for k, v in self.torques.items()},
+            p_ee=np.array(r["p_ee"]),
+            p_target=np.array(r["p_mt"]),
+            com=np.array(r["com"]),
+            com_margin=np.array(r["margin"]) if r["margin"] else None,
+            foot_drift=np.array(r["drift"]) if r["drift"] else None,
+            goal=np.array(goal, dtype=float),
+            start=np.array(r["p_ee"][0]),
+            integrator=integrator,
+            steps=steps,
+            relaxation=relaxation,
+        )
+
+
+def check_start(composer: Composer, q: np.ndarray) -> None:
+    """Refuse a start posture the fields cannot recover from.
+
+    Raises:
+        TaskError: when the CoM's ground projection lies outside the support (giving the CoM
+            and the support), or a joint lies deeper than :data:`MAX_BEYOND_WALLS` wall lengths
+            beyond a limit.
+    """
+    from .fields.rom import RomField
+
+    state = composer.state.update(q)
+    for f in composer.fields:
+        if isinstance(f, ComField) and f.support is not None:
+            margin = f.margin(state)
+            if margin < 0:
+                com = f.ground_com(state)
+                raise TaskError(
+                    f"start posture has its CoM outside the support: CoM at "
+                    f"{np.array2string(com, precision=3)} m, support {f.support.describe()} "
+                    f"({-1000 * margin:.1f} mm outside); change robot.posture",
+                    key="robot.posture",
+                )
+        if isinstance(f, RomField):
+            r = f.ranges
+            depth = -r.margins(q) / f.delta
+            if np.any(depth > MAX_BEYOND_WALLS):
+                i = int(np.argmax(depth))
+                raise TaskError(
+                    f"start posture puts joint {r.names[i]!r} at {q[r.idx_q[i]]:.4f}, beyond its "
+                    f"range [{r.lower[i]:.4f}, {r.upper[i]:.4f}]; change robot.posture or lock it",
+                    key="robot.posture",
+                )
+
+
+def relax(
+    composer: Composer,
+    q: np.ndarray,
+    t0: float = 0.0,
+    *,
+    dt: float = RELAX_DT,
+    tolerance: float = RELAX_TOLERANCE,
+    max_time: float = RELAX_MAX_TIME,
+) -> tuple[np.ndarray, Relaxation]:
+    """Relax ``q`` to the fields' equilibrium with the moving target held at its start.
+
+    PMP is first order: a torque at the Go signal (a wall touched by the start posture) makes the
+    planned motion begin with a fast transient, which inverse dynamics turns into a torque spike.
+    Before the Go signal the flow is integrated with time frozen at ``t0`` (the moving target sits at
+    the hand, the feet anchors at the feet) until every joint moves slower than ``tolerance`` or for
+    at most ``max_time`` of flow. An exponential wall releases a joint only logarithmically
+    (speed ~ D / t, and the redundancy has no restoring force, so the exact equilibrium may be far
+    away): the relaxation is bounded in flow time rather than run to convergence, which keeps the
+    start posture recognisable and leaves a drift too slow to matter for the torques. The
+    linearly-implicit steps grow geometrically from ``dt``, so ~20 steps cover 2 s.
+
+    Returns:
+        The relaxed configuration and a report.
+    """
+    model = composer.robot.model
+    q_start = q.copy()
+    state = composer.state.update(q)
+    ee0 = state.p_world_ee.copy()
+    speed = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
+    report = Relaxation(speed_before=speed, speed_after=speed)
+    steps, elapsed, h = 0, 0.0, dt
+    while speed > tolerance and elapsed < max_time - 1e-12:
+        h = min(h, max_time - elapsed)
+        dq = implicit_step(composer, t0, h)
+        check_step(composer, dq, t0, Integrator("implicit", h))
+        q = pin.integrate(model, q, dq)
+        composer.state.update(q)
+        speed = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
+        steps += 1
+        elapsed += h
+        h *= RELAX_GROWTH
+    state = composer.state
+    act = composer.robot.actuated_v_idx
+    change = pin.difference(model, q_start, q)[act]
+    report.steps = steps
+    report.time_s = elapsed
+    report.converged = speed <= tolerance
+    report.speed_after = speed
+    report.max_joint_change_deg = float(np.degrees(np.max(np.abs(change), initial=0.0)))
+    report.ee_displacement_m = float(np.linalg.norm(state.p_world_ee - ee0))
+    return q, report
+
+
+def simulate(
+    composer: Composer,
+    duration: float,
+    integrator: Integrator | None = None,
+    *,
+    q0: np.ndarray | None = None,
+    t0: float = 0.0,
+    settle: float = 0.0,
+    relax_start: bool = True,
+    record_dt: float = 1.0e-3,
+    progress: Callable[[int], None] | None = None,
+) -> Trajectory:
+    """Plan a motion with the composer's fields.
+
+    Args:
+        composer: Fields and compliance.
+        duration: Movement time T [s] (the focal field's moving target arrives at ``t0 + T``).
+        integrator: Method and step (default: linearly-implicit, 5 ms).
+        q0: Start configuration (default: the robot's start posture).
+        t0: Go signal time [s].
+        settle: Extra time after T [s] (the target stays at the goal).
+        relax_start: Relax the start posture to the fields' equilibrium before the Go signal.
+        record_dt: Sample spacing [s] (rounded to whole steps; every step when dt is larger).
+        progress: Called with the number of steps done, every few percent of the run.
+
+    Returns:
+        The sampled trajectory (the last sample is the final state).
+
+    Raises:
+        TaskError: for a start posture the fields cannot recover from.
+        DivergenceError: when the integration blows up.
+    """
+    integrator = integrator or Integrator()
+    model = composer.robot.model
+    q = (composer.robot.q0 if q0 is None else np.asarray(q0, float)).copy()
+    composer.start(q, t0)
+    check_start(composer, q)
+    relaxation = Relaxation()
+    if relax_start:
+        q, relaxation = relax(composer, q, t0)
+        composer.start(q, t0)
+    total = duration + settle
+    dt = integrator.dt
+    n_steps = max(1, math.ceil(total / dt - 1e-9))
+    dt = total / n_steps
+    every = max(1, round(record_dt / dt))
+    report_every = max(1, n_steps // 50)
+    rec = _Recorder(composer)
+    composer.state.update(q)
+    previous = dt * composer.velocity(t0)  # the relaxed drift just before the Go signal
+    recorded = False
+    for n in range(n_steps + 1):  # one step past the end gives the last sample's derivatives
+        t = t0 + n * dt
+        if n:
+            composer.state.update(q)
+        if n % every == 0 or n == n_steps:
+            rec.record(q, t)
+            recorded = True
+        dq = integrator.step(composer, q, t, dt)
+        check_step(composer, dq, t, integrator)
+        if recorded:
+            rec.motion(previous, dq, dt)
+            recorded = False
+        if n == n_steps:
+            break
+        q = pin.integrate(model, q, dq)
+        previous = dq
+        if progress is not None and (n + 1) % report_every == 0:
+            progress(n + 1)
+    if progress is not None:
+        progress(n_steps)
+    return rec.finish(integrator, n_steps, relaxation)

@@ -1,0 +1,62 @@
+"""Shared fixtures: the paper's planar body and floating-base humanoids."""
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import pmp_pin as pp
+
+ROOT = Path(__file__).resolve().parents[1]
+PLANAR_URDF = ROOT / "urdf" / "planar7.urdf"
+JOINTS = ("ankle", "knee", "hip", "lumbar", "shoulder", "elbow", "wrist")
+# The natural standing posture of the paper configs (configs/paper/*.yaml): upright, arm forward.
+STANDING = {
+    "ankle": 85,
+    "knee": 10,
+    "hip": -5,
+    "lumbar": -10,
+    "shoulder": -120,
+    "elbow": 90,
+    "wrist": 0,
+}
+SUPPORT = (-0.05, 0.25)
+
+
+@pytest.fixture(scope="session")
+def planar():
+    return pp.Robot.from_urdf(PLANAR_URDF, "hand_tip", task_axes="yz", posture=STANDING)
+
+
+@pytest.fixture(scope="session")
+def humanoid():
+    """Pinocchio's sample humanoid: a free-flyer root and 28 revolute joints with limits."""
+    model = pin.buildSampleModelHumanoid()
+    q = pin.neutral(model)
+    q[2] = 1.0
+    return pp.Robot.from_model(model, "rarm_effector_body", q_reference=q, name="sample_humanoid")
+
+
+@pytest.fixture(scope="session")
+def talos():
+    return pp.Robot.from_example_robot_data(
+        "talos",
+        "gripper_right_base_link",
+        locked_joints=["gripper_left_joint", "gripper_right_joint", "head_1_joint", "head_2_joint"],
+    )
+
+
+def random_q(robot, rng, inside=0.9):
+    """A random configuration with the limited joints inside ``inside`` of their range."""
+    model = robot.model
+    q = robot.q0.copy()
+    ranges = pp.joint_ranges(robot)
+    mid = 0.5 * (ranges.lower + ranges.upper)
+    half = 0.5 * inside * ranges.width
+    q[ranges.idx_q] = mid + half * rng.uniform(-1, 1, len(mid))
+    if robot.floating_base:
+        dq = np.zeros(model.nv)
+        dq[:6] = rng.normal(scale=0.1, size=6)
+        q = pin.integrate(model, q, dq)
+    return q

@@ -1,0 +1,116 @@
+"""End to end on the planar body: the paper's reach, the fast integrator against the reference."""
+
+import numpy as np
+import pytest
+from conftest import SUPPORT
+
+import pmp_pin as pp
+
+D, T = 0.43, 1.0
+DIRECTION_DEG = -45.0  # forward-down, the direction of configs/paper/fig3.yaml
+
+
+def reach(robot, integrator=None, offset=None, cvec=None, duration=T):
+    if offset is None:
+        a = np.radians(DIRECTION_DEG)
+        offset = D * np.array([np.cos(a), np.sin(a)])
+    fields = [
+        pp.FocalField(robot, duration, offset=offset, stiffness=2000.0),
+        pp.RomField(robot),
+        pp.ComField(robot, pp.Support.interval(1, *SUPPORT), frame="pelvis_center"),
+    ]
+    composer = pp.Composer(robot, fields, pp.compliance_vector(robot, cvec))
+    traj = pp.simulate(composer, duration, integrator)
+    return composer, traj, pp.reach_metrics(traj, pp.joint_ranges(robot))
+
+
+@pytest.fixture(scope="module")
+def reference(planar):
+    return reach(planar, pp.Integrator("euler", 1e-4))
+
+
+@pytest.fixture(scope="module")
+def fast(planar):
+    return reach(planar)
+
+
+def test_paper_reach_ends_within_1mm_with_a_bell_shaped_speed(fast):
+    _, traj, m = fast
+    assert m["reached"] and m["final_error_m"] < 1e-3
+    speed = np.linalg.norm(np.gradient(traj.p_ee, traj.t, axis=0), axis=1)
+    assert traj.t[np.argmax(speed)] == pytest.approx(T / 2, abs=0.01)
+    assert speed.max() == pytest.approx(1.875 * D / T, rel=0.01)
+    assert speed[0] < 0.01 and speed[-1] < 0.01
+    half = len(speed) // 2
+    # bell: rises then falls, with at most tiny wiggles
+    assert np.all(np.diff(speed[5 : half - 5]) > -1e-3) and np.all(
+        np.diff(speed[half + 5 : -5]) < 1e-3
+    )
+    assert m["path_max_deviation_m"] < 2e-3  # a straight hand path
+
+
+def test_paper_reach_keeps_the_com_inside_and_every_joint_in_range(fast):
+    _, traj, m = fast
+    assert m["com_min_margin_m"] > 0.02
+    lo, hi = SUPPORT
+    assert np.all((traj.com[:, 1] > lo) & (traj.com[:, 1] < hi))
+    assert m["rom_min_margin_rad"] > 0
+
+
+def test_implicit_integrator_matches_the_reference(reference, fast):
+    _, ref, m_ref = reference
+    _, traj, m = fast
+    p_ref = np.column_stack([np.interp(traj.t, ref.t, ref.p_ee[:, k]) for k in range(2)])
+    assert np.linalg.norm(traj.p_ee - p_ref, axis=1).max() < 0.5e-3
+    assert abs(m["final_error_m"] - m_ref["final_error_m"]) < 1e-4
+    assert traj.steps == 200 and ref.steps == 10000
+
+
+def test_rk4_matches_euler(planar, reference):
+    _, ref, _ = reference
+    _, traj, _ = reach(planar, pp.Integrator("rk4", 2e-4))
+    p_ref = np.column_stack([np.interp(traj.t, ref.t, ref.p_ee[:, k]) for k in range(2)])
+    assert np.linalg.norm(traj.p_ee - p_ref, axis=1).max() < 0.05e-3
+
+
+def test_unreachable_target_completes_not_reached_and_finite(planar):
+    _, traj, m = reach(planar, offset=np.array([2.5, 0.0]))
+    assert not m["reached"]
+    assert m["final_error_m"] > 0.5
+    assert np.all(np.isfinite(traj.q)) and np.all(np.isfinite(traj.tau))
+    assert m["com_min_margin_m"] > 0  # balance held while stretching
+
+
+def test_explicit_euler_with_a_large_step_is_caught_naming_dt(planar):
+    with pytest.raises(pp.DivergenceError) as err:
+        reach(planar, pp.Integrator("euler", 5e-3))
+    msg = str(err.value)
+    assert "dt = 0.005" in msg and "smaller integrator.dt" in msg and "field" in msg
+
+
+def test_start_with_com_outside_the_support_is_refused():
+    robot = pp.Robot.from_urdf(
+        pp_root() / "urdf" / "planar7.urdf",
+        "hand_tip",
+        task_axes="yz",
+        posture={"ankle": 100, "knee": 10, "shoulder": -120, "elbow": 90},
+    )
+    with pytest.raises(pp.TaskError, match="CoM outside the support"):
+        reach(robot)
+
+
+def test_relaxation_releases_a_joint_that_starts_at_a_limit(planar):
+    q = planar.q0.copy()
+    q[6] = planar.model.upperPositionLimit[6]  # wrist at its limit: the wall pushes 300 Nm
+    robot = planar.with_start(q)
+    _, traj, m = reach(robot)
+    relax = traj.relaxation
+    assert relax.speed_before > 100 and relax.speed_after < 0.05
+    assert relax.ee_displacement_m < 1e-4  # the hand is held while the posture relaxes
+    assert m["rom_min_margin_rad"] > 0 and m["reached"]
+
+
+def pp_root():
+    from conftest import ROOT
+
+    return ROOT
