@@ -1,0 +1,312 @@
+"""Compliance adaptation (eq. 16): lower the peak joint torque by gradient descent on ``Cvec``.
+
+The paper starts from ``Cvec = 1``, plans the motion, computes ``Q_peak = max |Q_i(t)|`` by inverse
+dynamics, and follows the gradient of ``Q_peak`` with respect to ``Cvec``. Plain descent on the raw
+max stalls (the max is not differentiable: its gradient jumps between joints and instants), and an
+optimiser left free "wins" by not reaching. Our rule, documented here and in ``docs/method.md``:
+
+* **Variables**: ``x = log Cvec`` per *group* of joints (each actuated dof by default, or named
+  groups such as legs / torso / arms): steps are relative, Cvec stays positive.
+* **Normalisation**: a common scale of Cvec barely changes the path but changes tracking. After each
+  change Cvec is rescaled so that the smallest eigenvalue of the task mobility ``J C J^T`` at the
+  start posture equals that of ``Cvec = 1``: the hand tracks as tightly as with all ones. Reported
+  Cvec values are divided by their largest element.
+* **Objective**: a smooth surrogate of the max, the log-sum-exp ``S = s T log sum exp(|Q| / (s T))``
+  over joints and samples (``s`` = the initial Q_peak, ``T`` = ``temperature``), plus quadratic
+  penalties that make the constraints part of the problem: final error above 80 % of the reach
+  tolerance, CoM margin below zero, joint-range margin below zero. A plan that diverges is infeasible.
+* **Gradient**: finite differences in ``x`` (forward by default, central on request), each
+  evaluation an independent plan, run on ``workers`` processes when asked: the result does not
+  depend on the number of workers.
+* **Step rule**: ``x <- x - a g / |g|_inf`` with a backtracking line search: the step is accepted when
+  the objective decreases, otherwise ``a`` is halved (at most 5 times); after an accepted step ``a``
+  grows by 1.5 (up to ``4 x step_size``).
+* **Stopping**: after ``steps`` accepted steps, or when the line search fails.
+* **Result**: the accepted iterate with the lowest true ``Q_peak`` that satisfies the constraints.
+
+Everything is deterministic: same config, same history.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import DivergenceError
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one plan with a given compliance achieved.
+
+    Attributes:
+        q_peak: Peak |joint torque| [N m].
+        surrogate: Smooth surrogate of the peak [N m] (without penalties).
+        final_error: Final end-effector error [m].
+        com_margin: Smallest CoM margin [m] (inf without a support).
+        rom_margin: Smallest joint-range margin [rad] (inf without ranges).
+        diverged: The plan blew up.
+    """
+
+    q_peak: float
+    surrogate: float
+    final_error: float
+    com_margin: float
+    rom_margin: float
+    diverged: bool = False
+
+    @classmethod
+    def failed(cls) -> Outcome:
+        """The outcome of a plan that diverged."""
+        inf = math.inf
+        return cls(inf, inf, inf, -inf, -inf, True)
+
+
+@dataclass
+class AdaptationStep:
+    """One accepted step of the history."""
+
+    step: int
+    cvec: list[float]
+    log_cvec: list[float]
+    q_peak: float
+    objective: float
+    final_error: float
+    com_margin: float
+    rom_margin: float
+    step_size: float
+    evaluations: int
+
+    def as_dict(self) -> dict:
+        """Plain-Python view for JSON."""
+        return dict(vars(self))
+
+
+@dataclass
+class AdaptationResult:
+    """The adaptation's history and its best feasible compliance.
+
+    Attributes:
+        history: Accepted iterates, the first being ``Cvec = 1``.
+        best: Index in ``history`` of the adapted compliance.
+        evaluations: Plans computed in all.
+        stop_reason: Why the descent stopped.
+        groups: Names of the adapted groups.
+    """
+
+    history: list[AdaptationStep]
+    best: int
+    evaluations: int
+    stop_reason: str
+    groups: list[str] = field(default_factory=list)
+
+    @property
+    def initial(self) -> AdaptationStep:
+        """The starting point (Cvec = 1)."""
+        return self.history[0]
+
+    @property
+    def adapted(self) -> AdaptationStep:
+        """The adapted point."""
+        return self.history[self.best]
+
+    @property
+    def reduction(self) -> float:
+        """Relative Q_peak reduction from the initial to the adapted point."""
+        return 1.0 - self.adapted.q_peak / self.initial.q_peak
+
+
+def soft_peak(tau: np.ndarray, scale: float, temperature: float) -> float:
+    """Log-sum-exp surrogate of ``max |tau|`` [N m], an upper bound within ``s T log N``."""
+    z = np.abs(tau).ravel() / (scale * temperature)
+    top = z.max()
+    return float(scale * temperature * (top + np.log(np.exp(z - top).sum())))
+
+
+@dataclass
+class Adapter:
+    """Gradient descent on log-compliance groups.
+
+    Args:
+        evaluate: Plans the motion for a full compliance vector (nv,) and returns an outcome.
+        base: The compliance of ``Cvec = 1`` (nv,), base rows included.
+        groups: Velocity indices of each group of actuated dofs.
+        normalize: Rescales a compliance vector (see the module doc); identity if None.
+        tolerance: Reach tolerance [m].
+        steps: Accepted steps to take.
+        step_size: Initial step in log-compliance.
+        temperature: Of the log-sum-exp surrogate.
+        gradient: ``"forward"`` or ``"central"`` differences.
+        fd_step: Difference step in log-compliance.
+        workers: Processes for the difference evaluations (1 = in this process).
+        min_compliance: Lower bound of a group's compliance relative to the largest.
+        progress: Called after each accepted step with (step, q_peak).
+    """
+
+    evaluate: Callable[[np.ndarray], Outcome]
+    base: np.ndarray
+    groups: list[np.ndarray]
+    normalize: Callable[[np.ndarray], np.ndarray] | None = None
+    tolerance: float = 1.0e-3
+    steps: int = 15
+    step_size: float = 0.5
+    temperature: float = 0.02
+    gradient: str = "forward"
+    fd_step: float = 0.02
+    workers: int = 1
+    min_compliance: float = 1.0e-5
+    group_names: Sequence[str] = ()
+    progress: Callable[[int, float], None] | None = None
+    evaluations: int = 0
+
+    def compliance(self, x: np.ndarray) -> np.ndarray:
+        """The compliance vector (nv,) for log-group values ``x``."""
+        c = self.base.copy()
+        for idx, value in zip(self.groups, x, strict=True):
+            c[idx] = self.base[idx] * math.exp(value)
+        return self.normalize(c) if self.normalize is not None else c
+
+    def _clip(self, x: np.ndarray) -> np.ndarray:
+        floor = math.log(self.min_compliance)
+        return np.maximum(x, x.max() + floor)
+
+    def objective(self, out: Outcome, scale: float) -> float:
+        """Surrogate plus constraint penalties [N m]; inf for a diverged plan."""
+        if out.diverged or not math.isfinite(out.surrogate):
+            return math.inf
+        penalty = 0.0
+        err_excess = max(0.0, out.final_error - 0.8 * self.tolerance) / self.tolerance
+        penalty += 10.0 * err_excess**2
+        penalty += 10.0 * (max(0.0, -out.com_margin) / 0.01) ** 2
+        penalty += 10.0 * (max(0.0, -out.rom_margin) / 0.01) ** 2
+        return out.surrogate + scale * penalty
+
+    def feasible(self, out: Outcome) -> bool:
+        """Whether a plan reached and kept every margin."""
+        return (
+            not out.diverged
+            and out.final_error <= self.tolerance
+            and out.com_margin >= 0
+            and out.rom_margin >= 0
+        )
+
+    def _run_many(self, points: list[np.ndarray]) -> list[Outcome]:
+        comps = [self.compliance(p) for p in points]
+        self.evaluations += len(comps)
+        pool = getattr(self, "_pool", None)
+        if pool is not None and len(comps) > 1:
+            return pool.map(_evaluate_global, comps, chunksize=1)
+        return [_safe_evaluate(self.evaluate, c) for c in comps]
+
+    def run(self) -> AdaptationResult:
+        """Descend from ``Cvec = 1`` (on ``workers`` forked processes when > 1)."""
+        global _EVALUATE
+        if self.workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
+            return self._descend()
+        _EVALUATE = self.evaluate
+        self._pool = multiprocessing.get_context("fork").Pool(self.workers)
+        try:
+            return self._descend()
+        finally:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
+            _EVALUATE = None
+
+    def _descend(self) -> AdaptationResult:
+        n = len(self.groups)
+        x = np.zeros(n)
+        (out,) = self._run_many([x])
+        if out.diverged:
+            raise DivergenceError("the plan with Cvec = 1 diverged; adaptation cannot start")
+        scale = out.q_peak
+        value = self.objective(out, scale)
+        history = [self._entry(0, x, out, value, self.step_size)]
+        best = 0
+        alpha = self.step_size
+        reason = f"{self.steps} steps done"
+        accepted = 0
+        while accepted < self.steps:
+            grad = self._gradient(x, value, scale)
+            norm = float(np.max(np.abs(grad)))
+            if not math.isfinite(norm) or norm == 0.0:
+                reason = "zero or undefined gradient"
+                break
+            direction = grad / norm
+            for _ in range(6):
+                trial = self._clip(x - alpha * direction)
+                (trial_out,) = self._run_many([trial])
+                trial_value = self.objective(trial_out, scale)
+                if trial_value < value:
+                    break
+                alpha *= 0.5
+            else:
+                reason = "line search found no decrease"
+                break
+            x, out, value = trial, trial_out, trial_value
+            accepted += 1
+            history.append(self._entry(accepted, x, out, value, alpha))
+            if self.feasible(out) and out.q_peak < history[best].q_peak:
+                best = len(history) - 1
+            if self.progress is not None:
+                self.progress(accepted, out.q_peak)
+            alpha = min(1.5 * alpha, 4.0 * self.step_size)
+        return AdaptationResult(history, best, self.evaluations, reason, list(self.group_names))
+
+    def _gradient(self, x: np.ndarray, value: float, scale: float) -> np.ndarray:
+        h = self.fd_step
+        eye = np.eye(len(x))
+        if self.gradient == "central":
+            outs = self._run_many([x + h * e for e in eye] + [x - h * e for e in eye])
+            vals = np.array([self.objective(o, scale) for o in outs])
+            n = len(x)
+            return (vals[:n] - vals[n:]) / (2 * h)
+        outs = self._run_many([x + h * e for e in eye])
+        vals = np.array([self.objective(o, scale) for o in outs])
+        return (vals - value) / h
+
+    def _entry(self, step: int, x: np.ndarray, out: Outcome, value: float, alpha: float):
+        c = self.compliance(x)
+        cvec = np.array([c[idx].mean() for idx in self.groups])
+        cvec = cvec / cvec.max()
+        return AdaptationStep(
+            step=step,
+            cvec=[float(v) for v in cvec],
+            log_cvec=[float(v) for v in x],
+            q_peak=float(out.q_peak),
+            objective=float(value),
+            final_error=float(out.final_error),
+            com_margin=float(out.com_margin),
+            rom_margin=float(out.rom_margin),
+            step_size=float(alpha),
+            evaluations=self.evaluations,
+        )
+
+
+def default_workers() -> int:
+    """Processes for the gradient's plans: the available cores, at most 8."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(8, cores))
+
+
+_EVALUATE: Callable[[np.ndarray], Outcome] | None = None
+"""The evaluator seen by forked workers (set just before the pool forks)."""
+
+
+def _evaluate_global(c: np.ndarray) -> Outcome:
+    return _safe_evaluate(_EVALUATE, c)
+
+
+def _safe_evaluate(evaluate: Callable[[np.ndarray], Outcome], c: np.ndarray) -> Outcome:
+    try:
+        return evaluate(c)
+    except DivergenceError:
+        return Outcome.failed()

@@ -1,0 +1,176 @@
+"""The ``pmp-pin`` command line: a thin layer over :func:`pmp_pin.load_config` and :func:`pmp_pin.run`.
+
+Exit codes: 0 on success, 2 on bad input (one line on stderr, ``pmp-pin: error: <file>: <key>:
+<what>``, no traceback), 1 on an internal error, 130 when interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from pathlib import Path
+
+from . import __version__
+from .errors import PmpError
+
+
+class Interrupted(Exception):
+    """SIGINT or SIGTERM arrived."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``pmp-pin``."""
+    parser = argparse.ArgumentParser(
+        prog="pmp-pin",
+        description="Passive Motion Paradigm whole-body reaching on Pinocchio.",
+    )
+    parser.add_argument("--version", action="version", version=f"pmp-pin {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    run = sub.add_parser("run", help="plan a task from a YAML config and write its outputs")
+    run.add_argument("config", type=Path, help="YAML task file")
+    run.add_argument("--out", type=Path, help="output folder (default: runs/<name>)")
+    run.add_argument("--no-html", action="store_true", help="do not write scene.html")
+    run.add_argument("--no-plots", action="store_true", help="do not write figures/*.png")
+    run.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY.PATH=VALUE",
+        help="override a config value (YAML syntax), repeatable",
+    )
+    run.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
+
+    val = sub.add_parser("validate", help="check a config without running it")
+    val.add_argument("config", type=Path)
+    val.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+
+    sub.add_parser("robots", help="list the example-robot-data models")
+
+    view = sub.add_parser("view", help="re-export scene.html from a saved run folder")
+    view.add_argument("run_dir", type=Path)
+    view.add_argument("--out", type=Path, help="HTML file (default: RUN_DIR/scene.html)")
+    return parser
+
+
+def _on_signal(signum, frame):  # pragma: no cover - exercised by subprocess tests
+    raise Interrupted(signal.Signals(signum).name)
+
+
+def _error(message: str) -> int:
+    print(f"pmp-pin: error: {message}", file=sys.stderr)
+    return 2
+
+
+def cmd_run(args) -> int:
+    """``pmp-pin run``."""
+    from .config import load_config
+    from .output import write_run
+    from .runner import run
+
+    config = load_config(args.config, args.set)
+    result = run(config, progress=not args.quiet)
+    out = args.out or Path("runs") / config.name
+    folder = write_run(result, out, html=not args.no_html, plots=not args.no_plots)
+    if not args.quiet:
+        print(_report(result, folder))
+    return 0
+
+
+def _report(result, folder: Path) -> str:
+    runs = result.variants or {result.name: result}
+    lines = []
+    for name, r in runs.items():
+        m = r.metrics
+        text = (
+            f"{name}: reached={m['reached']} final error {1000 * m['final_error_m']:.3f} mm, "
+            f"Q_peak {m['q_peak_nm']:.1f} N m"
+        )
+        if "q_peak_initial_nm" in m:
+            text += (
+                f" (from {m['q_peak_initial_nm']:.1f}, -{100 * m['q_peak_reduction']:.0f} % "
+                f"in {m['adaptation_steps']} steps)"
+            )
+        if m.get("limiting"):
+            text += f", limited by {m['limiting']}"
+        lines.append(text)
+    lines.append(f"wrote {folder}")
+    return "\n".join(lines)
+
+
+def cmd_validate(args) -> int:
+    """``pmp-pin validate``: the config and its robot, fields and support."""
+    from .config import load_config
+    from .scenario import build_scenario, load_robot
+
+    config = load_config(args.config, args.set)
+    configs = [config.variant(n) for n in config.variant_names] or [config]
+    robot = None
+    for sub in configs:
+        robot = (
+            robot if robot is not None and sub.spec.robot == config.spec.robot else load_robot(sub)
+        )
+        scenario = build_scenario(sub, robot)
+        print(f"{sub.name}: ok ({scenario.robot.describe()})")
+    return 0
+
+
+def cmd_robots(args) -> int:
+    """``pmp-pin robots``."""
+    from .robot import example_robot_data_names
+
+    print("\n".join(example_robot_data_names()))
+    return 0
+
+
+def cmd_view(args) -> int:
+    """``pmp-pin view``."""
+    from .viewer import export_run_dir
+
+    out = export_run_dir(args.run_dir, args.out)
+    print(f"wrote {out}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: usage errors exit 2, --help/--version exit 0
+        return int(exc.code or 0)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in previous:
+        signal.signal(s, _on_signal)
+    try:
+        return {"run": cmd_run, "validate": cmd_validate, "robots": cmd_robots, "view": cmd_view}[
+            args.command
+        ](args)
+    except PmpError as exc:
+        return _error(str(exc))
+    except (Interrupted, KeyboardInterrupt) as exc:
+        name = str(exc) or "SIGINT"
+        print(f"pmp-pin: interrupted ({name}); no output written", file=sys.stderr)
+        return 130
+    except Exception as exc:  # an internal error: say so, briefly, with a pointer to debug
+        print(
+            f"pmp-pin: internal error: {type(exc).__name__}: {exc} "
+            "(set PMP_PIN_DEBUG=1 for a traceback)",
+            file=sys.stderr,
+        )
+        import os
+
+        if os.environ.get("PMP_PIN_DEBUG"):
+            raise
+        return 1
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,209 @@
+"""Writing a run folder: ``metrics.json``, ``trajectory.npz``, ``config.yaml``, figures, scene.
+
+A run folder is assembled in a temporary sibling folder and renamed into place at the end, so a run
+that fails (or is interrupted) leaves no folder behind, and an older run of the same name is replaced
+only by a complete new one. Suites of variants get one folder per variant and ``summary.md`` /
+``summary.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .runner import RunResult
+
+SUMMARY_KEYS = (
+    "reached",
+    "final_error_m",
+    "path_max_deviation_m",
+    "com_min_margin_m",
+    "rom_min_margin_rad",
+    "foot_max_drift_m",
+    "q_peak_initial_nm",
+    "q_peak_adapted_nm",
+    "q_peak_nm",
+    "q_peak_reduction",
+    "q_peak_joint",
+    "cvec_adapted",
+    "limiting",
+    "wall_time_s",
+)
+
+
+def to_jsonable(value):
+    """Numbers, arrays and containers as plain JSON values (non-finite floats as strings)."""
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, np.bool_ | bool):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        value = float(value)
+        return value if math.isfinite(value) else str(value)
+    return value
+
+
+def write_json(path: Path, data) -> None:
+    """Write ``data`` as indented JSON."""
+    path.write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
+
+
+def trajectory_arrays(result: RunResult) -> dict[str, np.ndarray]:
+    """The arrays of ``trajectory.npz``: the final plan, and the initial one as ``initial_*``."""
+    out: dict[str, np.ndarray] = {}
+    robot = result.scenario.robot
+    for prefix, p in (("", result.plan), ("initial_", result.initial)):
+        if p is None:
+            continue
+        tr, tq = p.trajectory, p.torques
+        out.update(
+            {
+                f"{prefix}t": tr.t,
+                f"{prefix}q": tr.q,
+                f"{prefix}v": tr.v,
+                f"{prefix}a": tr.a,
+                f"{prefix}tau": tq.tau,
+                f"{prefix}tau_static": tq.tau_static,
+                f"{prefix}p_ee": tr.p_ee,
+                f"{prefix}p_target": tr.p_target,
+                f"{prefix}com": tr.com,
+                f"{prefix}compliance": p.compliance,
+            }
+        )
+        for name, tau in tr.field_torques.items():
+            out[f"{prefix}field_{name}"] = tau
+        if tr.com_margin is not None:
+            out[f"{prefix}com_margin"] = tr.com_margin
+        if tr.foot_drift is not None:
+            out[f"{prefix}foot_drift"] = tr.foot_drift
+        if tq.contact_wrenches is not None:
+            out[f"{prefix}contact_wrenches"] = tq.contact_wrenches
+    out["joint_names"] = np.array(robot.actuated_dof_names)
+    out["goal"] = result.plan.trajectory.goal
+    out["start"] = result.plan.trajectory.start
+    out["task_axes"] = np.array(robot.task_axes)
+    support = result.scenario.support
+    if support is not None:
+        out["support_vertices"] = support.vertices
+        out["support_axes"] = np.array(support.axes)
+    return out
+
+
+def _write_single(result: RunResult, folder: Path, *, html: bool, plots: bool) -> list[str]:
+    notes: list[str] = []
+    folder.mkdir(parents=True, exist_ok=True)
+    write_json(folder / "metrics.json", result.metrics)
+    np.savez_compressed(folder / "trajectory.npz", **trajectory_arrays(result))
+    (folder / "config.yaml").write_text(result.config.dump())
+    if plots:
+        try:
+            from .plots import write_figures
+        except ImportError:  # pragma: no cover - matplotlib is in the plots extra
+            notes.append(
+                "figures skipped: matplotlib is not installed (pip install pmp-pin[plots])"
+            )
+        else:
+            write_figures(result, folder / "figures")
+    if html:
+        try:
+            from .viewer import export_scene
+        except ImportError:  # pragma: no cover - meshcat is in the viz extra
+            notes.append("scene.html skipped: meshcat is not installed (pip install pmp-pin[viz])")
+        else:
+            export_scene(result, folder / "scene.html")
+    return notes
+
+
+def summary(result: RunResult) -> dict:
+    """Key metrics of each variant of a suite."""
+    return {
+        name: {k: r.metrics.get(k) for k in SUMMARY_KEYS if k in r.metrics}
+        for name, r in result.variants.items()
+    }
+
+
+def summary_markdown(result: RunResult) -> str:
+    """A Markdown table comparing the variants."""
+    rows = summary(result)
+    cols = [
+        ("variant", None),
+        ("reached", "reached"),
+        ("final error [mm]", "final_error_m"),
+        ("path dev. [mm]", "path_max_deviation_m"),
+        ("CoM margin [mm]", "com_min_margin_m"),
+        ("RoM margin [deg]", "rom_min_margin_rad"),
+        ("Q_peak before [N m]", "q_peak_initial_nm"),
+        ("Q_peak [N m]", "q_peak_nm"),
+        ("reduction", "q_peak_reduction"),
+        ("peak joint", "q_peak_joint"),
+    ]
+    lines = [f"# {result.name}: {len(rows)} variants", ""]
+    lines.append("| " + " | ".join(c for c, _ in cols) + " |")
+    lines.append("|" + "---|" * len(cols))
+    for name, m in rows.items():
+        cells = [name]
+        for _, key in cols[1:]:
+            cells.append(_cell(key, m.get(key)))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _cell(key: str, value) -> str:
+    if value is None:
+        return "-"
+    if key.endswith("_m") and isinstance(value, float):
+        return f"{1000 * value:.2f}"
+    if key.endswith("_rad") and isinstance(value, float):
+        return f"{math.degrees(value):.1f}"
+    if key == "q_peak_reduction":
+        return f"{100 * value:.0f} %"
+    if isinstance(value, float):
+        return f"{value:.1f}"
+    return str(value)
+
+
+def write_run(result: RunResult, out_dir: Path, *, html: bool = True, plots: bool = True) -> Path:
+    """Write a run (or a suite) into ``out_dir`` atomically.
+
+    Returns:
+        The folder written.
+    """
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=out_dir.parent))
+    try:
+        if result.variants:
+            notes = []
+            for name, sub in result.variants.items():
+                notes += _write_single(sub, tmp / name, html=html, plots=plots)
+            write_json(tmp / "summary.json", summary(result))
+            (tmp / "summary.md").write_text(summary_markdown(result))
+            (tmp / "config.yaml").write_text(result.config.dump())
+        else:
+            notes = _write_single(result, tmp, html=html, plots=plots)
+        if notes:
+            (tmp / "NOTES.txt").write_text("\n".join(dict.fromkeys(notes)) + "\n")
+        if out_dir.exists():
+            trash = Path(
+                tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".old", dir=out_dir.parent)
+            )
+            out_dir.rename(trash / out_dir.name)
+            tmp.rename(out_dir)
+            shutil.rmtree(trash, ignore_errors=True)
+        else:
+            tmp.rename(out_dir)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out_dir

@@ -1,0 +1,333 @@
+"""Run a config: plan the reach, compute its torques and metrics, adapt the compliance.
+
+``run(config)`` is the Python face of ``pmp-pin run``: it returns a :class:`RunResult` with the
+metrics of the run contract and every array; the CLI only adds files. A config with ``variants``
+runs each variant (the base is their template) and returns a result whose ``variants`` hold them.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .adaptation import AdaptationResult, Adapter, Outcome, soft_peak
+from .config import Config
+from .dynamics import TorqueProfile, torque_profile
+from .errors import ConfigError, DivergenceError
+from .fields import ComField, FocalField, FootAnchorField, RomField
+from .metrics import reach_metrics
+from .progress import progress_bar
+from .scenario import Scenario, build_scenario, load_robot
+from .simulate import Trajectory, simulate
+from .state import RobotState
+
+LIMIT_SHARE = 0.05
+"""A field limits a reach when it opposes the pull by more than this share of the pull's power."""
+
+
+@dataclass
+class Plan:
+    """One planned motion with its torques and metrics."""
+
+    trajectory: Trajectory
+    torques: TorqueProfile
+    metrics: dict
+    compliance: np.ndarray
+
+
+@dataclass
+class RunResult:
+    """The outcome of a run.
+
+    Attributes:
+        name: Run name.
+        config: The (resolved) config.
+        metrics: Metrics of the run contract (of the adapted plan when adaptation ran).
+        scenario: The scenario (None for a suite of variants).
+        plan: The final plan (adapted when adaptation ran).
+        initial: The plan with the config's compliance, when adaptation ran.
+        adaptation: The adaptation history, when it ran.
+        variants: Per-variant results of a suite.
+    """
+
+    name: str
+    config: Config
+    metrics: dict
+    scenario: Scenario | None = None
+    plan: Plan | None = None
+    initial: Plan | None = None
+    adaptation: AdaptationResult | None = None
+    variants: dict[str, RunResult] = field(default_factory=dict)
+
+    @property
+    def trajectory(self) -> Trajectory | None:
+        """The final planned motion."""
+        return None if self.plan is None else self.plan.trajectory
+
+    @property
+    def torques(self) -> TorqueProfile | None:
+        """Joint torques of the final plan."""
+        return None if self.plan is None else self.plan.torques
+
+
+def run(config: Config, *, progress: bool = True) -> RunResult:
+    """Run a config (each variant when it has some).
+
+    Args:
+        config: A validated config (:func:`pmp_pin.load_config`).
+        progress: Show progress bars on a terminal (never when not on a terminal).
+
+    Returns:
+        The result; for a suite, ``result.variants`` maps names to results and ``result.metrics``
+        maps names to their metrics.
+    """
+    if not config.variant_names:
+        return run_scenario(build_scenario(config), progress=progress)
+    results: dict[str, RunResult] = {}
+    robots: dict[str, object] = {}
+    for name in config.variant_names:
+        sub = config.variant(name)
+        key = sub.spec.robot.model_dump_json()
+        if key not in robots:
+            robots[key] = load_robot(sub)
+        results[name] = run_scenario(build_scenario(sub, robots[key]), progress=progress)
+    metrics = {name: r.metrics for name, r in results.items()}
+    return RunResult(name=config.name, config=config, metrics=metrics, variants=results)
+
+
+def plan(scenario: Scenario, compliance: np.ndarray | None = None, progress=None) -> Plan:
+    """Plan the scenario's motion with a compliance (default: the config's)."""
+    comp = scenario.composer
+    if compliance is not None:
+        comp.with_compliance(compliance)
+    traj = simulate(
+        comp,
+        scenario.duration,
+        scenario.integrator,
+        settle=scenario.settle,
+        record_dt=scenario.record_dt,
+        progress=progress,
+    )
+    metrics = reach_metrics(
+        traj, scenario.ranges, tolerance=scenario.tolerance, duration=scenario.duration
+    )
+    torques = torque_profile(comp, traj, feet=scenario.feet or None)
+    metrics.update(torque_metrics(torques))
+    metrics["limiting"] = limiting(scenario, traj, metrics)
+    return Plan(traj, torques, metrics, comp.compliance.copy())
+
+
+def torque_metrics(torques: TorqueProfile) -> dict:
+    """Q_peak and where it occurs."""
+    out = {
+        "q_peak_nm": torques.q_peak,
+        "q_peak_joint": torques.peak_joint,
+        "q_peak_time_s": torques.peak_time - float(torques.t[0]),
+        "q_peak_static_nm": float(np.max(np.abs(torques.tau_static))),
+        "joint_peak_nm": torques.per_joint_peak(),
+    }
+    if torques.contact_wrenches is not None:
+        out["base_residual"] = torques.base_residual
+    return out
+
+
+def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
+    """What stopped a reach that did not arrive, from the fields' torques at the end.
+
+    The pull of the focal field moves the robot with velocity ``C tau_focal``; a field that opposes
+    it takes power ``-(C tau_focal) . tau_field``. The field (or, for the range walls, the joint)
+    taking the largest share names the limit: ``com``, ``rom:<joint>``, ``feet``. When none takes
+    more than :data:`LIMIT_SHARE` of the pull's power the target is simply out of reach: ``reach``.
+    None when the reach arrived.
+    """
+    if metrics["reached"]:
+        return None
+    comp = scenario.composer
+    c = comp.compliance
+    torques = {name: value[-1] for name, value in traj.field_torques.items()}
+    focal = next(f.name for f in comp.fields if isinstance(f, FocalField))
+    pull = c * torques[focal]
+    power = float(pull @ torques[focal])
+    if power <= 1e-12:
+        return "reach"
+    scores: dict[str, float] = {}
+    for f in comp.fields:
+        if f.name == focal:
+            continue
+        tau = torques[f.name]
+        if isinstance(f, RomField):
+            for name, iv in zip(f.ranges.names, f.ranges.idx_v, strict=True):
+                scores[f"rom:{name}"] = -float(pull[iv] * tau[iv]) / power
+        elif isinstance(f, ComField):
+            scores["com"] = -float(pull @ tau) / power
+        elif isinstance(f, FootAnchorField):
+            scores["feet"] = -float(pull @ tau) / power
+        else:
+            scores[f.name] = -float(pull @ tau) / power
+    if not scores:
+        return "reach"
+    best = max(scores, key=scores.get)
+    return best if scores[best] > LIMIT_SHARE else "reach"
+
+
+def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
+    """Plan, analyse and (when configured) adapt one scenario."""
+    start = time.perf_counter()
+    spec = scenario.config.spec
+    n_steps = int(np.ceil((scenario.duration + scenario.settle) / scenario.integrator.dt))
+    with progress_bar(
+        n_steps, f"{scenario.name}: plan", enabled=progress and n_steps >= 2000
+    ) as bar:
+        first = plan(scenario, progress=bar)
+    result = RunResult(scenario.name, scenario.config, {}, scenario, first)
+    if spec.adaptation is not None:
+        adaptation, adapted = adapt(scenario, first, progress=progress)
+        result.initial = first
+        result.plan = adapted
+        result.adaptation = adaptation
+    metrics = dict(result.plan.metrics)
+    if result.adaptation is not None:
+        metrics.update(adaptation_metrics(result.adaptation, first, result.plan))
+    metrics["notes"] = list(scenario.notes)
+    metrics["wall_time_s"] = time.perf_counter() - start
+    result.metrics = metrics
+    return result
+
+
+def adaptation_metrics(adaptation: AdaptationResult, first: Plan, adapted: Plan) -> dict:
+    """The adaptation keys of the run contract, plus the history."""
+    return {
+        "q_peak_initial_nm": first.torques.q_peak,
+        "q_peak_adapted_nm": adapted.torques.q_peak,
+        "q_peak_nm": adapted.torques.q_peak,
+        "q_peak_reduction": 1.0 - adapted.torques.q_peak / first.torques.q_peak,
+        "adaptation_steps": len(adaptation.history) - 1,
+        "adaptation_best_step": adaptation.adapted.step,
+        "adaptation_evaluations": adaptation.evaluations,
+        "adaptation_stop": adaptation.stop_reason,
+        "adaptation_groups": adaptation.groups,
+        "cvec_initial": adaptation.initial.cvec,
+        "cvec_adapted": adaptation.adapted.cvec,
+        "adaptation_history": [h.as_dict() for h in adaptation.history],
+        "initial": {k: v for k, v in first.metrics.items() if k != "relaxation"},
+    }
+
+
+def compliance_groups(scenario: Scenario) -> tuple[list[str], list[np.ndarray]]:
+    """Groups of actuated dofs adapted together (``adaptation.groups``, default one per joint)."""
+    robot = scenario.robot
+    spec = scenario.config.spec.adaptation
+    label = scenario.config.file_label
+    if not spec.groups:
+        names = list(robot.actuated_joint_names)
+        idx = []
+        for j in robot.actuated_joint_ids:
+            joint = robot.model.joints[j]
+            idx.append(np.arange(joint.idx_v, joint.idx_v + joint.nv))
+        return names, idx
+    names, idx, seen = [], [], set()
+    for group, joints in spec.groups.items():
+        if not joints:
+            raise ConfigError(
+                "a group needs at least one joint", key=f"adaptation.groups.{group}", file=label
+            )
+        dofs = []
+        for j in joints:
+            if j not in robot.actuated_joint_names:
+                from .errors import suggestion
+
+                raise ConfigError(
+                    f"unknown actuated joint {j!r}{suggestion(j, robot.actuated_joint_names)}",
+                    key=f"adaptation.groups.{group}",
+                    file=label,
+                )
+            if j in seen:
+                raise ConfigError(
+                    f"joint {j!r} is in two groups", key=f"adaptation.groups.{group}", file=label
+                )
+            seen.add(j)
+            joint = robot.model.joints[robot.joint_id(j)]
+            dofs.extend(range(joint.idx_v, joint.idx_v + joint.nv))
+        names.append(group)
+        idx.append(np.array(dofs, dtype=int))
+    return names, idx
+
+
+def mobility_normalizer(scenario: Scenario, base: np.ndarray):
+    """Rescale the actuated compliance to keep ``lambda_min(J C J^T)`` at the start of ``base``."""
+    robot = scenario.robot
+    focal = scenario.focal
+    state = RobotState(robot)
+    jac = state.frame_jacobian(focal.frame_id)[list(focal.axes)]
+    act = robot.actuated_v_idx
+
+    def smallest(c):
+        return float(np.linalg.eigvalsh((jac * c) @ jac.T)[0])
+
+    target = smallest(base)
+
+    def normalize(c: np.ndarray) -> np.ndarray:
+        c = c.copy()
+        for _ in range(4):  # fixed point: exact for a fixed base, converges fast with base rows
+            lam = smallest(c)
+            if lam <= 0:
+                break
+            c[act] *= target / lam
+        return c
+
+    return normalize
+
+
+def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
+    """Adapt the compliance of a scenario (see :mod:`pmp_pin.adaptation`)."""
+    spec = scenario.config.spec.adaptation
+    base = first.compliance.copy()
+    names, groups = compliance_groups(scenario)
+    scale = first.torques.q_peak
+
+    def evaluate(c: np.ndarray) -> Outcome:
+        p = _quick_plan(scenario, c)
+        if p is None:
+            return Outcome.failed()
+        m = p.metrics
+        com = m["com_min_margin_m"]
+        rom = m["rom_min_margin_rad"]
+        return Outcome(
+            q_peak=p.torques.q_peak,
+            surrogate=soft_peak(p.torques.tau, scale, spec.temperature),
+            final_error=m["final_error_m"],
+            com_margin=np.inf if com is None else com,
+            rom_margin=np.inf if rom is None else rom,
+        )
+
+    from .adaptation import default_workers
+
+    with progress_bar(spec.steps, f"{scenario.name}: adapt C", enabled=progress) as bar:
+        adapter = Adapter(
+            evaluate,
+            base,
+            groups,
+            normalize=mobility_normalizer(scenario, base),
+            tolerance=scenario.tolerance,
+            steps=spec.steps,
+            step_size=spec.step_size,
+            temperature=spec.temperature,
+            gradient=spec.gradient,
+            workers=spec.workers or default_workers(),
+            min_compliance=spec.min_compliance,
+            group_names=names,
+            progress=lambda step, q: bar(step),
+        )
+        result = adapter.run()
+    adapted = plan(scenario, adapter.compliance(np.array(result.adapted.log_cvec)))
+    scenario.composer.with_compliance(first.compliance)
+    return result, adapted
+
+
+def _quick_plan(scenario: Scenario, c: np.ndarray) -> Plan | None:
+    try:
+        return plan(scenario, c)
+    except DivergenceError:
+        return None

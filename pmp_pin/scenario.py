@@ -1,0 +1,296 @@
+"""From a validated config to the engine's objects: robot, fields, compliance, integrator.
+
+This is the only place where YAML meets the engine. Every engine error raised while building is
+re-raised with the config file and the key it comes from. Nothing here is robot-specific: a humanoid
+and the planar body go through the same code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .compliance import compliance_vector
+from .composer import Composer
+from .config import Config, RunSpec
+from .errors import ConfigError, PmpError
+from .fields import ComField, FocalField, FootAnchorField, RomField
+from .fields.base import Field
+from .integrator import Integrator
+from .limits import JointRanges, joint_ranges
+from .robot import Robot
+from .support import Support
+
+
+@dataclass
+class Scenario:
+    """A task ready to plan.
+
+    Attributes:
+        name: Run name.
+        config: The config it came from.
+        robot: The robot, load included.
+        composer: Fields and compliance (``Cvec`` of the config).
+        duration: Movement time T [s].
+        settle: Extra time after T [s].
+        tolerance: Reach tolerance [m].
+        integrator: Method and step.
+        record_dt: Sample spacing [s].
+        ranges: Ranges of the limited actuated joints.
+        feet: Frames held on the ground (floating base), possibly empty.
+        support: The support (None without a CoM field), known after the first plan for feet.
+        notes: What was adjusted while building.
+    """
+
+    name: str
+    config: Config
+    robot: Robot
+    composer: Composer
+    duration: float
+    settle: float
+    tolerance: float
+    integrator: Integrator
+    record_dt: float
+    ranges: JointRanges
+    feet: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def support(self) -> Support | None:
+        """The CoM field's support region (None without one)."""
+        for f in self.composer.fields:
+            if isinstance(f, ComField):
+                return f.support
+        return None
+
+    @property
+    def focal(self) -> FocalField:
+        """The focal field."""
+        return next(f for f in self.composer.fields if isinstance(f, FocalField))
+
+
+def _context(config: Config, key: str):
+    """Attach the config file and a key to engine errors raised in a block."""
+
+    class _Ctx:
+        def __enter__(self):
+            return self
+
+        def __exit__(self, kind, exc, tb):
+            if isinstance(exc, PmpError):
+                exc.at(key=key, file=config.file_label)
+            return False
+
+    return _Ctx()
+
+
+def load_robot(config: Config) -> Robot:
+    """Load the config's robot (without load), errors naming ``robot.*`` keys."""
+    spec = config.spec.robot
+    common = dict(
+        posture=dict(spec.posture),
+        locked_joints=list(spec.locked_joints),
+        task_axes=list(spec.task_axes),
+    )
+    with _context(config, "robot"):
+        try:
+            if spec.urdf is not None:
+                robot = Robot.from_urdf(
+                    config.resolve(spec.urdf),
+                    spec.end_effector,
+                    floating_base=bool(spec.floating_base),
+                    package_dirs=[config.resolve(d) for d in spec.package_dirs],
+                    srdf=config.resolve(spec.srdf) if spec.srdf else None,
+                    reference_posture=spec.reference_posture,
+                    **common,
+                )
+            else:
+                robot = Robot.from_example_robot_data(
+                    spec.example_robot_data,
+                    spec.end_effector,
+                    floating_base=spec.floating_base,
+                    reference_posture=spec.reference_posture,
+                    **common,
+                )
+        except PmpError as exc:
+            raise exc.at(key=_robot_key(str(exc), spec.urdf is not None)) from None
+    return robot
+
+
+def _robot_key(message: str, from_urdf: bool) -> str:
+    if "unknown frame" in message:
+        return "robot.end_effector"
+    if "posture joint" in message or "posture of joint" in message:
+        return "robot.posture"
+    if "locked joint" in message or "lock the floating base" in message:
+        return "robot.locked_joints"
+    if "task axis" in message:
+        return "robot.task_axes"
+    if "example-robot-data model" in message:
+        return "robot.example_robot_data"
+    if "SRDF" in message or "reference posture" in message:
+        return "robot.srdf" if from_urdf else "robot.reference_posture"
+    return "robot.urdf" if from_urdf else "robot.example_robot_data"
+
+
+def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
+    """Build the scenario of a config (a single run, not its variants).
+
+    Args:
+        config: The validated config.
+        robot: A robot already loaded for this config's ``robot:`` section (reused by variants).
+
+    Raises:
+        PmpError: naming the file and key.
+    """
+    spec: RunSpec = config.spec
+    if spec.variants:
+        raise ConfigError(
+            "has variants: build each with config.variant(name)",
+            key="variants",
+            file=config.file_label,
+        )
+    base = robot if robot is not None else load_robot(config)
+    notes = list(base.notes)
+    with _context(config, "task.load"):
+        robot = base.with_load(spec.task.load)
+    task = spec.task
+    k = len(robot.task_axes)
+    for key in ("offset", "target"):
+        value = getattr(task, key)
+        if value is not None and len(value) != k:
+            raise ConfigError(
+                f"needs {k} values (one per task axis {''.join(spec.robot.task_axes)}), "
+                f"got {len(value)}",
+                key=f"task.{key}",
+                file=config.file_label,
+            )
+    fs = spec.fields
+    fields: list[Field] = []
+    with _context(config, "fields.focal"):
+        fields.append(
+            FocalField(
+                robot,
+                task.duration,
+                goal=None if task.target is None else np.array(task.target),
+                offset=None if task.offset is None else np.array(task.offset),
+                stiffness=fs.focal.stiffness,
+                max_force=fs.focal.max_force,
+            )
+        )
+    if task.orientation is not None and task.orientation.rpy_deg is not None:
+        from .fields.orientation import OrientationField
+
+        with _context(config, "task.orientation"):
+            fields.append(
+                OrientationField(
+                    robot,
+                    task.duration,
+                    rpy_deg=task.orientation.rpy_deg,
+                    relative=task.orientation.relative,
+                    stiffness=task.orientation.stiffness,
+                )
+            )
+    if fs.rom.enabled:
+        with _context(config, "robot.locked_joints"):
+            fields.append(RomField(robot, gain=fs.rom.gain, sharpness=fs.rom.sharpness))
+    feet: list[str] = []
+    sup = spec.support
+    if sup is not None:
+        feet = list(sup.feet)
+        for i, foot in enumerate(feet):
+            with _context(config, f"support.feet[{i}]"):
+                robot.frame_id(foot)
+        if sup.com_frame is not None:
+            with _context(config, "support.com_frame"):
+                robot.frame_id(sup.com_frame)
+        support = _support(config, robot, feet)
+        with _context(config, "fields.com"):
+            fields.append(
+                ComField(
+                    robot,
+                    support,
+                    gain=fs.com.gain,
+                    sharpness=fs.com.sharpness,
+                    frame=sup.com_frame,
+                )
+            )
+        if feet and robot.floating_base:
+            with _context(config, "fields.feet"):
+                fields.append(
+                    FootAnchorField(
+                        robot,
+                        feet,
+                        stiffness=fs.feet.stiffness,
+                        rotational_stiffness=fs.feet.rotational_stiffness,
+                    )
+                )
+    if robot.floating_base and not (sup and sup.feet):
+        notes.append("floating base without support.feet: nothing holds the robot on the ground")
+    with _context(config, "compliance"):
+        comp = compliance_vector(robot, spec.compliance, base=spec.base_compliance)
+    with _context(config, "integrator"):
+        integrator = Integrator(spec.integrator.method, spec.integrator.dt)
+    record_dt = spec.integrator.record_dt or max(integrator.dt, 1.0e-3)
+    with _context(config, "robot"):
+        ranges = joint_ranges(robot)
+    composer = Composer(robot, fields, comp)
+    return Scenario(
+        name=config.name,
+        config=config,
+        robot=robot,
+        composer=composer,
+        duration=task.duration,
+        settle=task.settle,
+        tolerance=task.tolerance,
+        integrator=integrator,
+        record_dt=record_dt,
+        ranges=ranges,
+        feet=feet,
+        notes=notes,
+    )
+
+
+def _support(config: Config, robot: Robot, feet: list[str]):
+    """The support region: an interval (planar) or the feet's polygon (built at the start)."""
+    sup = config.spec.support
+    label = config.file_label
+    if sup.com_interval is not None:
+        axis = robot.task_axes[0]
+        lo, hi = sup.com_interval
+        return Support.interval(axis, lo + sup.margin, hi - sup.margin)
+    if not feet:
+        raise ConfigError(
+            "needs com_interval (planar) or feet (support polygon)", key="support", file=label
+        )
+    from .soles import sole_outline, support_polygon
+    from .state import RobotState
+
+    start = RobotState(robot)
+    outlines = {}
+    for i, foot in enumerate(feet):
+        if sup.foot_polygon is not None:
+            outlines[foot] = np.array(sup.foot_polygon, dtype=float)
+        else:
+            with _context(config, f"support.feet[{i}]"):
+                outlines[foot] = sole_outline(robot, foot, start)
+    margin = sup.margin
+
+    def polygon(state):
+        poly = support_polygon(state, feet, outlines)
+        if margin > 0:
+            shrunk = poly.vertices - margin * _vertex_normals(poly)
+            return Support.polygon(shrunk, axes=poly.axes)
+        return poly
+
+    return polygon
+
+
+def _vertex_normals(poly: Support) -> np.ndarray:
+    """Outward directions at each polygon vertex (bisectors of the adjacent edge normals)."""
+    n = poly.normals
+    prev = np.roll(n, 1, axis=0)
+    bis = n + prev
+    cos_half = np.sqrt(np.maximum((1 + np.sum(n * prev, axis=1)) / 2, 1e-6))
+    return bis / np.linalg.norm(bis, axis=1)[:, None] / cos_half[:, None]
