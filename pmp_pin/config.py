@@ -286,9 +286,26 @@ class Config:
             merged, path=self.path, base_dir=self.base_dir, prefix=f"variants[{index}]"
         )
 
+    def resolved(self) -> dict:
+        """The config's data with every default filled in and file paths made absolute.
+
+        This is what a run folder's ``config.yaml`` holds: loading it from anywhere reproduces the
+        run (``robot.urdf``, ``robot.srdf`` and ``robot.package_dirs`` no longer depend on the
+        original file's folder).
+        """
+        data = self.spec.model_dump(mode="json", exclude_none=False)
+        robot = data["robot"]
+        for key in ("urdf", "srdf"):
+            if robot.get(key):
+                robot[key] = str(self.resolve(robot[key]))
+        robot["package_dirs"] = [str(self.resolve(d)) for d in robot.get("package_dirs", [])]
+        if self.spec.variants:
+            data["variants"] = copy.deepcopy(self.raw["variants"])
+        return data
+
     def dump(self) -> str:
         """The resolved config as YAML (what ``config.yaml`` of a run holds)."""
-        return yaml.safe_dump(self.raw, sort_keys=False, default_flow_style=None)
+        return yaml.safe_dump(self.resolved(), sort_keys=False, default_flow_style=None)
 
 
 def deep_merge(base: dict, overrides: dict) -> dict:
