@@ -7,7 +7,7 @@ the CoM, each field's torque, and the constraint margins.
 Velocity and acceleration come from the integrator's own steps ``dq_n`` (``q_{n+1} = q_n + dq_n``):
 ``q_dot_n = (dq_{n-1} + dq_n) / 2 dt`` and ``q_ddot_n = (dq_n - dq_{n-1}) / dt^2``, central and
 second-order accurate on the integration grid (before the Go signal the flow is the relaxed drift,
-after T one more step is taken). Evaluating ``d/dt [C tau]`` at a sample instead would amplify the
+taken by the same integrator; after T one more step is taken). Evaluating ``d/dt [C tau]`` at a sample instead would amplify the
 sample's tiny distance from the slow manifold by the square of the stiff rates (``(K_e J C J^T)^2 ~
 1e7 s^-2``) and produce spurious torque spikes.
 """
@@ -35,6 +35,8 @@ RELAX_TOLERANCE = 1.0e-3
 RELAX_MAX_TIME = 2.0
 """[s] longest relaxation (flow time): a joint released from a wall then drifts at ~ D / 2 s."""
 RELAX_GROWTH = 1.5
+SETTLE_TIME = 5.0e-3
+"""[s] final relaxation with the run's own integrator (at least 10 of its steps)."""
 MAX_BEYOND_WALLS = 10.0
 """A start posture deeper than this many wall lengths into a wall is refused (exp(10) K)."""
 
@@ -227,6 +229,7 @@ def relax(
     dt: float = RELAX_DT,
     tolerance: float = RELAX_TOLERANCE,
     max_time: float = RELAX_MAX_TIME,
+    integrator: Integrator | None = None,
 ) -> tuple[np.ndarray, Relaxation]:
     """Relax ``q`` to the fields' equilibrium with the moving target held at its start.
 
@@ -238,7 +241,8 @@ def relax(
     (speed ~ D / t, and the redundancy has no restoring force, so the exact equilibrium may be far
     away): the relaxation is bounded in flow time rather than run to convergence, which keeps the
     start posture recognisable and leaves a drift too slow to matter for the torques. The
-    linearly-implicit steps grow geometrically from ``dt``, so ~20 steps cover 2 s.
+    linearly-implicit steps grow geometrically from ``dt``, so ~20 steps cover 2 s; then, when
+    ``integrator`` is given, a few steps of the run's own method and step settle the fast modes.
 
     Returns:
         The relaxed configuration and a report.
@@ -260,6 +264,29 @@ def relax(
         steps += 1
         elapsed += h
         h *= RELAX_GROWTH
+    if integrator is not None:
+        # Come back down to the run's own step: modes of every time scale between the largest
+        # relaxation step and dt settle in turn (a mode settles once the step is near its time
+        # constant), so the motion does not start with a transient of the large steps.
+        h = min(h / RELAX_GROWTH, max_time)
+        while h > integrator.dt:
+            dq = implicit_step(composer, t0, h)
+            check_step(composer, dq, t0, Integrator("implicit", h))
+            q = pin.integrate(model, q, dq)
+            composer.state.update(q)
+            steps += 1
+            elapsed += h
+            h /= RELAX_GROWTH
+        # Then a few steps of the run's own method settle the fast modes (hand lag, walls).
+        for _ in range(max(10, math.ceil(SETTLE_TIME / integrator.dt))):
+            composer.state.update(q)
+            dq = integrator.step(composer, q, t0 - integrator.dt, integrator.dt)
+            check_step(composer, dq, t0, integrator)
+            q = pin.integrate(model, q, dq)
+            steps += 1
+            elapsed += integrator.dt
+        composer.state.update(q)
+        speed = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
     state = composer.state
     act = composer.robot.actuated_v_idx
     change = pin.difference(model, q_start, q)[act]
@@ -311,8 +338,10 @@ def simulate(
     check_start(composer, q)
     relaxation = Relaxation()
     if relax_start:
-        q, relaxation = relax(composer, q, t0)
-        composer.start(q, t0)
+        # The moving target stays where it held the hand during the relaxation (the hand lags it
+        # by a few micrometres): restarting it at the hand would release the focal spring's tension
+        # that balances the other fields and start the motion with a transient.
+        q, relaxation = relax(composer, q, t0, integrator=integrator)
     total = duration + settle
     dt = integrator.dt
     n_steps = max(1, math.ceil(total / dt - 1e-9))
@@ -321,7 +350,10 @@ def simulate(
     report_every = max(1, n_steps // 50)
     rec = _Recorder(composer)
     composer.state.update(q)
-    previous = dt * composer.velocity(t0)  # the relaxed drift just before the Go signal
+    # The step before the Go signal: the relaxed drift, taken by the same integrator (time frozen at
+    # t0, as during relaxation) so that q_ddot at t0 is consistent with the steps that follow.
+    previous = integrator.step(composer, q, t0 - dt, dt)
+    composer.state.update(q)
     recorded = False
     for n in range(n_steps + 1):  # one step past the end gives the last sample's derivatives
         t = t0 + n * dt
