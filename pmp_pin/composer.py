@@ -38,6 +38,8 @@ class Composer:
         self.fields = list(fields)
         self.compliance = compliance
         self.state = RobotState(robot, with_com=any(f.needs_com for f in fields))
+        self._tau = np.zeros(robot.nv)
+        self._stiffness = np.zeros((robot.nv, robot.nv))
 
     def field(self, name: str) -> Field:
         """The field called ``name``."""
@@ -66,10 +68,10 @@ class Composer:
         return {f.name: f.torque(self.state, t) for f in self.fields}
 
     def torque(self, t: float) -> np.ndarray:
-        """Total torque at the current state, shape (nv,)."""
+        """Total torque at the current state, shape (nv,) (a new array)."""
         tau = np.zeros(self.robot.nv)
         for f in self.fields:
-            tau += f.torque(self.state, t)
+            f.accumulate(self.state, t, tau)
         return tau
 
     def velocity(self, t: float) -> np.ndarray:
@@ -77,16 +79,16 @@ class Composer:
         return self.compliance * self.torque(t)
 
     def linearize(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Total torque and stiffness ``K ~ -d tau / dq`` at the current state."""
-        nv = self.robot.nv
-        tau = np.zeros(nv)
-        stiff = np.zeros((nv, nv))
+        """Total torque and stiffness ``K ~ -d tau / dq`` at the current state.
+
+        Returns the composer's own buffers, overwritten by the next call.
+        """
+        tau, stiffness = self._tau, self._stiffness
+        tau.fill(0.0)
+        stiffness.fill(0.0)
         for f in self.fields:
-            tau_f, k_f = f.linearize(self.state, t)
-            tau += tau_f
-            if k_f is not None:
-                stiff += k_f
-        return tau, stiff
+            f.accumulate(self.state, t, tau, stiffness)
+        return tau, stiffness
 
     def potential(self, t: float) -> float:
         """Sum of the field potentials at the current state [J]."""

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dgesv as _dgesv
 
 from .composer import Composer
 from .errors import DivergenceError, PmpError
@@ -84,7 +85,7 @@ class Integrator:
             return dt * composer.velocity(t)
         if self.method == "implicit":
             dq = implicit_step(composer, t + dt, dt)
-            if np.all(np.isfinite(dq)) and np.max(np.abs(dq), initial=0.0) <= MAX_SUBSTEP_RAD:
+            if np.abs(dq).max() <= MAX_SUBSTEP_RAD:  # False for NaN too
                 return dq
             return self._split(composer, q, t, dt, MAX_SPLITS)
         return rk4_step(composer, q, t, dt)
@@ -109,10 +110,13 @@ class Integrator:
 def implicit_step(composer: Composer, t_end: float, dt: float) -> np.ndarray:
     """Solve ``(I + dt C K) dq = dt C tau`` with torque and stiffness at the current state."""
     tau, stiffness = composer.linearize(t_end)
-    c = composer.compliance
-    lhs = dt * (c[:, None] * stiffness)
-    lhs[np.diag_indices_from(lhs)] += 1.0
-    return np.linalg.solve(lhs, dt * c * tau)
+    dtc = dt * composer.compliance
+    lhs = stiffness * dtc[:, None]
+    lhs.flat[:: lhs.shape[0] + 1] += 1.0
+    _, _, dq, info = _dgesv(lhs, dtc * tau, overwrite_a=True, overwrite_b=True)
+    if info > 0:  # singular: report as a non-finite step
+        return np.full(len(tau), np.nan)
+    return dq
 
 
 def rk4_step(composer: Composer, q: np.ndarray, t: float, dt: float) -> np.ndarray:
@@ -131,7 +135,7 @@ def check_step(composer: Composer, dq: np.ndarray, t: float, integrator: Integra
     The message names the method, ``dt``, the time and the field whose ``C tau`` is largest at the
     current state (the field that blew up), and suggests a smaller ``dt``.
     """
-    if np.all(np.isfinite(dq)) and np.max(np.abs(dq), initial=0.0) <= MAX_STEP_RAD:
+    if np.abs(dq).max() <= MAX_STEP_RAD:  # False for NaN too
         return
     culprit, size = "?", -1.0
     with np.errstate(all="ignore"):

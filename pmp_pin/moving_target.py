@@ -69,6 +69,9 @@ class MovingTarget:
     def __post_init__(self):
         if not self.duration > 0:
             raise ValueError(f"duration must be > 0 s, got {self.duration}")
+        object.__setattr__(
+            self, "_delta", np.asarray(self.goal, float) - np.asarray(self.start, float)
+        )
 
     def phase(self, t: float) -> float:
         """Normalised time ``d = (t - t0) / T``."""
@@ -76,7 +79,12 @@ class MovingTarget:
 
     def position(self, t: float) -> np.ndarray:
         """Target position at time ``t`` [m]."""
-        return self.start + (self.goal - self.start) * rho(self.phase(t))
+        d = (t - self.t0) / self.duration
+        if d <= 0.0:
+            return self.start
+        if d >= 1.0:
+            return self.goal
+        return self.start + self._delta * (d * d * d * (10.0 + d * (-15.0 + 6.0 * d)))
 
     def velocity(self, t: float) -> np.ndarray:
         """Target velocity at time ``t`` [m/s]."""

@@ -81,7 +81,7 @@ def trajectory_arrays(result: RunResult) -> dict[str, np.ndarray]:
                 f"{prefix}compliance": p.compliance,
             }
         )
-        for name, tau in tr.field_torques.items():
+        for name, tau in (tr.field_torques or {}).items():
             out[f"{prefix}field_{name}"] = tau
         if tr.com_margin is not None:
             out[f"{prefix}com_margin"] = tr.com_margin

@@ -146,7 +146,7 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
         return None
     comp = scenario.composer
     c = comp.compliance
-    torques = {name: value[-1] for name, value in traj.field_torques.items()}
+    torques = traj.final_torques
     focal = next(f.name for f in comp.fields if isinstance(f, FocalField))
     pull = c * torques[focal]
     power = float(pull @ torques[focal])

@@ -26,17 +26,18 @@ from .errors import TaskError
 from .fields.com import ComField
 from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
-from .integrator import Integrator, check_step, implicit_step
+from .integrator import MAX_STEP_RAD, Integrator, check_step, implicit_step
 
 RELAX_DT = 1.0e-3
 """[s] first step of the (linearly-implicit) relaxation; each next step is 1.5 times longer."""
-RELAX_TOLERANCE = 1.0e-3
-"""[rad/s] the start posture is relaxed when every joint moves slower than this."""
+RELAX_TOLERANCE = 1.0e-2
+"""[rad/s] the start posture is relaxed when every joint moves slower than this (1 % of a reach's
+joint speeds: the drift that remains adds no measurable torque)."""
 RELAX_MAX_TIME = 2.0
 """[s] longest relaxation (flow time): a joint released from a wall then drifts at ~ D / 2 s."""
-RELAX_GROWTH = 1.5
+RELAX_GROWTH = 2.0
 SETTLE_TIME = 5.0e-3
-"""[s] final relaxation with the run's own integrator (at least 10 of its steps)."""
+"""[s] final relaxation with the run's own integrator (at least 5 of its steps)."""
 MAX_BEYOND_WALLS = 10.0
 """A start posture deeper than this many wall lengths into a wall is refused (exp(10) K)."""
 
@@ -73,15 +74,13 @@ class Relaxation:
 
 @dataclass
 class Trajectory:
-    """A planned motion, sampled every ``record_every`` integration steps (and at the end).
+    """A planned motion, sampled every few integration steps (and at the end).
 
     Attributes:
         t: Sample times [s], shape (N,).
         q: Configurations, shape (N, nq).
         v: The integrator's velocity (central difference of its steps), shape (N, nv).
         a: The integrator's acceleration (second difference of its steps), shape (N, nv).
-        tau: Total field torque, shape (N, nv).
-        field_torques: Torque of each field, name -> (N, nv).
         p_ee: End-effector along the task axes [m], shape (N, k).
         p_target: Moving target along the task axes [m], shape (N, k).
         com: Centre of mass [m], shape (N, 3).
@@ -89,6 +88,9 @@ class Trajectory:
         foot_drift: Largest held-frame drift [m], shape (N,), or None.
         goal: Final target along the task axes [m], shape (k,).
         start: End-effector start along the task axes [m], shape (k,).
+        final_torques: Torque of each field at the last sample, name -> (nv,).
+        field_torques: Torque of each field at every sample, name -> (N, nv), when recorded
+            (``simulate(..., record_fields=True)``), else None.
         integrator: The method and step used.
         steps: Number of integration steps.
         relaxation: What relaxing the start posture did.
@@ -98,8 +100,6 @@ class Trajectory:
     q: np.ndarray
     v: np.ndarray
     a: np.ndarray
-    tau: np.ndarray
-    field_torques: dict[str, np.ndarray]
     p_ee: np.ndarray
     p_target: np.ndarray
     com: np.ndarray
@@ -107,6 +107,8 @@ class Trajectory:
     foot_drift: np.ndarray | None
     goal: np.ndarray
     start: np.ndarray
+    final_torques: dict[str, np.ndarray]
+    field_torques: dict[str, np.ndarray] | None
     integrator: Integrator
     steps: int
     relaxation: Relaxation = field(default_factory=Relaxation)
@@ -116,71 +118,89 @@ class Trajectory:
         """Time from the first to the last sample [s]."""
         return float(self.t[-1] - self.t[0])
 
-    def hand_speed(self, jacobian_rows: Callable | None = None) -> np.ndarray:
+    def hand_speed(self) -> np.ndarray:
         """End-effector speed [m/s] from the sampled positions (central differences)."""
         return np.linalg.norm(np.gradient(self.p_ee, self.t, axis=0), axis=1)
 
 
 class _Recorder:
-    """Collects samples from the composer's current state."""
+    """Collects samples from the composer's current state into preallocated arrays."""
 
-    def __init__(self, composer: Composer):
+    def __init__(self, composer: Composer, n: int, record_fields: bool):
         self.composer = composer
+        robot = composer.robot
         self.focal = next((f for f in composer.fields if isinstance(f, FocalField)), None)
         self.com_field = next((f for f in composer.fields if isinstance(f, ComField)), None)
         self.feet = next((f for f in composer.fields if isinstance(f, FootAnchorField)), None)
-        self.rows: dict[str, list] = {
-            k: [] for k in ("t", "q", "v", "a", "tau", "p_ee", "p_mt", "com", "margin", "drift")
-        }
-        self.torques: dict[str, list] = {f.name: [] for f in composer.fields}
+        k = len(self.focal.axes) if self.focal is not None else 3
+        self.n = 0
+        self.t = np.zeros(n)
+        self.q = np.zeros((n, robot.nq))
+        self.v = np.zeros((n, robot.nv))
+        self.a = np.zeros((n, robot.nv))
+        self.p_ee = np.zeros((n, k))
+        self.p_mt = np.zeros((n, k))
+        self.com = np.zeros((n, 3))
+        self.margin = np.zeros(n) if self.com_field is not None else None
+        self.drift = np.zeros(n) if self.feet is not None else None
+        self.torques = (
+            {f.name: np.zeros((n, robot.nv)) for f in composer.fields} if record_fields else None
+        )
 
     def record(self, q: np.ndarray, t: float) -> None:
         """Record the composer's current state (at ``q``, time ``t``)."""
-        comp, st, rows = self.composer, self.composer.state, self.rows
-        torques = comp.torques(t)
-        tau = sum(torques.values()) if torques else np.zeros(comp.robot.nv)
-        for name, value in torques.items():
-            self.torques[name].append(value)
-        rows["t"].append(t)
-        rows["q"].append(q.copy())
-        rows["tau"].append(tau)
+        i, st = self.n, self.composer.state
+        self.t[i] = t
+        self.q[i] = q
         if self.focal is not None:
-            rows["p_ee"].append(self.focal.position(st).copy())
-            rows["p_mt"].append(self.focal.target.position(t))
+            self.p_ee[i] = st.view_translation(self.focal.frame_id)[self.focal._rows]
+            self.p_mt[i] = self.focal.target.position(t)
         else:
-            rows["p_ee"].append(st.p_world_ee.copy())
-            rows["p_mt"].append(st.p_world_ee.copy())
+            self.p_ee[i] = self.p_mt[i] = st.view_translation(st.robot.ee_frame_id)
         if st.with_com:
-            rows["com"].append(st.com.copy())
+            self.com[i] = st.view_com()
         else:
-            rows["com"].append(pin.centerOfMass(comp.robot.model, st.data, q).copy())
-        if self.com_field is not None:
-            rows["margin"].append(self.com_field.margin(st))
-        if self.feet is not None:
-            rows["drift"].append(self.feet.drift(st))
+            self.com[i] = pin.centerOfMass(st.model, st.data, q, False)
+        if self.margin is not None:
+            self.margin[i] = self.com_field.margin(st)
+        if self.drift is not None:
+            self.drift[i] = self.feet.drift(st)
+        if self.torques is not None:
+            for f in self.composer.fields:
+                self.torques[f.name][i] = f.torque(st, t)
 
-    def motion(self, before: np.ndarray, after: np.ndarray, dt: float) -> None:
-        """Record velocity and acceleration from the steps before and after the last sample."""
-        self.rows["v"].append((before + after) / (2.0 * dt))
-        self.rows["a"].append((after - before) / dt**2)
+    def motion(self, before: np.ndarray, after: np.ndarray) -> None:
+        """Keep the integrator's steps before and after the last sample (for v and a)."""
+        self.v[self.n] = before  # turned into velocities and accelerations in finish()
+        self.a[self.n] = after
+        self.n += 1
 
-    def finish(self, integrator: Integrator, steps: int, relaxation: Relaxation) -> Trajectory:
-        r = self.rows
-        goal = self.focal.goal if self.focal is not None else np.asarray(r["p_ee"][-1])
+    def finish(
+        self, integrator: Integrator, steps: int, relaxation: Relaxation, t_end: float, dt: float
+    ) -> Trajectory:
+        n = self.n
+        before, after = self.v[:n], self.a[:n]
+        self.v, self.a = (before + after) * (0.5 / dt), (after - before) * (1.0 / dt**2)
+        n = self.n
+        st = self.composer.state
+        final = {f.name: f.torque(st, t_end) for f in self.composer.fields}
+        goal = self.focal.goal if self.focal is not None else self.p_ee[n - 1]
         return Trajectory(
-            t=np.array(r["t"]),
-            q=np.array(r["q"]),
-            v=np.array(r["v"]),
-            a=np.array(r["a"]),
-            tau=np.array(r["tau"]),
-            field_torques={k: np.array(v) for k, v in self.torques.items()},
-            p_ee=np.array(r["p_ee"]),
-            p_target=np.array(r["p_mt"]),
-            com=np.array(r["com"]),
-            com_margin=np.array(r["margin"]) if r["margin"] else None,
-            foot_drift=np.array(r["drift"]) if r["drift"] else None,
+            t=self.t[:n],
+            q=self.q[:n],
+            v=self.v,
+            a=self.a,
+            p_ee=self.p_ee[:n],
+            p_target=self.p_mt[:n],
+            com=self.com[:n],
+            com_margin=None if self.margin is None else self.margin[:n],
+            foot_drift=None if self.drift is None else self.drift[:n],
             goal=np.array(goal, dtype=float),
-            start=np.array(r["p_ee"][0]),
+            start=self.p_ee[0].copy(),
+            final_torques=final,
+            field_torques=None
+            if self.torques is None
+            else {k: v[:n] for k, v in self.torques.items()},
             integrator=integrator,
             steps=steps,
             relaxation=relaxation,
@@ -241,7 +261,7 @@ def relax(
     (speed ~ D / t, and the redundancy has no restoring force, so the exact equilibrium may be far
     away): the relaxation is bounded in flow time rather than run to convergence, which keeps the
     start posture recognisable and leaves a drift too slow to matter for the torques. The
-    linearly-implicit steps grow geometrically from ``dt``, so ~20 steps cover 2 s; then, when
+    linearly-implicit steps grow geometrically from ``dt``, so ~11 steps cover 2 s; then, when
     ``integrator`` is given, a few steps of the run's own method and step settle the fast modes.
 
     Returns:
@@ -278,7 +298,7 @@ def relax(
             elapsed += h
             h /= RELAX_GROWTH
         # Then a few steps of the run's own method settle the fast modes (hand lag, walls).
-        for _ in range(max(10, math.ceil(SETTLE_TIME / integrator.dt))):
+        for _ in range(max(5, math.ceil(SETTLE_TIME / integrator.dt))):
             composer.state.update(q)
             dq = integrator.step(composer, q, t0 - integrator.dt, integrator.dt)
             check_step(composer, dq, t0, integrator)
@@ -309,6 +329,7 @@ def simulate(
     settle: float = 0.0,
     relax_start: bool = True,
     record_dt: float = 1.0e-3,
+    record_fields: bool = False,
     progress: Callable[[int], None] | None = None,
 ) -> Trajectory:
     """Plan a motion with the composer's fields.
@@ -322,6 +343,8 @@ def simulate(
         settle: Extra time after T [s] (the target stays at the goal).
         relax_start: Relax the start posture to the fields' equilibrium before the Go signal.
         record_dt: Sample spacing [s] (rounded to whole steps; every step when dt is larger).
+        record_fields: Also record every field's torque at every sample (costs one evaluation
+            of each field per sample; the last sample's are always kept).
         progress: Called with the number of steps done, every few percent of the run.
 
     Returns:
@@ -348,25 +371,26 @@ def simulate(
     dt = total / n_steps
     every = max(1, round(record_dt / dt))
     report_every = max(1, n_steps // 50)
-    rec = _Recorder(composer)
-    composer.state.update(q)
+    rec = _Recorder(composer, n_steps // every + 2, record_fields)
+    state = composer.state
+    state.update(q)
     # The step before the Go signal: the relaxed drift, taken by the same integrator (time frozen at
     # t0, as during relaxation) so that q_ddot at t0 is consistent with the steps that follow.
     previous = integrator.step(composer, q, t0 - dt, dt)
-    composer.state.update(q)
-    recorded = False
+    state.update(q)
+    step = integrator.step
     for n in range(n_steps + 1):  # one step past the end gives the last sample's derivatives
         t = t0 + n * dt
         if n:
-            composer.state.update(q)
-        if n % every == 0 or n == n_steps:
+            state.update(q)
+        sample = n % every == 0 or n == n_steps
+        if sample:
             rec.record(q, t)
-            recorded = True
-        dq = integrator.step(composer, q, t, dt)
-        check_step(composer, dq, t, integrator)
-        if recorded:
-            rec.motion(previous, dq, dt)
-            recorded = False
+        dq = step(composer, q, t, dt)
+        if not np.abs(dq).max() <= MAX_STEP_RAD:  # also catches NaN
+            check_step(composer, dq, t, integrator)
+        if sample:
+            rec.motion(previous, dq)
         if n == n_steps:
             break
         q = pin.integrate(model, q, dq)
@@ -375,4 +399,5 @@ def simulate(
             progress(n + 1)
     if progress is not None:
         progress(n_steps)
-    return rec.finish(integrator, n_steps, relaxation)
+    state.update(rec.q[rec.n - 1])
+    return rec.finish(integrator, n_steps, relaxation, t0 + total, dt)

@@ -48,12 +48,24 @@ class RobotState:
         """Frame Jacobian (6, nv), rows [linear; angular], world-aligned axes [m/rad, 1]."""
         jac = self._jacobians.get(frame_id)
         if jac is None:
-            jac = np.array(pin.getFrameJacobian(self.model, self.data, frame_id, WORLD_ALIGNED))
+            jac = pin.getFrameJacobian(self.model, self.data, frame_id, WORLD_ALIGNED)  # a copy
             self._jacobians[frame_id] = jac
         return jac
 
     # Reads return copies: Pinocchio's arrays are views into ``data`` and would dangle once the
-    # state is gone.
+    # state is gone. Fields use the ``view_*`` variants in the hot loop (valid until the next update).
+    def view_translation(self, frame_id: int) -> np.ndarray:
+        """World position of a frame, a view into ``data`` (valid until the next update)."""
+        return self.data.oMf[frame_id].translation
+
+    def view_com(self) -> np.ndarray:
+        """Centre of mass, a view into ``data`` (valid until the next update)."""
+        return self.data.com[0]
+
+    def view_com_jacobian(self) -> np.ndarray:
+        """CoM Jacobian, a view into ``data`` (valid until the next update)."""
+        return self.data.Jcom
+
     def frame_position(self, frame_id: int) -> np.ndarray:
         """Position of a frame in the world [m], shape (3,)."""
         return np.array(self.data.oMf[frame_id].translation)

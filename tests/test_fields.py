@@ -123,6 +123,9 @@ def test_com_force_is_plus_minus_gain_at_interval_ends_and_pushes_inward(planar)
         def __init__(self, y):
             self.com = np.array([0.0, y, 1.0])
 
+        def view_com(self):
+            return self.com
+
     lo, hi = SUPPORT
     assert field.force(Fake(hi))[0] == pytest.approx(-gain, rel=1e-6)  # backward at the toes
     assert field.force(Fake(lo))[0] == pytest.approx(gain, rel=1e-6)  # forward at the heel

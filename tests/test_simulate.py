@@ -77,7 +77,7 @@ def test_unreachable_target_completes_not_reached_and_finite(planar):
     _, traj, m = reach(planar, offset=np.array([2.5, 0.0]))
     assert not m["reached"]
     assert m["final_error_m"] > 0.5
-    assert np.all(np.isfinite(traj.q)) and np.all(np.isfinite(traj.tau))
+    assert np.all(np.isfinite(traj.q)) and np.all(np.isfinite(traj.v))
     assert m["com_min_margin_m"] > 0  # balance held while stretching
 
 

@@ -5,6 +5,10 @@ A field maps the shared :class:`~pmp_pin.state.RobotState` (and the time) to a t
 potential ``U`` they report (derivatives taken through ``pin.integrate``, so they hold for a floating
 base as well). Each field can also give its *stiffness* ``K ~ -d tau / dq`` (nv, nv), which the
 linearly-implicit integrator uses to take large stable steps through stiff attractors and walls.
+
+A field implements one method, :meth:`Field.accumulate`, which *adds* its torque (and stiffness)
+into buffers the composer owns: the hot loop allocates nothing per field. :meth:`Field.torque` and
+:meth:`Field.linearize` are derived from it.
 """
 
 from __future__ import annotations
@@ -20,9 +24,9 @@ from ..state import RobotState
 class Field(ABC):
     """A force field acting on the robot.
 
-    Subclasses implement :meth:`torque` and :meth:`potential`; they may override :meth:`linearize`
-    (default: zero stiffness), :meth:`margin` (distance to a constraint) and :meth:`start`
-    (capture the start state, e.g. the hand's start position).
+    Subclasses implement :meth:`accumulate` and :meth:`potential`; they may override :meth:`margin`
+    (distance to a constraint) and :meth:`start` (capture the start state, e.g. the hand's start
+    position).
 
     Attributes:
         name: Unique name of the field in a composer (used in results and errors).
@@ -41,16 +45,34 @@ class Field(ABC):
         """
 
     @abstractmethod
-    def torque(self, state: RobotState, t: float) -> np.ndarray:
-        """Generalised force of the field, shape (nv,) [N m or N]."""
+    def accumulate(
+        self, state: RobotState, t: float, tau: np.ndarray, stiffness: np.ndarray | None = None
+    ) -> None:
+        """Add the field's torque to ``tau`` (nv,) and, when given, its stiffness to ``stiffness``.
+
+        Args:
+            state: The current kinematics.
+            t: Time [s].
+            tau: Torque accumulator [N m or N], shape (nv,), updated in place.
+            stiffness: Stiffness accumulator ``K ~ -d tau / dq``, shape (nv, nv), or None.
+        """
 
     @abstractmethod
     def potential(self, state: RobotState, t: float) -> float:
         """Potential energy of the field [J]; ``torque = -gradient`` for conservative fields."""
 
-    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray | None]:
-        """Torque and stiffness ``K ~ -d tau / dq`` (nv, nv), or None for a non-stiff field."""
-        return self.torque(state, t), None
+    def torque(self, state: RobotState, t: float) -> np.ndarray:
+        """Generalised force of the field, shape (nv,) [N m or N]."""
+        tau = np.zeros(state.model.nv)
+        self.accumulate(state, t, tau)
+        return tau
+
+    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Torque and stiffness ``K ~ -d tau / dq`` (nv, nv)."""
+        nv = state.model.nv
+        tau, stiffness = np.zeros(nv), np.zeros((nv, nv))
+        self.accumulate(state, t, tau, stiffness)
+        return tau, stiffness
 
     def margin(self, state: RobotState) -> float | None:
         """Signed distance to the field's constraint (negative = violated), or None."""

@@ -14,6 +14,7 @@ pelvis, ``tau = J_c^T F_c``, which is not the gradient of U) or at the CoM itsel
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -72,7 +73,16 @@ class ComField(Field):
     def _set_support(self, support: Support) -> None:
         self.support = support
         self.delta = support.width / self.sharpness
-        self._rows = list(support.axes)
+        self._inv_delta = 1.0 / self.delta
+        axes = list(support.axes)
+        contiguous = axes == list(range(axes[0], axes[0] + len(axes)))
+        self._rows = slice(axes[0], axes[-1] + 1) if contiguous else np.array(axes)
+        self._normals_t = np.ascontiguousarray(support.normals.T)
+        self._offsets = support.offsets
+        self._interval = None
+        if support.dim == 1:
+            lo, hi = float(support.vertices[0, 0]), float(support.vertices[1, 0])
+            self._interval = (lo, hi, support.axes[0])
 
     def start(self, state: RobotState, t0: float) -> None:
         """Build the support from the first start state when it was given as a function."""
@@ -82,11 +92,11 @@ class ComField(Field):
     # ------------------------------------------------------------------ field
     def ground_com(self, state: RobotState) -> np.ndarray:
         """CoM in ground coordinates [m]."""
-        return state.com[self._rows]
+        return state.view_com()[self._rows].copy()
 
     def _weights(self, state: RobotState) -> np.ndarray:
-        d = self.support.edge_distances(self.ground_com(state))
-        return np.exp(-d / self.delta)
+        ground = state.view_com()[self._rows]
+        return np.exp((ground @ self._normals_t - self._offsets) * self._inv_delta)
 
     def force(self, state: RobotState) -> np.ndarray:
         """``F_c`` [N] in ground coordinates, pointing into the support."""
@@ -94,27 +104,43 @@ class ComField(Field):
 
     def _application_jacobian(self, state: RobotState) -> np.ndarray:
         if self.frame_id is None:
-            return state.com_jacobian[self._rows]
+            return state.view_com_jacobian()[self._rows]
         return state.frame_jacobian(self.frame_id)[self._rows]
 
-    def torque(self, state: RobotState, t: float) -> np.ndarray:
-        """``J_c^T F_c``, shape (nv,)."""
-        return self._application_jacobian(state).T @ self.force(state)
+    def accumulate(self, state, t, tau, stiffness=None) -> None:
+        """Add ``J_c^T F_c`` and ``J_c^T (K_com / D) sum_i w_i n_i n_i^T J_com``."""
+        if self._interval is not None:  # one ground axis: scalar arithmetic
+            lo, hi, axis = self._interval
+            y = state.data.com[0][axis]
+            w_hi = math.exp((y - hi) * self._inv_delta)
+            w_lo = math.exp((lo - y) * self._inv_delta)
+            row = (
+                state.data.Jcom[axis]
+                if self.frame_id is None
+                else state.frame_jacobian(self.frame_id)[axis]
+            )
+            tau += (self.gain * (w_lo - w_hi)) * row
+            if stiffness is not None:
+                k = self.gain * self._inv_delta * (w_lo + w_hi)
+                stiffness += np.outer(k * row, state.data.Jcom[axis])
+            return
+        w = self._weights(state)
+        normals = self.support.normals
+        jac_app = self._application_jacobian(state)
+        tau += jac_app.T @ (-self.gain * (w @ normals))
+        if stiffness is not None:
+            hess = (self.gain * self._inv_delta) * ((normals.T * w) @ normals)
+            jac_com = state.view_com_jacobian()[self._rows]
+            stiffness += jac_app.T @ (hess @ jac_com)
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_com D sum_i exp(-d_i / D)`` [J]."""
         return float(self.gain * self.delta * self._weights(state).sum())
 
-    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Torque and stiffness ``J_c^T (K_com / D) sum_i w_i n_i n_i^T J_com``."""
-        w = self._weights(state)
-        normals = self.support.normals
-        force = -self.gain * (w @ normals)
-        jac_app = self._application_jacobian(state)
-        jac_com = state.com_jacobian[self._rows]
-        hess = (self.gain / self.delta) * (normals.T * w) @ normals
-        return jac_app.T @ force, jac_app.T @ hess @ jac_com
-
     def margin(self, state: RobotState) -> float | None:
         """Signed distance of the CoM's ground projection to the support boundary [m]."""
+        if self._interval is not None:
+            lo, hi, axis = self._interval
+            y = state.data.com[0][axis]
+            return min(y - lo, hi - y)
         return float(self.support.signed_distance(self.ground_com(state)))

@@ -59,6 +59,7 @@ class FootAnchorField(Field):
         self.stiffness = float(stiffness)
         self.rotational_stiffness = float(rotational_stiffness)
         self.anchors: list[pin.SE3] = []
+        self._gains = np.repeat([self.stiffness, self.rotational_stiffness], 3)
 
     def start(self, state: RobotState, t0: float) -> None:
         """Anchor each frame at its current placement (only the first time)."""
@@ -66,7 +67,7 @@ class FootAnchorField(Field):
             self.anchors = [state.frame_placement(f).copy() for f in self.frame_ids]
 
     def _errors(self, state: RobotState, i: int) -> tuple[np.ndarray, np.ndarray]:
-        oMf = state.frame_placement(self.frame_ids[i])
+        oMf = state.data.oMf[self.frame_ids[i]]
         anchor = self.anchors[i]
         dp = oMf.translation - anchor.translation
         dr = pin.log3(anchor.rotation.T @ oMf.rotation)
@@ -77,12 +78,13 @@ class FootAnchorField(Field):
         dp, dr = self._errors(state, i)
         return np.concatenate([-self.stiffness * dp, -self.rotational_stiffness * dr])
 
-    def torque(self, state: RobotState, t: float) -> np.ndarray:
-        """Sum of ``J_i^T w_i`` over the held frames, shape (nv,)."""
-        tau = np.zeros(state.model.nv)
+    def accumulate(self, state, t, tau, stiffness=None) -> None:
+        """Add ``sum J_i^T w_i`` and the Gauss-Newton stiffness ``sum J_i^T diag(K_p, K_r) J_i``."""
         for i, fid in enumerate(self.frame_ids):
-            tau += state.frame_jacobian(fid).T @ self.wrench(state, i)
-        return tau
+            jac = state.frame_jacobian(fid)
+            tau += jac.T @ self.wrench(state, i)
+            if stiffness is not None:
+                stiffness += jac.T @ (self._gains[:, None] * jac)
 
     def potential(self, state: RobotState, t: float) -> float:
         """Spring energy [J]."""
@@ -91,18 +93,6 @@ class FootAnchorField(Field):
             dp, dr = self._errors(state, i)
             total += 0.5 * (self.stiffness * dp @ dp + self.rotational_stiffness * dr @ dr)
         return float(total)
-
-    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Torque and Gauss-Newton stiffness ``sum J^T diag(K_p, K_r) J``."""
-        nv = state.model.nv
-        tau = np.zeros(nv)
-        stiff = np.zeros((nv, nv))
-        gains = np.repeat([self.stiffness, self.rotational_stiffness], 3)
-        for i, fid in enumerate(self.frame_ids):
-            jac = state.frame_jacobian(fid)
-            tau += jac.T @ self.wrench(state, i)
-            stiff += jac.T @ (gains[:, None] * jac)
-        return tau, stiff
 
     def drift(self, state: RobotState) -> float:
         """Largest distance of a held frame from its anchor [m]."""

@@ -77,6 +77,10 @@ class FocalField(Field):
         self.stiffness = float(stiffness)
         self.max_force = None if max_force is None else float(max_force)
         self._e_sat = np.inf if max_force is None else self.max_force / self.stiffness
+        self._e_sat2 = self._e_sat**2
+        axes = list(self.axes)
+        contiguous = axes == list(range(axes[0], axes[0] + len(axes)))
+        self._rows = slice(axes[0], axes[-1] + 1) if contiguous else np.array(axes)
         self.duration = float(duration)
         self._goal = None if goal is None else np.asarray(goal, float).copy()
         self._offset = None if offset is None else np.asarray(offset, float).copy()
@@ -89,47 +93,43 @@ class FocalField(Field):
 
     def position(self, state: RobotState) -> np.ndarray:
         """Position of the frame along the task axes [m]."""
-        return state.frame_position(self.frame_id)[list(self.axes)]
+        return state.view_translation(self.frame_id)[self._rows].copy()
 
     def start(self, state: RobotState, t0: float) -> None:
         """Start the moving target at the frame's current position.
 
         The goal is fixed in the world the first time (``offset`` is relative to that position);
-        a later call (after relaxing the start posture) only moves the moving target's start.
+        a later call only moves the moving target's start.
         """
-        p0 = self.position(state).copy()
+        p0 = self.position(state)
         if self._goal is None:
             self._goal = p0 + self._offset
         self.target = MovingTarget(p0, self._goal, t0, self.duration)
 
-    def _jacobian(self, state: RobotState) -> np.ndarray:
-        return state.frame_jacobian(self.frame_id)[list(self.axes)]
-
-    def _error(self, state: RobotState, t: float) -> tuple[np.ndarray, float]:
-        err = self.target.position(t) - self.position(state)
-        return err, float(np.sqrt(err @ err))
+    def _gain(self, err: np.ndarray) -> float:
+        norm2 = float(err @ err)
+        if norm2 <= self._e_sat2:
+            return self.stiffness
+        return self.max_force / np.sqrt(norm2)
 
     def force(self, state: RobotState, t: float) -> np.ndarray:
         """``F_e = K_e (p_mt - p_e)`` [N] along the task axes, saturated at ``max_force``."""
-        err, norm = self._error(state, t)
-        if norm <= self._e_sat:
-            return self.stiffness * err
-        return (self.max_force / norm) * err
+        err = self.target.position(t) - state.view_translation(self.frame_id)[self._rows]
+        return self._gain(err) * err
 
-    def torque(self, state: RobotState, t: float) -> np.ndarray:
-        """``J_e^T F_e``, shape (nv,)."""
-        return self._jacobian(state).T @ self.force(state, t)
+    def accumulate(self, state, t, tau, stiffness=None) -> None:
+        """Add ``J_e^T F_e`` and the Gauss-Newton stiffness ``k J_e^T J_e`` (``k = |F| / |e|``)."""
+        jac = state.frame_jacobian(self.frame_id)[self._rows]
+        err = self.target.position(t) - state.view_translation(self.frame_id)[self._rows]
+        gain = self._gain(err)
+        tau += jac.T @ (gain * err)
+        if stiffness is not None:
+            stiffness += gain * (jac.T @ jac)
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_e |e|^2 / 2`` [J], continued linearly beyond the saturation."""
-        _, norm = self._error(state, t)
+        err = self.target.position(t) - self.position(state)
+        norm = float(np.sqrt(err @ err))
         if norm <= self._e_sat:
             return 0.5 * self.stiffness * norm**2
         return self.max_force * (norm - 0.5 * self._e_sat)
-
-    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Torque and Gauss-Newton stiffness ``k J_e^T J_e`` (``k = |F| / |e|``)."""
-        jac = self._jacobian(state)
-        err, norm = self._error(state, t)
-        gain = self.stiffness if norm <= self._e_sat else self.max_force / norm
-        return jac.T @ (gain * err), gain * (jac.T @ jac)

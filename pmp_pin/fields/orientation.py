@@ -83,18 +83,15 @@ class OrientationField(Field):
         e = pin.log3(r_mt.T @ state.frame_rotation(self.frame_id))
         return -self.stiffness * (r_mt @ e), e
 
-    def torque(self, state: RobotState, t: float) -> np.ndarray:
-        """``J_w^T M``, shape (nv,)."""
+    def accumulate(self, state, t, tau, stiffness=None) -> None:
+        """Add ``J_w^T M`` and the Gauss-Newton stiffness ``K_r J_w^T J_w``."""
+        jac = state.frame_jacobian(self.frame_id)[3:]
         moment, _ = self._moment(state, t)
-        return state.frame_jacobian(self.frame_id)[3:].T @ moment
+        tau += jac.T @ moment
+        if stiffness is not None:
+            stiffness += self.stiffness * (jac.T @ jac)
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_r |e|^2 / 2`` [J]."""
         _, e = self._moment(state, t)
         return 0.5 * self.stiffness * float(e @ e)
-
-    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Torque and Gauss-Newton stiffness ``K_r J_w^T J_w``."""
-        jac = state.frame_jacobian(self.frame_id)[3:]
-        moment, _ = self._moment(state, t)
-        return jac.T @ moment, self.stiffness * (jac.T @ jac)

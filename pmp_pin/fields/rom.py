@@ -53,37 +53,43 @@ class RomField(Field):
         self.ranges = joint_ranges(robot, joints)
         self.nv = robot.nv
         self.delta = self.ranges.width / self.sharpness
+        self._iq = _as_slice(self.ranges.idx_q)
+        self._iv = _as_slice(self.ranges.idx_v)
+        self._diag = self.ranges.idx_v * (robot.nv + 1)  # flat indices of the diagonal entries
+        self._mid = 0.5 * (self.ranges.lower + self.ranges.upper)
+        self._inv_delta = 1.0 / self.delta
+        self._scale = np.exp(-0.5 * self.sharpness)
+        self._gain_scale = self.gain * self._scale
+        self._stiffness_scale = self.gain * self._scale * self._inv_delta
 
     def _exponentials(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
-        q = state.q[self.ranges.idx_q]
-        upper = np.exp((q - self.ranges.upper) / self.delta)
-        lower = np.exp((self.ranges.lower - q) / self.delta)
-        return upper, lower
+        # One exponential per joint: with a = (q - mid) / D and h = k / 2,
+        # exp((q - q_max) / D) = e^-h e^a and exp((q_min - q) / D) = e^-h / e^a.
+        e = np.exp((state.q[self._iq] - self._mid) * self._inv_delta)
+        return self._scale * e, self._scale / e
 
-    def torque(self, state: RobotState, t: float) -> np.ndarray:
-        """Wall torques on the limited joints, zero elsewhere, shape (nv,)."""
-        upper, lower = self._exponentials(state)
-        tau = np.zeros(self.nv)
-        tau[self.ranges.idx_v] = -self.gain * (upper - lower)
-        return tau
+    def accumulate(self, state, t, tau, stiffness=None) -> None:
+        """Add the wall torques and their exact diagonal stiffness ``K_rom (e_up + e_low) / D_i``."""
+        e = np.exp((state.q[self._iq] - self._mid) * self._inv_delta)
+        inv = 1.0 / e
+        tau[self._iv] -= self._gain_scale * (e - inv)
+        if stiffness is not None:
+            stiffness.flat[self._diag] += self._stiffness_scale * (e + inv)
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_rom sum D_i (e_upper + e_lower)`` [J]."""
         upper, lower = self._exponentials(state)
         return float(self.gain * np.sum(self.delta * (upper + lower)))
 
-    def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Torque and the exact diagonal stiffness ``K_rom (e_upper + e_lower) / D_i``."""
-        upper, lower = self._exponentials(state)
-        tau = np.zeros(self.nv)
-        tau[self.ranges.idx_v] = -self.gain * (upper - lower)
-        stiffness = np.zeros((self.nv, self.nv))
-        iv = self.ranges.idx_v
-        stiffness[iv, iv] = self.gain * (upper + lower) / self.delta
-        return tau, stiffness
-
     def margin(self, state: RobotState) -> float | None:
         """Smallest distance of a joint to its nearer limit [rad or m]."""
         if not len(self.ranges.names):
             return None
         return float(self.ranges.margins(state.q).min())
+
+
+def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
+    """A slice for consecutive indices (a view instead of a copy), else the index array."""
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
