@@ -19,9 +19,22 @@ class Interrupted(Exception):
     """SIGINT or SIGTERM arrived."""
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line, like every other bad input."""
+
+    def error(self, message: str):
+        """Print ``pmp-pin: error: <message>`` and exit 2 (argparse prints the usage too)."""
+        print(f"pmp-pin: error: {_one_line(message)} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``pmp-pin``."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="pmp-pin",
         description="Passive Motion Paradigm whole-body reaching on Pinocchio.",
     )
@@ -59,19 +72,25 @@ def _on_signal(signum, frame):  # pragma: no cover - exercised by subprocess tes
 
 
 def _error(message: str) -> int:
-    print(f"pmp-pin: error: {message}", file=sys.stderr)
+    print(f"pmp-pin: error: {_one_line(message)}", file=sys.stderr)
     return 2
 
 
 def cmd_run(args) -> int:
     """``pmp-pin run``."""
     from .config import load_config
+    from .errors import ConfigError
     from .output import write_run
     from .runner import run
 
     config = load_config(args.config, args.set)
-    result = run(config, progress=not args.quiet)
     out = args.out or Path("runs") / config.name
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"{out} exists and is not a folder", key="--out", file=config.file_label)
+    try:
+        result = run(config, progress=not args.quiet)
+    except PmpError as exc:  # planning errors (divergence, start posture) name the config
+        raise exc.at(file=config.file_label) from None
     folder = write_run(result, out, html=not args.no_html, plots=not args.no_plots)
     if not args.quiet:
         print(_report(result, folder))
@@ -100,18 +119,33 @@ def _report(result, folder: Path) -> str:
 
 
 def cmd_validate(args) -> int:
-    """``pmp-pin validate``: the config and its robot, fields and support."""
+    """``pmp-pin validate``: the config, its robot, fields and support, and the start posture.
+
+    Everything ``run`` checks before it plans is checked here, so a config that validates fails
+    a run only by diverging.
+    """
     from .config import load_config
+    from .runner import compliance_groups
     from .scenario import build_scenario, load_robot
+    from .simulate import check_start
 
     config = load_config(args.config, args.set)
     configs = [config.variant(n) for n in config.variant_names] or [config]
     robot = None
     for sub in configs:
-        robot = (
-            robot if robot is not None and sub.spec.robot == config.spec.robot else load_robot(sub)
-        )
-        scenario = build_scenario(sub, robot)
+        try:
+            robot = (
+                robot
+                if robot is not None and sub.spec.robot == config.spec.robot
+                else load_robot(sub)
+            )
+            scenario = build_scenario(sub, robot)
+            scenario.composer.start(scenario.robot.q0)
+            check_start(scenario.composer, scenario.robot.q0)
+            if sub.spec.adaptation is not None:
+                compliance_groups(scenario)
+        except PmpError as exc:
+            raise exc.at(file=sub.file_label) from None
         print(f"{sub.name}: ok ({scenario.robot.describe()})")
     return 0
 
@@ -158,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except Exception as exc:  # an internal error: say so, briefly, with a pointer to debug
         print(
-            f"pmp-pin: internal error: {type(exc).__name__}: {exc} "
+            f"pmp-pin: internal error: {type(exc).__name__}: {_one_line(exc)} "
             "(set PMP_PIN_DEBUG=1 for a traceback)",
             file=sys.stderr,
         )

@@ -17,13 +17,38 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from .errors import ConfigError, suggestion
 
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+
+class _AtKey(ValueError):
+    """A model validator's error about one of the model's keys (``key``), not the whole section."""
+
+    def __init__(self, key: str, message: str):
+        super().__init__(message)
+        self.key = key
+
+
+def _not_bool(value: Any) -> Any:
+    """Refuse YAML booleans where a number is expected (pydantic would read ``true`` as 1)."""
+    if isinstance(value, bool):
+        raise ValueError(f"must be a number, got {_yaml_scalar(value)}")
+    return value
+
+
+_Number = BeforeValidator(_not_bool)
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False), _Number]
+NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False), _Number]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False), _Number]
 Axis = Literal["x", "y", "z"]
 
 
@@ -50,10 +75,17 @@ class RobotSpec(_Spec):
         if (self.urdf is None) == (self.example_robot_data is None):
             raise ValueError("give exactly one of 'urdf' and 'example_robot_data'")
         if self.srdf is not None and self.urdf is None:
-            raise ValueError("'srdf' goes with 'urdf' (example-robot-data models bring theirs)")
-        if len(set(self.task_axes)) != len(self.task_axes) or not self.task_axes:
-            raise ValueError(f"task_axes must be distinct axes, got {self.task_axes}")
+            raise _AtKey("srdf", "'srdf' goes with 'urdf' (example-robot-data models bring theirs)")
         return self
+
+    @field_validator("task_axes")
+    @classmethod
+    def _distinct_axes(cls, value: list[str]) -> list[str]:
+        if not value:
+            raise ValueError("needs at least one axis of x, y, z, got []")
+        if len(set(value)) != len(value):
+            raise ValueError(f"must be distinct axes of x, y, z, got {value}")
+        return value
 
 
 class SupportSpec(_Spec):
@@ -68,16 +100,19 @@ class SupportSpec(_Spec):
     @model_validator(mode="after")
     def _consistent(self):
         if self.com_interval is not None and not self.com_interval[0] < self.com_interval[1]:
-            raise ValueError(
-                f"com_interval must be [lower, upper] with lower < upper, "
-                f"got {list(self.com_interval)}"
+            raise _AtKey(
+                "com_interval",
+                f"must be [lower, upper] with lower < upper, got {list(self.com_interval)}",
             )
         if self.foot_polygon is not None and len(self.foot_polygon) < 3:
-            raise ValueError("foot_polygon needs at least 3 points")
+            raise _AtKey(
+                "foot_polygon",
+                f"needs at least 3 points [x, y], got {len(self.foot_polygon)}",
+            )
         if self.foot_polygon is not None and not self.feet:
-            raise ValueError("foot_polygon needs 'feet' (the frames it is given in)")
+            raise _AtKey("foot_polygon", "needs 'feet' (the frames it is given in)")
         if len(set(self.feet)) != len(self.feet):
-            raise ValueError(f"feet must be distinct frames, got {self.feet}")
+            raise _AtKey("feet", f"must be distinct frames, got {self.feet}")
         return self
 
 
@@ -188,7 +223,7 @@ class VariantSpec(BaseModel):
     def _safe(cls, value: str) -> str:
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", value) or value in (".", ".."):
             raise ValueError(
-                f"variant name must be letters, digits, '_', '-' or '.', got {value!r}"
+                f"must be letters, digits, '_', '-' or '.' (it names a folder), got {value!r}"
             )
         return value
 
@@ -211,8 +246,22 @@ class RunSpec(_Spec):
     @field_validator("name")
     @classmethod
     def _safe_name(cls, value: str | None) -> str | None:
-        if value is not None and not re.fullmatch(r"[A-Za-z0-9_.-]+", value):
-            raise ValueError(f"name must be letters, digits, '_', '-' or '.', got {value!r}")
+        if value is not None and (
+            not re.fullmatch(r"[A-Za-z0-9_.-]+", value) or value in (".", "..")
+        ):
+            raise ValueError(
+                f"must be letters, digits, '_', '-' or '.' (it names a folder), got {value!r}"
+            )
+        return value
+
+    @field_validator("base_compliance")
+    @classmethod
+    def _base_size(cls, value):
+        if isinstance(value, list) and len(value) != 6:
+            raise ValueError(
+                "needs one value or 6 (base translation x y z, rotation x y z), "
+                f"got {len(value)}: {value}"
+            )
         return value
 
     @field_validator("variants")
@@ -224,7 +273,7 @@ class RunSpec(_Spec):
             if dup:
                 raise ValueError(f"variant names must be unique, repeated: {', '.join(dup)}")
             if not value:
-                raise ValueError("variants is empty")
+                raise ValueError("is empty: list at least one variant or remove 'variants'")
         return value
 
 
@@ -326,11 +375,11 @@ def parse_override(text: str) -> tuple[list[str], Any]:
         ConfigError: when there is no ``=`` or the key path is empty.
     """
     if "=" not in text:
-        raise ConfigError(f"--set needs key.path=value, got {text!r}", key="--set")
+        raise ConfigError(f"needs key.path=value, got {text!r}", key="--set")
     key, value = text.split("=", 1)
     parts = [p for p in key.strip().split(".")]
     if not key.strip() or any(not p for p in parts):
-        raise ConfigError(f"--set needs key.path=value, got {text!r}", key="--set")
+        raise ConfigError(f"needs key.path=value, got {text!r}", key="--set")
     try:
         parsed = yaml.safe_load(value) if value.strip() else None
     except yaml.YAMLError as exc:
@@ -382,15 +431,14 @@ def load_config(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"cannot read: {exc}", file=label) from exc
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"YAML syntax error: {_yaml_problem(exc)}", file=label) from exc
+    raw = read_yaml(text, label)
     if raw is None:
-        raise ConfigError("the file is empty", file=label)
+        raise ConfigError("the file is empty (no keys)", key=TOP, file=label)
     if not isinstance(raw, dict):
         raise ConfigError(
-            f"the file must hold a mapping of keys, got a {type(raw).__name__}", file=label
+            f"the file must hold a mapping of keys (robot:, task:, ...), got {_kind(raw)}",
+            key=TOP,
+            file=label,
         )
     try:
         raw = apply_overrides(raw, list(overrides))
@@ -426,7 +474,114 @@ def from_dict(
     return Config(spec=spec, raw=copy.deepcopy(raw), path=path, base_dir=base)
 
 
+# ---------------------------------------------------------------------- YAML
+TOP = "<top>"
+"""Key path of the whole document in messages (an empty file, a list instead of a mapping...)."""
+
+
+def read_yaml(text: str, label: str) -> Any:
+    """Parse YAML safely, refusing duplicate keys, with errors naming the key path.
+
+    ``yaml.safe_load`` keeps the last of two equal keys without a word; a config with ``task:``
+    twice would silently lose the first. The text is first walked as parser events, which locates
+    a syntax error inside the key path it interrupts and finds duplicate keys, then loaded.
+
+    Raises:
+        ConfigError: for a syntax error or a duplicate key, naming the key path and the line.
+    """
+    _walk_events(text, label)
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:  # pragma: no cover - the event walk reports syntax first
+        raise ConfigError(f"YAML error: {_yaml_problem(exc)}", key=TOP, file=label) from exc
+
+
+class _Node:
+    """A mapping or sequence being parsed: its current key or index and the keys seen."""
+
+    def __init__(self, kind: str):
+        self.kind = kind
+        self.key: Any = None
+        self.index = -1
+        self.expect_key = True
+        self.seen: dict[str, int] = {}
+
+
+def _path_of(stack: list[_Node], inner: bool = False) -> str:
+    """The key path of the parser's position; ``inner`` keeps the innermost key/index."""
+    loc: list = []
+    for i, node in enumerate(stack):
+        keep = inner or i < len(stack) - 1  # the innermost key only while its value is parsed
+        if node.kind == "map" and node.key is not None and (keep or not node.expect_key):
+            loc.append(str(node.key))
+        elif node.kind == "seq" and node.index >= 0 and keep:
+            loc.append(node.index)
+    return _key("", tuple(loc)) if loc else TOP
+
+
+def _walk_events(text: str, label: str) -> None:
+    stack: list[_Node] = []
+    node_events = (
+        yaml.ScalarEvent,
+        yaml.AliasEvent,
+        yaml.MappingStartEvent,
+        yaml.SequenceStartEvent,
+    )
+    try:
+        for event in yaml.parse(text, Loader=yaml.SafeLoader):
+            if isinstance(event, node_events) and stack:
+                top = stack[-1]
+                if top.kind == "seq":
+                    top.index += 1
+                elif top.expect_key:
+                    top.expect_key = False
+                    if isinstance(event, yaml.ScalarEvent):
+                        key, line = event.value, event.start_mark.line + 1
+                        top.key = key
+                        if key in top.seen and key != "<<":
+                            raise ConfigError(
+                                f"duplicate key {key!r} (lines {top.seen[key]} and {line}): "
+                                "YAML would keep only the last one",
+                                key=_path_of(stack, inner=True),
+                                file=label,
+                            )
+                        top.seen[key] = line
+                        continue
+                else:
+                    top.expect_key = True
+            if isinstance(event, yaml.MappingStartEvent):
+                stack.append(_Node("map"))
+            elif isinstance(event, yaml.SequenceStartEvent):
+                stack.append(_Node("seq"))
+            elif isinstance(event, yaml.MappingEndEvent | yaml.SequenceEndEvent):
+                stack.pop()
+    except yaml.YAMLError as exc:
+        raise ConfigError(
+            f"YAML syntax error: {_yaml_problem(exc)}", key=_path_of(stack), file=label
+        ) from exc
+
+
 # ---------------------------------------------------------------------- messages
+def _kind(value: Any) -> str:
+    """``a list [1, 2]``: the YAML kind of a value and the value, for messages."""
+    if value is None:
+        return "nothing (null)"
+    kinds = {dict: "a mapping", list: "a list", str: "a string", bool: "a boolean"}
+    kind = next((k for t, k in kinds.items() if isinstance(value, t)), None)
+    if kind is None:
+        kind = "a number" if isinstance(value, int | float) else f"a {type(value).__name__}"
+    return f"{kind} {_show(value)}"
+
+
+def _yaml_scalar(value: Any) -> str:
+    """A value as YAML writes it (``true``, ``null``) for messages."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return _show(value)
+
+
 def _yaml_problem(exc: yaml.YAMLError) -> str:
     mark = getattr(exc, "problem_mark", None)
     problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
@@ -488,30 +643,165 @@ def _model_of(annotation) -> Any:
     return None
 
 
-def _clean_loc(loc: tuple) -> tuple:
-    """Drop pydantic's union-branch labels (``list[...]``, ``dict[...]``) from a location."""
-    return tuple(
-        x for x in loc if not (isinstance(x, str) and ("[" in x or x.startswith("function")))
-    )
+_TYPES = {
+    "float_type": "a number",
+    "float_parsing": "a number",
+    "int_type": "a whole number",
+    "int_parsing": "a whole number",
+    "int_from_float": "a whole number",
+    "bool_type": "true or false",
+    "bool_parsing": "true or false",
+    "string_type": "a string",
+    "list_type": "a list",
+    "tuple_type": "a list",
+    "dict_type": "a mapping (key: value)",
+    "model_type": "a mapping of keys",
+    "model_attributes_type": "a mapping of keys",
+}
+"""What a pydantic type error expected, in YAML words."""
+
+_BOUNDS = {
+    "greater_than": ">",
+    "greater_than_equal": ">=",
+    "less_than": "<",
+    "less_than_equal": "<=",
+}
+
+_UNITS = {
+    "task.duration": " s",
+    "task.settle": " s",
+    "task.load": " kg",
+    "task.tolerance": " m",
+    "task.orientation.stiffness": " N m/rad",
+    "support.margin": " m",
+    "integrator.dt": " s",
+    "integrator.record_dt": " s",
+    "fields.focal.stiffness": " N/m",
+    "fields.focal.max_force": " N",
+    "fields.com.gain": " N",
+    "fields.rom.gain": " N m",
+    "fields.feet.stiffness": " N/m",
+    "fields.feet.rotational_stiffness": " N m/rad",
+}
+"""Units of the bounded keys, for the messages of out-of-range values."""
+
+_SECTION_NEEDS = {
+    ("robot",): "end_effector and one of urdf, example_robot_data",
+    ("task",): "offset or target, and duration",
+}
+"""What the required sections must hold, for the message of an empty or missing one."""
+
+
+def _clean_loc(loc: tuple, raw: Any, missing: bool = False) -> tuple:
+    """The location of an error as keys of the data, without pydantic's union-branch labels.
+
+    A union reports its branches as labels (``list[constrained-float]``, ``constrained-float``)
+    inside the location; only the items that are keys or indices of the data are kept (and the
+    last one of a ``missing`` error, which by definition is not in the data).
+    """
+    out = []
+    node = raw
+    for i, item in enumerate(loc):
+        in_map = isinstance(node, dict) and item in node
+        in_list = isinstance(node, list | tuple) and isinstance(item, int) and item < len(node)
+        if in_map or in_list:
+            node = node[item]
+        elif not (missing and i == len(loc) - 1):
+            continue
+        out.append(item)
+    return tuple(out)
+
+
+def _value_at(raw: Any, loc: tuple) -> Any:
+    node = raw
+    for item in loc:
+        node = node[item]
+    return node
 
 
 def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> ConfigError:
     errors = exc.errors(include_url=False)
-    # Prefer the most specific error (longest location); unions report one error per branch.
-    errors.sort(key=lambda e: (e["type"] != "extra_forbidden", -len(_clean_loc(e["loc"]))))
+    for e in errors:
+        e["clean"] = _clean_loc(e["loc"], raw, missing=e["type"] == "missing")
+    # Prefer unknown keys, then the most specific error (longest location); a union reports
+    # one error per branch.
+    errors.sort(key=lambda e: (e["type"] != "extra_forbidden", -len(e["clean"])))
     err = errors[0]
-    loc = _clean_loc(err["loc"])
-    key = _key(prefix, loc)
+    loc = err["clean"]
     kind = err["type"]
     value = err.get("input")
+    ctx = err.get("ctx") or {}
+    key = _key(prefix, loc)
     if kind == "extra_forbidden":
         name = str(loc[-1])
         known = _known_keys(loc)
         hint = suggestion(name, known) if known else ""
         listing = f"; known keys: {', '.join(known)}" if known and not hint else ""
         return ConfigError(f"unknown key {name!r}{hint}{listing}", key=key, file=label)
+    if kind == "missing" and loc and isinstance(loc[-1], int):  # a fixed-size list too short
+        given = _value_at(raw, loc[:-1])
+        wanted = len(given) + sum(
+            1 for e in errors if e["type"] == "missing" and e["clean"][:-1] == loc[:-1]
+        )
+        return ConfigError(
+            f"needs {wanted} values, got {len(given)}: {_show(given)}",
+            key=_key(prefix, loc[:-1]),
+            file=label,
+        )
     if kind == "missing":
-        return ConfigError("missing required key", key=key, file=label)
+        needs = _SECTION_NEEDS.get(loc)
+        what = f"missing required section (it needs {needs})" if needs else "missing required key"
+        return ConfigError(what, key=key, file=label)
+    if kind in ("too_long", "too_short"):
+        wanted = ctx.get("max_length") if kind == "too_long" else ctx.get("min_length")
+        word = "at most" if kind == "too_long" and "min_length" not in ctx else ""
+        return ConfigError(
+            f"needs {word + ' ' if word else ''}{wanted} values, got {len(value)}: {_show(value)}",
+            key=key,
+            file=label,
+        )
+    if kind in ("model_type", "model_attributes_type") and value is None:
+        needs = _SECTION_NEEDS.get(loc)
+        known = ", ".join(_known_keys((*loc, "?")))
+        return ConfigError(
+            "the section is empty: it needs " + (needs if needs else f"its keys ({known})"),
+            key=key,
+            file=label,
+        )
+    if kind in _TYPES:
+        wanted = [_TYPES[kind]]
+        for e in errors[1:]:  # the other branches of a union at the same key
+            other = _TYPES.get(e["type"])
+            if e["clean"] == loc and other and other not in wanted:
+                wanted.append(other)
+        return ConfigError(
+            f"must be {' or '.join(wanted)}, got {_kind(value)}", key=key, file=label
+        )
+    if kind in _BOUNDS:
+        bound = next(iter(ctx.values()))
+        unit = _UNITS.get(".".join(str(x) for x in loc if not isinstance(x, int)), "")
+        return ConfigError(
+            f"must be {_BOUNDS[kind]} {bound:g}{unit}, got {_show(value)}", key=key, file=label
+        )
+    if kind == "finite_number":
+        return ConfigError(f"must be a finite number, got {_show(value)}", key=key, file=label)
+    if kind == "literal_error":
+        options = re.findall(r"'([^']*)'", str(ctx.get("expected", "")))
+        hint = suggestion(str(value), options) if isinstance(value, str) else ""
+        return ConfigError(
+            f"must be one of {', '.join(options)}, got {_show(value)}{hint}", key=key, file=label
+        )
+    if kind == "invalid_key":  # a YAML key that is a number or null (the key is the input)
+        parent = loc[:-1] if loc and loc[-1] == value else loc
+        return ConfigError(
+            f"keys must be names (strings), got {_yaml_scalar(value)}",
+            key=_key(prefix, (*parent, str(value))),
+            file=label,
+        )
+    if kind == "value_error" and isinstance(ctx.get("error"), _AtKey):
+        return ConfigError(
+            str(ctx["error"]), key=_key(prefix, (*loc, ctx["error"].key)), file=label
+        )
     msg = err["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]

@@ -7,6 +7,7 @@ and the planar body go through the same code.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,7 +15,7 @@ import numpy as np
 from .compliance import compliance_vector
 from .composer import Composer
 from .config import Config, RunSpec
-from .errors import ConfigError, PmpError
+from .errors import ConfigError, PmpError, suggestion
 from .fields import ComField, FocalField, FootAnchorField, RomField
 from .fields.base import Field
 from .integrator import Integrator
@@ -114,16 +115,28 @@ def load_robot(config: Config) -> Robot:
                     **common,
                 )
         except PmpError as exc:
-            raise exc.at(key=_robot_key(str(exc), spec.urdf is not None)) from None
+            raise exc.at(key=_robot_key(exc.message, spec)) from None
     return robot
 
 
-def _robot_key(message: str, from_urdf: bool) -> str:
+def _named(message: str) -> str | None:
+    """The first quoted name of an engine message (``unknown locked joint 'nek'`` -> ``nek``)."""
+    found = re.search(r"'([^']*)'", message)
+    return found.group(1) if found else None
+
+
+def _robot_key(message: str, spec) -> str:
+    """The ``robot.*`` key an engine error while loading the robot comes from."""
+    from_urdf = spec.urdf is not None
     if "unknown frame" in message:
         return "robot.end_effector"
     if "posture joint" in message or "posture of joint" in message:
-        return "robot.posture"
+        name = _named(message)
+        return f"robot.posture.{name}" if name in spec.posture else "robot.posture"
     if "locked joint" in message or "lock the floating base" in message:
+        name = _named(message)
+        if name in spec.locked_joints:
+            return f"robot.locked_joints[{spec.locked_joints.index(name)}]"
         return "robot.locked_joints"
     if "task axis" in message:
         return "robot.task_axes"
@@ -205,7 +218,8 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         if sup.com_frame is not None:
             with _context(config, "support.com_frame"):
                 robot.frame_id(sup.com_frame)
-        support = _support(config, robot, feet)
+        with _context(config, "support"):
+            support = _support(config, robot, feet)
         with _context(config, "fields.com"):
             fields.append(
                 ComField(
@@ -228,6 +242,7 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
                 )
     if robot.floating_base and not (sup and sup.feet):
         notes.append("floating base without support.feet: nothing holds the robot on the ground")
+    _check_compliance(config, robot)
     with _context(config, "compliance"):
         comp = compliance_vector(robot, spec.compliance, base=spec.base_compliance)
     with _context(config, "integrator"):
@@ -252,6 +267,29 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
     )
 
 
+def _check_compliance(config: Config, robot: Robot) -> None:
+    """Names and size of ``compliance`` against the robot's actuated joints, naming the key."""
+    cvec = config.spec.compliance
+    label = config.file_label
+    if isinstance(cvec, dict):
+        names = robot.actuated_joint_names
+        for name in cvec:
+            if name not in names:
+                raise ConfigError(
+                    f"unknown actuated joint {name!r}{suggestion(name, names)}",
+                    key=f"compliance.{name}",
+                    file=label,
+                )
+    elif cvec is not None and len(cvec) != robot.n_actuated:
+        dofs = robot.actuated_dof_names
+        shown = ", ".join(dofs[:8]) + (", ..." if len(dofs) > 8 else "")
+        raise ConfigError(
+            f"needs {robot.n_actuated} values, one per actuated dof ({shown}), got {len(cvec)}",
+            key="compliance",
+            file=label,
+        )
+
+
 def _support(config: Config, robot: Robot, feet: list[str]):
     """The support region: an interval (planar) or the feet's polygon (built at the start)."""
     sup = config.spec.support
@@ -259,6 +297,13 @@ def _support(config: Config, robot: Robot, feet: list[str]):
     if sup.com_interval is not None:
         axis = robot.task_axes[0]
         lo, hi = sup.com_interval
+        if lo + sup.margin >= hi - sup.margin:
+            raise ConfigError(
+                f"{sup.margin:g} m on both sides of com_interval [{lo:g}, {hi:g}] "
+                "leaves no support; use a margin below half the interval",
+                key="support.margin",
+                file=label,
+            )
         return Support.interval(axis, lo + sup.margin, hi - sup.margin)
     if not feet:
         raise ConfigError(

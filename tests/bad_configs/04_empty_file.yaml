@@ -1,0 +1,2 @@
+# expect: <top>: the file is empty
+# (nothing else: a config needs robot: and task:)

@@ -1,0 +1,8 @@
+# expect: task: missing required section (it needs offset or target, and duration)
+robot:
+  urdf: ../../urdf/planar7.urdf
+  end_effector: hand_tip
+  task_axes: [y, z]
+  posture: {ankle: 84, knee: 15, hip: -5, lumbar: -5, shoulder: -110, elbow: 80, wrist: 0}
+support:
+  com_interval: [-0.05, 0.25]

@@ -1,0 +1,7 @@
+# expect: robot: the section is empty: it needs end_effector and one of urdf, example_robot_data
+robot:
+support:
+  com_interval: [-0.05, 0.25]
+task:
+  offset: [0.1, -0.1]
+  duration: 0.5

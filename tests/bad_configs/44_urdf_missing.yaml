@@ -1,0 +1,10 @@
+# expect: robot.urdf: URDF file not found:
+# also: no_such_robot.urdf
+robot:
+  urdf: urdf/no_such_robot.urdf
+  end_effector: hand_tip
+  task_axes: [y, z]
+  posture: {ankle: 84, knee: 15, hip: -5, lumbar: -5, shoulder: -110, elbow: 80, wrist: 0}
+task:
+  offset: [0.1, -0.1]
+  duration: 0.5

@@ -1,0 +1,9 @@
+# expect: robot.urdf: negative_mass.urdf: link 'arm': mass must be > 0 kg, got -1.5
+robot:
+  urdf: urdf/negative_mass.urdf
+  end_effector: hand_tip
+  task_axes: [y, z]
+  posture: {ankle: 84, knee: 15, hip: -5, lumbar: -5, shoulder: -110, elbow: 80, wrist: 0}
+task:
+  offset: [0.1, -0.1]
+  duration: 0.5

@@ -1,0 +1,14 @@
+# expect: variants[1].task.duration: must be > 0 s, got -0.5
+robot:
+  urdf: ../../urdf/planar7.urdf
+  end_effector: hand_tip
+  task_axes: [y, z]
+  posture: {ankle: 84, knee: 15, hip: -5, lumbar: -5, shoulder: -110, elbow: 80, wrist: 0}
+support:
+  com_interval: [-0.05, 0.25]
+task:
+  offset: [0.1, -0.1]
+  duration: 0.5
+variants:
+  - {name: fast, task: {duration: 0.3}}
+  - {name: broken, task: {duration: -0.5}}

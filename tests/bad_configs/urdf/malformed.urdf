@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<!-- Two links and a joint: the <robot> element is never closed. -->
+<robot name="malformed">
+  <link name="base">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+    </inertial>
+  </link>
+  <link name="arm">
+    <inertial>
+      <mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+    </inertial>
+  </link>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/>
+    <child link="arm"/>
+    <axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="100" velocity="1"/>
+  </joint>
