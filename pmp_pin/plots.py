@@ -1,6 +1,959 @@
-"""Figures of a run (placeholder until the figure module lands)."""
+"""Figures of a run, after the panels of Morasso (2025), Figs. 3-6.
+
+:func:`write_figures` writes PNG files (Agg, no pyplot state, no timestamps: the same run gives the
+same bytes) into a run's ``figures/`` folder:
+
+``posture.png``
+    Stick figures of the initial (grey) and final (black) postures, the hand path (blue), the moving
+    target (dashed), the CoM and its ground projection (green) over the support. One panel per plan
+    (default and adapted Cvec when the compliance was adapted). A planar body is drawn in its task
+    plane; a 3D robot as its kinematic tree projected on the sagittal (x-z) and frontal (y-z) planes,
+    plus a top view (x-y) with the support polygon and the CoM path.
+``torques.png``
+    Joint torques ``Q_i(t)`` [N m] by inverse dynamics, per plan, with ``Q_peak`` marked; the lower row
+    is the dynamic part ``Q - g(q)`` (what the motion adds to holding the posture).
+``joints.png``
+    Joint angles [deg] against time, default Cvec in blue and adapted in red, one panel per joint.
+``speed.png``
+    Hand speed [m/s] with the minimum-jerk bell (peak ``1.875 d / T`` at ``T / 2``), and the hand's
+    distance from the straight start-target segment [mm].
+``cvec.png`` (adaptation only)
+    ``Cvec`` per adapted group before (blue) and after (red) adaptation, log scale, largest = 1.
+``qpeak.png`` (adaptation only)
+    ``Q_peak`` per accepted adaptation step, and the final error of each step against the tolerance.
+
+A suite (a result with ``variants``) gets comparison figures instead (:func:`write_suite_figures`):
+postures and torques of every variant side by side, the adapted Cvec of each variant, and Q_peak
+before / after with its static and dynamic parts.
+
+Robots with many joints (Talos: ~30 actuated) keep readable legends: the :data:`MAX_LINES` joints
+with the largest peak torque are drawn in colour, the others in thin grey.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+DEFAULT_COLOR = "tab:blue"
+"""Colour of the plan with the config's (default) Cvec."""
+ADAPTED_COLOR = "tab:red"
+"""Colour of the plan with the adapted Cvec."""
+HAND_COLOR = "tab:blue"
+COM_COLOR = "tab:green"
+TARGET_COLOR = "0.25"
+SUPPORT_COLOR = "0.55"
+INITIAL_POSTURE_COLOR = "0.65"
+FINAL_POSTURE_COLOR = "0.05"
+MAX_LINES = 10
+"""Most joints drawn in colour in one panel; the others are thin grey lines."""
+MAX_JOINT_PANELS = 30
+"""Most joints given a panel of their own in ``joints.png`` (those that move most)."""
+MIN_ANGLE_SPAN_DEG = 5.0
+"""[deg] smallest y range of a joint-angle panel."""
+MIN_POSITION_SPAN_M = 0.02
+"""[m] smallest y range of a prismatic-joint panel."""
+PEAK_SPEED_FACTOR = 1.875
+"""Peak of the minimum-jerk speed profile in units of ``d / T``."""
+DPI = 110
+AXIS_NAMES = ("x", "y", "z")
+
+_STYLE = {
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "svg.hashsalt": "pmp_pin",
+}
 
 
-def write_figures(result, folder):
-    """Write the run's figures into ``folder``."""
+@dataclass(frozen=True)
+class _Curve:
+    """One plan to draw: its label, colour and data."""
+
+    label: str
+    color: str
+    plan: object
+
+
+# ---------------------------------------------------------------------------------- entry points
+def write_figures(result, folder: Path) -> list[Path]:
+    """Write the figures of a run (or, for a suite, the comparison figures) into ``folder``.
+
+    Args:
+        result: A :class:`pmp_pin.runner.RunResult`.
+        folder: Output folder (created).
+
+    Returns:
+        The PNG files written, in a fixed order.
+    """
+    folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    if result.variants:
+        return write_suite_figures(result, folder)
+    import matplotlib
+
+    with matplotlib.rc_context(_STYLE):
+        written = [
+            _save(posture_figure(result), folder / "posture.png"),
+            _save(torques_figure(result), folder / "torques.png"),
+            _save(joints_figure(result), folder / "joints.png"),
+            _save(speed_figure(result), folder / "speed.png"),
+        ]
+        if result.adaptation is not None:
+            written.append(_save(cvec_figure(result), folder / "cvec.png"))
+            written.append(_save(qpeak_figure(result), folder / "qpeak.png"))
+    return written
+
+
+def write_suite_figures(result, folder: Path) -> list[Path]:
+    """Write the figures comparing the variants of a suite into ``folder``.
+
+    ``postures.png`` and ``torques.png`` hold one row per variant (default and adapted Cvec side by
+    side); ``cvec.png`` the adapted Cvec of every variant; ``qpeak.png`` Q_peak before and after, and
+    the static and dynamic parts of each plan's peak.
+
+    Args:
+        result: A :class:`pmp_pin.runner.RunResult` with ``variants``.
+        folder: Output folder (created).
+
+    Returns:
+        The PNG files written.
+    """
+    import matplotlib
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    variants = {name: r for name, r in result.variants.items() if r.plan is not None}
+    if not variants:
+        return []
+    with matplotlib.rc_context(_STYLE):
+        written = [_save(suite_posture_figure(variants), folder / "postures.png")]
+        written.append(_save(suite_torques_figure(variants), folder / "torques.png"))
+        if any(r.adaptation is not None for r in variants.values()):
+            written.append(_save(suite_cvec_figure(variants), folder / "cvec.png"))
+        written.append(_save(suite_qpeak_figure(variants), folder / "qpeak.png"))
+    return written
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    FigureCanvasAgg(fig)
+    fig.savefig(path, dpi=DPI, metadata={"Software": None})
+    return path
+
+
+# ---------------------------------------------------------------------------------- helpers
+def _curves(result) -> list[_Curve]:
+    """The plans of a run: the config's Cvec, then the adapted one when adaptation ran."""
+    if result.initial is None:
+        return [_Curve(_cvec_label(result, result.plan), DEFAULT_COLOR, result.plan)]
+    return [
+        _Curve(_cvec_label(result, result.initial), DEFAULT_COLOR, result.initial),
+        _Curve("adapted Cvec", ADAPTED_COLOR, result.plan),
+    ]
+
+
+def _cvec_label(result, plan) -> str:
+    act = result.scenario.robot.actuated_v_idx
+    c = np.asarray(plan.compliance)[act]
+    return "default Cvec (uniform)" if np.allclose(c, c[0]) else "Cvec of the config"
+
+
+def _is_planar(robot) -> bool:
+    """Drawn in one plane: a fixed-base robot with a two-axis task."""
+    return not robot.floating_base and len(robot.task_axes) == 2
+
+
+def _axis_label(axis: int, robot=None) -> str:
+    name = AXIS_NAMES[axis]
+    if robot is not None and _is_planar(robot):
+        hint = {2: "up"}.get(axis)
+        if hint is None and axis == robot.task_axes[0] and robot.task_axes[1] == 2:
+            hint = "forward"
+        if hint:
+            return f"{name} ({hint}) [m]"
+    return f"{name} [m]"
+
+
+def _time(plan) -> np.ndarray:
+    t = np.asarray(plan.trajectory.t, dtype=float)
+    return t - t[0]
+
+
+def _duration(result) -> float:
+    return float(result.scenario.duration)
+
+
+def _ground_height(robot, scenario, q0: np.ndarray) -> float:
+    """Height of the ground [m]: the lowest held foot at the start, else the world origin."""
+    if robot.floating_base and scenario.feet:
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q0)
+        return float(min(data.oMf[robot.frame_id(f)].translation[2] for f in scenario.feet))
+    return 0.0
+
+
+class _Skeleton:
+    """Joint positions of a configuration: segments from each joint to its parent, and the tips."""
+
+    def __init__(self, robot, scenario):
+        self.robot = robot
+        self.model = robot.model
+        self.data = self.model.createData()
+        self.tips = [robot.ee_frame_id] + [robot.frame_id(f) for f in (scenario.feet or [])]
+
+    def segments(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """World segments ``(a, b)`` [m] of the kinematic tree at ``q``."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        segs = []
+        for j in range(1, model.njoints):
+            parent = model.parents[j]
+            if parent == 0 and self.robot.floating_base:
+                continue
+            segs.append((data.oMi[parent].translation.copy(), data.oMi[j].translation.copy()))
+        for f in self.tips:
+            frame = model.frames[f]
+            segs.append(
+                (data.oMi[frame.parentJoint].translation.copy(), data.oMf[f].translation.copy())
+            )
+        return segs
+
+    def joints(self, q: np.ndarray) -> np.ndarray:
+        """World positions of the joints [m], shape (njoints - 1, 3) (call after ``segments``)."""
+        return np.array([self.data.oMi[j].translation for j in range(1, self.model.njoints)])
+
+    def frame_path(self, qs: np.ndarray, frame: int) -> np.ndarray:
+        """World positions of a frame along a trajectory [m], shape (N, 3)."""
+        out = np.empty((len(qs), 3))
+        for i, q in enumerate(qs):
+            pin.framesForwardKinematics(self.model, self.data, q)
+            out[i] = self.data.oMf[frame].translation
+        return out
+
+
+def _target_path(robot, plan, hand: np.ndarray) -> np.ndarray:
+    """World positions of the moving target [m], shape (N, 3); non-task axes follow the hand."""
+    out = hand.copy()
+    out[:, list(robot.task_axes)] = plan.trajectory.p_target
+    return out
+
+
+def _goal_world(robot, plan, hand: np.ndarray) -> np.ndarray:
+    goal = hand[-1].copy()
+    goal[list(robot.task_axes)] = plan.trajectory.goal
+    return goal
+
+
+def _mm(value) -> str:
+    return "-" if value is None else f"{1000 * value:.3g} mm"
+
+
+def _plan_summary(plan) -> str:
+    m = plan.metrics
+    tq = plan.torques
+    lines = [
+        f"Q_peak {tq.q_peak:.0f} N m ({tq.peak_joint})",
+        f"final error {_mm(m.get('final_error_m'))}",
+        f"path deviation {_mm(m.get('path_max_deviation_m'))}",
+    ]
+    if m.get("com_min_margin_m") is not None:
+        lines.append(f"CoM margin {_mm(m['com_min_margin_m'])}")
+    return "\n".join(lines)
+
+
+def _info_box(ax, text: str, loc: str = "upper left") -> None:
+    x, ha = (0.02, "left") if "left" in loc else (0.98, "right")
+    y, va = (0.98, "top") if "upper" in loc else (0.02, "bottom")
+    ax.text(
+        x,
+        y,
+        text,
+        transform=ax.transAxes,
+        ha=ha,
+        va=va,
+        fontsize=8,
+        bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.85, "edgecolor": "0.7"},
+    )
+
+
+# ---------------------------------------------------------------------------------- posture
+def posture_figure(result) -> Figure:
+    """Initial and final postures, hand path, moving target and CoM (``posture.png``)."""
+    robot = result.scenario.robot
+    curves = _curves(result)
+    if _is_planar(robot):
+        (x0, x1), (y0, y1) = _planar_bounds([(result, c) for c in curves])
+        width = float(np.clip(5.6 * (x1 - x0) / (y1 - y0), 3.0, 8.0))
+        fig = Figure(figsize=(width * len(curves) + 1.0, 7.0), layout="constrained")
+        axes = fig.subplots(1, len(curves), sharex=True, sharey=True, squeeze=False)[0]
+        for ax, curve in zip(axes, curves, strict=True):
+            _planar_panel(ax, result, curve)
+        axes[0].set_xlim(x0, x1)
+        axes[0].set_ylim(y0, y1)
+        _shared_legend(fig, axes, ncol=4)
+        fig.suptitle(f"{result.name}: postures, hand path and CoM")
+        return fig
+    fig = Figure(figsize=(14, 4.9 * len(curves) + 0.7), layout="constrained")
+    axes = fig.subplots(len(curves), 3, squeeze=False)
+    for row, curve in zip(axes, curves, strict=True):
+        _tree_panels(row, result, curve)
+    _shared_legend(fig, axes, ncol=5)
+    fig.suptitle(f"{result.name}: postures (kinematic tree), hand path and CoM")
+    return fig
+
+
+def _shared_legend(fig: Figure, axes, ncol: int) -> None:
+    """One legend below the figure with every label of ``axes`` once."""
+    seen: dict = {}
+    for ax in np.ravel(axes):
+        handles, labels = ax.get_legend_handles_labels()
+        for handle, label in zip(handles, labels, strict=True):
+            seen.setdefault(label, handle)
+    fig.legend(seen.values(), seen.keys(), loc="outside lower center", ncol=ncol, frameon=False)
+
+
+def _planar_bounds(items) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Axis limits [m] holding every posture, path and the support of planar panels."""
+    pts = []
+    for result, curve in items:
+        robot, scenario = result.scenario.robot, result.scenario
+        h, v = robot.task_axes
+        skel = _Skeleton(robot, scenario)
+        qs = curve.plan.trajectory.q
+        for q in (qs[0], qs[-1]):
+            for a, b in skel.segments(q):
+                pts += [a[[h, v]], b[[h, v]]]
+        pts += list(skel.frame_path(qs, robot.ee_frame_id)[:, [h, v]])
+        pts += list(curve.plan.trajectory.com[:, [h, v]])
+        support = scenario.support
+        if support is not None and support.dim == 1:
+            pts += [np.array([float(x), 0.0]) for x in support.vertices[:, 0]]
+    pts = np.array(pts)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pad = 0.08 * float(np.max(hi - lo))
+    lo, hi = lo - pad, hi + pad
+    lo[1] = min(lo[1], -0.12)
+    hi[0] += 0.1 * float(np.max(hi - lo))  # room for the summary box at the lower right
+    return (float(lo[0]), float(hi[0])), (float(lo[1]), float(hi[1]))
+
+
+def _planar_panel(ax, result, curve: _Curve, *, title: str | None = None, info=True) -> None:
+    robot, scenario = result.scenario.robot, result.scenario
+    plan = curve.plan
+    h, v = robot.task_axes
+    skel = _Skeleton(robot, scenario)
+    qs = plan.trajectory.q
+    for q, color, label, lw in (
+        (qs[0], INITIAL_POSTURE_COLOR, "initial posture", 2.2),
+        (qs[-1], FINAL_POSTURE_COLOR, "final posture", 2.2),
+    ):
+        for k, (a, b) in enumerate(skel.segments(q)):
+            ax.plot(
+                [a[h], b[h]],
+                [a[v], b[v]],
+                color=color,
+                lw=lw,
+                solid_capstyle="round",
+                label=label if k == 0 else None,
+                zorder=3,
+            )
+        pts = skel.joints(q)
+        ax.plot(pts[:, h], pts[:, v], "o", ms=3.5, color=color, zorder=4)
+    hand = skel.frame_path(qs, robot.ee_frame_id)
+    target = _target_path(robot, plan, hand)
+    ax.plot(hand[:, h], hand[:, v], color=HAND_COLOR, lw=2.4, label="hand path", zorder=5)
+    ax.plot(
+        target[:, h],
+        target[:, v],
+        "--",
+        color=TARGET_COLOR,
+        lw=1.0,
+        label="moving target",
+        zorder=6,
+    )
+    goal = _goal_world(robot, plan, hand)
+    ax.plot(goal[h], goal[v], "x", color=TARGET_COLOR, ms=8, mew=2, label="target", zorder=7)
+    if robot.load > 0:
+        ax.plot(
+            hand[-1, h],
+            hand[-1, v],
+            "s",
+            color="0.2",
+            ms=7,
+            label=f"load {robot.load:g} kg",
+            zorder=7,
+        )
+    ground = 0.0
+    support = scenario.support
+    com = plan.trajectory.com
+    foot = 0.04
+    if support is not None and support.dim == 1 and support.axes[0] == h:
+        lo, hi = float(support.vertices[0, 0]), float(support.vertices[-1, 0])
+        ax.fill_between(
+            [lo, hi],
+            ground - foot,
+            ground,
+            color=SUPPORT_COLOR,
+            alpha=0.5,
+            lw=0,
+            label=f"support (foot): {AXIS_NAMES[h]} in [{lo:.2f}, {hi:.2f}] m",
+            zorder=1,
+        )
+    ax.axhline(ground - foot, color="0.3", lw=0.8, zorder=0)
+    ax.plot(com[:, h], com[:, v], ":", color=COM_COLOR, lw=1.2, label="CoM path", zorder=5)
+    ax.plot(
+        com[0, h], com[0, v], "o", mfc="white", mec=COM_COLOR, ms=6, label="CoM at start", zorder=6
+    )
+    ax.plot(com[-1, h], com[-1, v], "o", color=COM_COLOR, ms=6, label="CoM at the end", zorder=6)
+    ax.plot(
+        [com[:, h].min(), com[:, h].max()],
+        [ground - foot / 2] * 2,
+        color=COM_COLOR,
+        lw=5,
+        solid_capstyle="butt",
+        label="CoM ground projection (range)",
+        zorder=4,
+    )
+    ax.plot(
+        com[-1, h],
+        ground - foot / 2,
+        "|",
+        color="darkgreen",
+        ms=12,
+        mew=2,
+        zorder=5,
+    )
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel(_axis_label(h, robot))
+    ax.set_ylabel(_axis_label(v, robot))
+    ax.set_title(title or curve.label, color=curve.color)
+    if info:
+        _info_box(ax, _plan_summary(plan), "lower right")
+
+
+def _tree_panels(row, result, curve: _Curve) -> None:
+    robot, scenario = result.scenario.robot, result.scenario
+    plan = curve.plan
+    qs = plan.trajectory.q
+    skel = _Skeleton(robot, scenario)
+    hand = skel.frame_path(qs, robot.ee_frame_id)
+    target = _target_path(robot, plan, hand)
+    goal = _goal_world(robot, plan, hand)
+    com = plan.trajectory.com
+    ground = _ground_height(robot, scenario, qs[0])
+    support = scenario.support
+    views = (
+        ((0, 2), "sagittal plane (x-z)"),
+        ((1, 2), "frontal plane (y-z)"),
+        ((0, 1), "top view (x-y)"),
+    )
+    segs = {"initial posture": skel.segments(qs[0]), "final posture": skel.segments(qs[-1])}
+    for ax, ((h, v), name) in zip(row, views, strict=True):
+        top = v != 2
+        if top and support is not None and support.dim == 2:
+            poly = np.vstack([support.vertices, support.vertices[:1]])
+            ax.fill(poly[:, 0], poly[:, 1], color=SUPPORT_COLOR, alpha=0.35, lw=0, label="support")
+            ax.plot(poly[:, 0], poly[:, 1], color=SUPPORT_COLOR, lw=1)
+        for label, color in (
+            ("initial posture", INITIAL_POSTURE_COLOR),
+            ("final posture", FINAL_POSTURE_COLOR),
+        ):
+            for k, (a, b) in enumerate(segs[label]):
+                ax.plot(
+                    [a[h], b[h]],
+                    [a[v], b[v]],
+                    color=color,
+                    lw=1.6,
+                    solid_capstyle="round",
+                    label=label if k == 0 else None,
+                    zorder=3,
+                )
+        ax.plot(hand[:, h], hand[:, v], color=HAND_COLOR, lw=2.2, label="hand path", zorder=5)
+        ax.plot(target[:, h], target[:, v], "--", color=TARGET_COLOR, lw=1, label="moving target")
+        ax.plot(goal[h], goal[v], "x", color=TARGET_COLOR, ms=8, mew=2, label="target", zorder=7)
+        if top:
+            ax.plot(com[:, h], com[:, v], color=COM_COLOR, lw=2, label="CoM ground path", zorder=6)
+            ax.plot(com[-1, h], com[-1, v], "o", color=COM_COLOR, ms=5, zorder=6)
+        else:
+            ax.axhline(ground, color="0.3", lw=0.8, zorder=0)
+            ax.plot(com[:, h], com[:, v], ":", color=COM_COLOR, lw=1.5, label="CoM path")
+            ax.plot(
+                [com[:, h].min(), com[:, h].max()],
+                [ground] * 2,
+                color=COM_COLOR,
+                lw=5,
+                solid_capstyle="butt",
+                label="CoM ground projection (range)",
+                zorder=4,
+            )
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel(_axis_label(h))
+        ax.set_ylabel(_axis_label(v))
+        ax.set_title(f"{curve.label}: {name}", color=curve.color)
+    _info_box(row[0], _plan_summary(plan), "lower right")
+
+
+# ---------------------------------------------------------------------------------- torques
+def _salient(names: Sequence[str], peaks: np.ndarray, n: int = MAX_LINES) -> list[int]:
+    """Indices of the ``n`` joints with the largest peaks, in model order."""
+    if len(names) <= n:
+        return list(range(len(names)))
+    top = np.argsort(-np.asarray(peaks), kind="stable")[:n]
+    return sorted(int(i) for i in top)
+
+
+def _joint_colors(count: int) -> list:
+    import matplotlib
+
+    cmap = matplotlib.colormaps["tab10" if count <= 10 else "tab20"]
+    return [cmap(i % cmap.N) for i in range(count)]
+
+
+def torques_figure(result) -> Figure:
+    """Joint torques of each plan with Q_peak, and their dynamic parts (``torques.png``)."""
+    curves = _curves(result)
+    fig = Figure(figsize=(5.6 * len(curves) + 2.2, 7.0), layout="constrained")
+    axes = fig.subplots(2, len(curves), sharex=True, sharey="row", squeeze=False)
+    _torque_columns(axes, curves, _duration(result))
+    for ax in axes[-1]:
+        ax.set_xlabel("time t [s]")
+    _outside_legend(axes[0][-1])
+    fig.suptitle(f"{result.name}: joint torques by inverse dynamics")
+    return fig
+
+
+def _torque_columns(axes, curves: list[_Curve], duration: float, *, dynamic=True) -> None:
+    """Fill a grid column per plan: total torques (top row) and, optionally, their dynamic parts."""
+    names = curves[0].plan.torques.names
+    peaks = np.max([np.abs(c.plan.torques.tau).max(axis=0) for c in curves], axis=0)
+    shown = _salient(names, peaks)
+    colors = dict(zip(shown, _joint_colors(len(shown)), strict=True))
+    for col, curve in enumerate(curves):
+        tq = curve.plan.torques
+        t = _time(curve.plan)
+        ax = axes[0][col]
+        _torque_lines(ax, t, tq.tau, names, colors, duration)
+        ax.set_title(curve.label, color=curve.color)
+        i_t, i_j = np.unravel_index(np.argmax(np.abs(tq.tau)), tq.tau.shape)
+        ax.plot(
+            t[i_t],
+            tq.tau[i_t, i_j],
+            "*",
+            color="black",
+            ms=13,
+            mfc="gold",
+            zorder=10,
+            label="Q_peak",
+        )
+        _info_box(
+            ax,
+            f"Q_peak = {tq.q_peak:.1f} N m\n{names[i_j]}, t = {t[i_t]:.2f} s\n"
+            f"peak of the static part g(q): {np.abs(tq.tau_static).max():.1f} N m",
+        )
+        if col == 0:
+            ax.set_ylabel("Q(t) [N m]")
+        if not dynamic:
+            continue
+        ax = axes[1][col]
+        part = tq.tau - tq.tau_static
+        _torque_lines(ax, t, part, names, colors, duration)
+        _info_box(ax, f"peak |Q - g(q)| = {np.abs(part).max():.1f} N m")
+        if col == 0:
+            ax.set_ylabel("dynamic part Q - g(q) [N m]")
+
+
+def _torque_lines(ax, t, data, names, colors: dict, duration: float) -> None:
+    others = [i for i in range(len(names)) if i not in colors]
+    for k, i in enumerate(others):
+        ax.plot(
+            t,
+            data[:, i],
+            color="0.75",
+            lw=0.6,
+            label=f"other {len(others)} joints" if k == 0 else None,
+        )
+    for i, color in colors.items():
+        ax.plot(t, data[:, i], color=color, lw=1.4, label=names[i])
+    ax.axhline(0, color="0.4", lw=0.6)
+    if t[-1] > duration + 1e-9:
+        ax.axvline(duration, color="0.4", lw=0.8, ls=":")
+
+
+def _outside_legend(ax) -> None:
+    handles, labels = ax.get_legend_handles_labels()
+    ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+
+
+# ---------------------------------------------------------------------------------- joints
+def _joint_angles(robot, qs: np.ndarray) -> list[tuple[str, str, np.ndarray]]:
+    """(name, unit, values) of each one-dof actuated joint: revolute in [deg], prismatic in [m]."""
+    out = []
+    model = robot.model
+    for j in robot.actuated_joint_ids:
+        joint = model.joints[j]
+        name = model.names[j]
+        kind = joint.shortname()
+        if joint.nv != 1:
+            continue
+        if joint.nq == 1 and kind.startswith("JointModelP"):
+            out.append((name, "m", qs[:, joint.idx_q]))
+        elif joint.nq == 1:
+            out.append((name, "deg", np.degrees(qs[:, joint.idx_q])))
+        elif joint.nq == 2:  # unbounded revolute: (cos, sin)
+            angle = np.unwrap(np.arctan2(qs[:, joint.idx_q + 1], qs[:, joint.idx_q]))
+            out.append((name, "deg", np.degrees(angle)))
+    return out
+
+
+def _min_span(ax, span: float) -> None:
+    """Widen the y range to at least ``span`` so that tiny motions look tiny."""
+    lo, hi = ax.get_ylim()
+    if hi - lo < span:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - span / 2, mid + span / 2)
+
+
+def joints_figure(result) -> Figure:
+    """Joint angles against time, default (blue) and adapted (red) Cvec (``joints.png``)."""
+    robot = result.scenario.robot
+    curves = _curves(result)
+    series = [_joint_angles(robot, c.plan.trajectory.q) for c in curves]
+    count = len(series[0])
+    order = list(range(count))
+    if count > MAX_JOINT_PANELS:
+        spread = [max(np.ptp(s[i][2]) for s in series) for i in range(count)]
+        order = sorted(np.argsort(-np.asarray(spread), kind="stable")[:MAX_JOINT_PANELS])
+    ncols = min(4 if len(order) <= 8 else 6, max(len(order), 1))
+    nrows = max(1, math.ceil(len(order) / ncols))
+    width, height = 3.0 * ncols + 0.4, 2.3 * nrows + 1.0
+    # fixed margins [in]: constrained layout costs seconds with 30 panels
+    fig = Figure(figsize=(width, height))
+    grid = {
+        "left": 0.75 / width,
+        "right": 1 - 0.15 / width,
+        "bottom": 0.75 / height,
+        "top": 1 - 0.6 / height,
+        "wspace": 0.45,
+        "hspace": 0.5,
+    }
+    axes = fig.subplots(nrows, ncols, sharex=True, squeeze=False, gridspec_kw=grid).ravel()
+    duration = _duration(result)
+    for ax, i in zip(axes, order, strict=False):
+        for curve, s in zip(curves, series, strict=True):
+            name, unit, values = s[i]
+            ax.plot(_time(curve.plan), values, color=curve.color, lw=1.5, label=curve.label)
+        ax.set_title(name)
+        ax.set_ylabel(f"angle [{unit}]" if unit == "deg" else f"position [{unit}]")
+        ax.axvline(duration, color="0.5", lw=0.6, ls=":")
+        _min_span(ax, MIN_ANGLE_SPAN_DEG if unit == "deg" else MIN_POSITION_SPAN_M)
+    for ax in axes[len(order) :]:
+        ax.set_visible(False)
+    for ax in axes[max(0, len(order) - ncols) : len(order)]:
+        ax.set_xlabel("time t [s]")
+        ax.tick_params(labelbottom=True)
+    handles, labels = axes[0].get_legend_handles_labels()
+    if len(order) < len(axes):
+        spare = axes[len(order)]
+        spare.set_visible(True)
+        spare.axis("off")
+        spare.legend(handles, labels, loc="center", frameon=False, fontsize=9)
+    else:
+        fig.legend(handles, labels, loc="lower center", ncol=len(curves), frameon=False)
+    shown = "" if len(order) == count else f" ({len(order)} of {count} that move most)"
+    fig.suptitle(f"{result.name}: joint angles{shown}")
+    return fig
+
+
+# ---------------------------------------------------------------------------------- speed
+def minimum_jerk_speed(t: np.ndarray, distance: float, duration: float) -> np.ndarray:
+    """Speed of a minimum-jerk point-to-point motion [m/s] (zero outside ``[0, T]``).
+
+    Args:
+        t: Time since the Go signal [s].
+        distance: Distance covered [m].
+        duration: Movement time T [s].
+    """
+    s = np.clip(np.asarray(t, dtype=float) / duration, 0.0, 1.0)
+    return distance / duration * 30.0 * s**2 * (1.0 - s) ** 2
+
+
+def speed_figure(result) -> Figure:
+    """Hand speed against the minimum-jerk bell, and the path deviation (``speed.png``)."""
+    from .metrics import segment_distance
+
+    curves = _curves(result)
+    duration = _duration(result)
+    fig = Figure(figsize=(8.0, 6.4), layout="constrained")
+    ax, ax_dev = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
+    tr0 = curves[0].plan.trajectory
+    distance = float(np.linalg.norm(np.asarray(tr0.goal) - np.asarray(tr0.start)))
+    for curve in curves:
+        tr = curve.plan.trajectory
+        t = _time(curve.plan)
+        lw = 3.0 if curve.color == DEFAULT_COLOR and len(curves) > 1 else 1.6
+        ax.plot(t, tr.hand_speed(), color=curve.color, lw=lw, label=f"hand speed, {curve.label}")
+        dev = segment_distance(tr.p_ee, tr.start, tr.goal)
+        ax_dev.plot(t, 1000 * dev, color=curve.color, lw=1.5, label=curve.label)
+    fine = np.linspace(0.0, float(_time(curves[0].plan)[-1]), 400)
+    peak = PEAK_SPEED_FACTOR * distance / duration
+    ax.plot(
+        fine,
+        minimum_jerk_speed(fine, distance, duration),
+        "--",
+        color="black",
+        lw=1.2,
+        label=f"minimum-jerk bell: peak 1.875 d/T = {peak:.3f} m/s at T/2",
+    )
+    ax.plot(duration / 2, peak, "o", mfc="white", mec="black", ms=6)
+    ax.set_ylabel("hand speed [m/s]")
+    ax.set_ylim(0, 1.25 * max(peak, ax.get_ylim()[1] / 1.05))
+    ax.legend(loc="upper left")
+    ax.set_title(f"{result.name}: hand speed, d = {distance:.3f} m in T = {duration:g} s")
+    ax_dev.set_ylabel("distance from the\nstraight path [mm]")
+    ax_dev.set_xlabel("time t [s]")
+    ax_dev.set_ylim(bottom=0)
+    ax_dev.legend(loc="upper left")
+    return fig
+
+
+# ---------------------------------------------------------------------------------- adaptation
+def _cvec_axes(ax, groups: Sequence[str]) -> None:
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(groups)))
+    rotate = len(groups) > 8 or max((len(g) for g in groups), default=0) > 10
+    ax.set_xticklabels(groups, rotation=90 if rotate else 0)
+    ax.set_ylabel("Cvec (largest = 1), log scale")
+    ax.set_xlabel("adapted joint or group")
+
+
+def cvec_figure(result) -> Figure:
+    """Cvec before (blue) and after (red) adaptation (``cvec.png``)."""
+    ad = result.adaptation
+    groups = list(ad.groups) or [str(i) for i in range(len(ad.initial.cvec))]
+    before = np.asarray(ad.initial.cvec, dtype=float)
+    after = np.asarray(ad.adapted.cvec, dtype=float)
+    fig = Figure(figsize=(max(6.0, 0.55 * len(groups) + 2.5), 4.6), layout="constrained")
+    ax = fig.subplots()
+    x = np.arange(len(groups))
+    ax.plot(x, before, "-o", color=DEFAULT_COLOR, ms=8, lw=0.8, label="before (uniform)")
+    ax.plot(
+        x, after, "-s", color=ADAPTED_COLOR, ms=8, lw=0.8, label=f"after {ad.adapted.step} steps"
+    )
+    if len(groups) <= 12:
+        for xi, value in zip(x, after, strict=True):
+            ax.annotate(
+                f"{value:.2g}",
+                (xi, value),
+                textcoords="offset points",
+                xytext=(0, -14 if value < 0.999 else 8),
+                ha="center",
+                fontsize=7.5,
+                color=ADAPTED_COLOR,
+            )
+    _cvec_axes(ax, groups)
+    low = min(float(np.min(after)), float(np.min(before)))
+    ax.set_ylim(low / 4, 2.5)
+    ax.legend(loc="lower right")
+    ax.set_title(
+        f"{result.name}: compliance Cvec, Q_peak {ad.initial.q_peak:.0f} -> "
+        f"{ad.adapted.q_peak:.0f} N m"
+    )
+    return fig
+
+
+def qpeak_figure(result) -> Figure:
+    """Q_peak and the final error of each accepted adaptation step (``qpeak.png``)."""
+    ad = result.adaptation
+    steps = np.array([h.step for h in ad.history])
+    q = np.array([h.q_peak for h in ad.history])
+    err = np.array([h.final_error for h in ad.history])
+    fig = Figure(figsize=(7.0, 5.6), layout="constrained")
+    ax, ax_err = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
+    ax.plot(steps, q, "-o", color="black", ms=5, label="Q_peak of the accepted step")
+    best = ad.adapted
+    ax.plot(
+        best.step,
+        best.q_peak,
+        "*",
+        color=ADAPTED_COLOR,
+        ms=15,
+        label=f"adapted (step {best.step}): {best.q_peak:.1f} N m, -{100 * ad.reduction:.0f} %",
+    )
+    ax.plot(steps[0], q[0], "o", color=DEFAULT_COLOR, ms=9, label=f"uniform Cvec: {q[0]:.1f} N m")
+    ax.set_ylabel("Q_peak [N m]")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="upper right")
+    ax.set_title(f"{result.name}: compliance adaptation ({ad.stop_reason})")
+    ax_err.plot(steps, 1000 * err, "-o", color="0.3", ms=4, label="final error")
+    tol = result.scenario.tolerance
+    ax_err.axhline(1000 * tol, color=ADAPTED_COLOR, ls="--", lw=1, label="reach tolerance")
+    ax_err.set_ylabel("final error [mm]")
+    ax_err.set_xlabel("adaptation step")
+    ax_err.set_ylim(bottom=0, top=max(1000 * tol * 1.3, 1000 * float(np.max(err)) * 1.1))
+    ax_err.legend(loc="upper left")
+    ax_err.xaxis.get_major_locator().set_params(integer=True)
+    return fig
+
+
+# ---------------------------------------------------------------------------------- suites
+def suite_posture_figure(variants: dict) -> Figure:
+    """Postures of every variant: one row each, default and adapted Cvec (``postures.png``)."""
+    names = list(variants)
+    first = variants[names[0]]
+    ncols = max(len(_curves(r)) for r in variants.values())
+    planar = _is_planar(first.scenario.robot)
+    if not planar:
+        fig = Figure(figsize=(14, 4.4 * len(names) + 0.7), layout="constrained")
+        axes = fig.subplots(len(names), 3, squeeze=False)
+        for row, name in zip(axes, names, strict=True):
+            r = variants[name]
+            _tree_panels(row, r, _curves(r)[-1])
+            row[0].set_ylabel(f"{name}\n{_axis_label(2)}")
+        _shared_legend(fig, axes, ncol=5)
+        fig.suptitle("postures of each variant (final plan)")
+        return fig
+    (x0, x1), (y0, y1) = _planar_bounds([(r, c) for r in variants.values() for c in _curves(r)])
+    width = float(np.clip(4.6 * (x1 - x0) / (y1 - y0), 2.5, 7.0))
+    fig = Figure(figsize=(width * ncols + 1.0, 5.0 * len(names) + 0.8), layout="constrained")
+    axes = fig.subplots(len(names), ncols, sharex=True, sharey=True, squeeze=False)
+    for row, name in zip(axes, names, strict=True):
+        r = variants[name]
+        curves = _curves(r)
+        for ax, curve in zip(row, curves, strict=False):
+            _planar_panel(ax, r, curve, title=f"{name}: {curve.label}")
+        for ax in row[len(curves) :]:
+            ax.set_visible(False)
+    axes[0][0].set_xlim(x0, x1)
+    axes[0][0].set_ylim(y0, y1)
+    _shared_legend(fig, axes, ncol=4)
+    fig.suptitle("postures of each variant")
+    return fig
+
+
+def suite_torques_figure(variants: dict) -> Figure:
+    """Joint torques of every variant, default and adapted Cvec (``torques.png``)."""
+    names = list(variants)
+    ncols = max(len(_curves(r)) for r in variants.values())
+    fig = Figure(figsize=(5.0 * ncols + 2.2, 3.2 * len(names) + 0.8), layout="constrained")
+    axes = fig.subplots(len(names), ncols, sharex=True, sharey=True, squeeze=False)
+    for row, name in zip(axes, names, strict=True):
+        r = variants[name]
+        curves = _curves(r)
+        _torque_columns([row], curves, _duration(r), dynamic=False)
+        for ax, curve in zip(row, curves, strict=False):
+            ax.set_title(f"{name}: {curve.label}", color=curve.color)
+        for ax in row[len(curves) :]:
+            ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("time t [s]")
+    _outside_legend(axes[0][-1])
+    fig.suptitle("joint torques of each variant")
+    return fig
+
+
+def suite_cvec_figure(variants: dict) -> Figure:
+    """Adapted Cvec of every variant (``cvec.png``)."""
+    import matplotlib
+
+    adapted = {n: r for n, r in variants.items() if r.adaptation is not None}
+    groups = next(iter(adapted.values())).adaptation.groups
+    fig = Figure(figsize=(max(6.5, 0.6 * len(groups) + 3.0), 4.8), layout="constrained")
+    ax = fig.subplots()
+    x = np.arange(len(groups))
+    ax.plot(x, np.ones(len(groups)), "-o", color=DEFAULT_COLOR, ms=8, lw=0.8, label="uniform")
+    cmap = matplotlib.colormaps["autumn"]
+    markers = "sD^v<>ph"
+    lows = [1.0]
+    for k, (name, r) in enumerate(adapted.items()):
+        ad = r.adaptation
+        shade = cmap(0.75 * k / max(1, len(adapted) - 1))
+        color = ADAPTED_COLOR if len(adapted) == 1 else shade
+        after = np.asarray(ad.adapted.cvec, dtype=float)
+        lows.append(float(after.min()))
+        ax.plot(
+            x + 0.08 * (k - (len(adapted) - 1) / 2),
+            after,
+            "-" + markers[k % len(markers)],
+            color=color,
+            mec="0.2",
+            ms=7,
+            lw=0.9,
+            label=f"{name}: adapted (-{100 * ad.reduction:.0f} % Q_peak)",
+        )
+    _cvec_axes(ax, list(groups))
+    ax.set_ylim(min(lows) / 4, 2.5)
+    ax.legend(loc="lower right")
+    ax.set_title("compliance Cvec before (blue) and after adaptation, per variant")
+    return fig
+
+
+def suite_qpeak_figure(variants: dict) -> Figure:
+    """Q_peak before / after per variant, and the static / dynamic parts (``qpeak.png``)."""
+    names = list(variants)
+    fig = Figure(figsize=(max(8.0, 2.4 * len(names) + 3.0), 4.6), layout="constrained")
+    ax, ax_parts = fig.subplots(1, 2)
+    x = np.arange(len(names))
+    width = 0.38
+    for k, (label, color, pick) in enumerate(
+        (
+            ("default Cvec", DEFAULT_COLOR, lambda r: r.initial or r.plan),
+            ("adapted Cvec", ADAPTED_COLOR, lambda r: r.plan if r.initial else None),
+        )
+    ):
+        values = [pick(variants[n]) for n in names]
+        heights = [np.nan if p is None else p.torques.q_peak for p in values]
+        bars = ax.bar(x + (k - 0.5) * width, heights, width, color=color, label=label)
+        if k == 0:
+            ax.bar_label(bars, fmt="%.0f", fontsize=7.5, padding=2)
+        else:
+            before = [(variants[n].initial or variants[n].plan).torques.q_peak for n in names]
+            texts = [
+                "" if np.isnan(hv) else f"{hv:.0f}\n({100 * (hv / b - 1):+.0f} %)"
+                for hv, b in zip(heights, before, strict=True)
+            ]
+            ax.bar_label(bars, labels=texts, fontsize=7.5, padding=2)
+        static = [np.nan if p is None else np.abs(p.torques.tau_static).max() for p in values]
+        dynamic = [
+            np.nan if p is None else np.abs(p.torques.tau - p.torques.tau_static).max()
+            for p in values
+        ]
+        ax_parts.plot(
+            x + (k - 0.5) * width, static, "o", color=color, ms=8, label=f"static, {label}"
+        )
+        ax_parts.plot(
+            x + (k - 0.5) * width,
+            dynamic,
+            "^",
+            color=color,
+            mfc="white",
+            mew=1.5,
+            ms=8,
+            label=f"dynamic, {label}",
+        )
+    for a in (ax, ax_parts):
+        a.set_xticks(x)
+        a.set_xticklabels(names)
+        a.set_ylim(bottom=0)
+        a.set_xlabel("variant")
+    ax.set_ylabel("Q_peak [N m]")
+    ax.set_title("Q_peak before and after adaptation")
+    ax.legend(loc="upper left")
+    ax_parts.set_ylabel("peak |g(q)| and peak |Q - g(q)| [N m]")
+    ax_parts.set_title("static (gravity) and dynamic parts")
+    ax_parts.legend(loc="upper left", fontsize=7)
+    ymax = ax.get_ylim()[1]
+    ax.set_ylim(0, ymax * 1.12)
+    return fig
