@@ -209,7 +209,7 @@ class Adapter:
         if self.workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
             return self._descend()
         _EVALUATE = self.evaluate
-        self._pool = multiprocessing.get_context("fork").Pool(self.workers)
+        self._pool = multiprocessing.get_context("fork").Pool(self.workers, _worker_init)
         try:
             return self._descend()
         finally:
@@ -299,6 +299,14 @@ def default_workers() -> int:
 
 _EVALUATE: Callable[[np.ndarray], Outcome] | None = None
 """The evaluator seen by forked workers (set just before the pool forks)."""
+
+
+def _worker_init() -> None:
+    """Workers leave signals to the parent: SIGINT ignored, SIGTERM ends them quietly."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _evaluate_global(c: np.ndarray) -> Outcome:

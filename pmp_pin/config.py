@@ -167,8 +167,8 @@ class RomSpec(_Spec):
 class FeetSpec(_Spec):
     """``fields.feet``."""
 
-    stiffness: PositiveFloat = 2.0e4
-    rotational_stiffness: PositiveFloat = 2.0e3
+    stiffness: PositiveFloat = 3.0e5
+    rotational_stiffness: PositiveFloat = 3.0e4
 
 
 class FieldsSpec(_Spec):

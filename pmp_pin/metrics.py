@@ -37,6 +37,21 @@ def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nda
     return np.linalg.norm(points - (a + s[:, None] * ab), axis=1)
 
 
+def joint_travel(robot, traj: Trajectory) -> dict[str, float]:
+    """Change of each actuated one-dof joint from the first to the last sample [deg or m]."""
+    import pinocchio as pin
+
+    dq = pin.difference(robot.model, traj.q[0], traj.q[-1])
+    out = {}
+    for j in robot.actuated_joint_ids:
+        joint = robot.model.joints[j]
+        if joint.nv == 1:
+            value = dq[joint.idx_v]
+            prismatic = "Prismatic" in joint.shortname()
+            out[robot.model.names[j]] = float(value if prismatic else np.degrees(value))
+    return out
+
+
 def reach_metrics(
     traj: Trajectory,
     ranges: JointRanges,

@@ -17,7 +17,7 @@ from .config import Config
 from .dynamics import TorqueProfile, torque_profile
 from .errors import ConfigError, DivergenceError
 from .fields import ComField, FocalField, FootAnchorField, RomField
-from .metrics import reach_metrics
+from .metrics import joint_travel, reach_metrics
 from .progress import progress_bar
 from .scenario import Scenario, build_scenario, load_robot
 from .simulate import Trajectory, simulate
@@ -97,8 +97,18 @@ def run(config: Config, *, progress: bool = True) -> RunResult:
     return RunResult(name=config.name, config=config, metrics=metrics, variants=results)
 
 
-def plan(scenario: Scenario, compliance: np.ndarray | None = None, progress=None) -> Plan:
-    """Plan the scenario's motion with a compliance (default: the config's)."""
+def plan(
+    scenario: Scenario,
+    compliance: np.ndarray | None = None,
+    progress=None,
+    relaxed=None,
+) -> Plan:
+    """Plan the scenario's motion with a compliance (default: the config's).
+
+    The start posture is always relaxed with the config's compliance, so plans that compare
+    compliances (the adaptation) start from the same posture; ``relaxed`` reuses a relaxation
+    already computed (``plan.trajectory.relaxation``).
+    """
     comp = scenario.composer
     if compliance is not None:
         comp.with_compliance(compliance)
@@ -109,10 +119,13 @@ def plan(scenario: Scenario, compliance: np.ndarray | None = None, progress=None
         settle=scenario.settle,
         record_dt=scenario.record_dt,
         progress=progress,
+        relax_compliance=scenario.compliance,
+        relaxed=relaxed,
     )
     metrics = reach_metrics(
         traj, scenario.ranges, tolerance=scenario.tolerance, duration=scenario.duration
     )
+    metrics["joint_travel_deg"] = joint_travel(scenario.robot, traj)
     torques = torque_profile(comp, traj, feet=scenario.feet or None)
     metrics.update(torque_metrics(torques))
     metrics["limiting"] = limiting(scenario, traj, metrics)
@@ -287,8 +300,10 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
     names, groups = compliance_groups(scenario)
     scale = first.torques.q_peak
 
+    relaxed = first.trajectory.relaxation
+
     def evaluate(c: np.ndarray) -> Outcome:
-        p = _quick_plan(scenario, c)
+        p = _quick_plan(scenario, c, relaxed)
         if p is None:
             return Outcome.failed()
         m = p.metrics
@@ -321,13 +336,13 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
             progress=lambda step, q: bar(step),
         )
         result = adapter.run()
-    adapted = plan(scenario, adapter.compliance(np.array(result.adapted.log_cvec)))
+    adapted = plan(scenario, adapter.compliance(np.array(result.adapted.log_cvec)), relaxed=relaxed)
     scenario.composer.with_compliance(first.compliance)
     return result, adapted
 
 
-def _quick_plan(scenario: Scenario, c: np.ndarray) -> Plan | None:
+def _quick_plan(scenario: Scenario, c: np.ndarray, relaxed) -> Plan | None:
     try:
-        return plan(scenario, c)
+        return plan(scenario, c, relaxed=relaxed)
     except DivergenceError:
         return None

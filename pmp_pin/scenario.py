@@ -42,6 +42,7 @@ class Scenario:
         feet: Frames held on the ground (floating base), possibly empty.
         support: The support (None without a CoM field), known after the first plan for feet.
         notes: What was adjusted while building.
+        compliance: The config's compliance (nv,), the one the start posture is relaxed with.
     """
 
     name: str
@@ -56,6 +57,7 @@ class Scenario:
     ranges: JointRanges
     feet: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    compliance: np.ndarray | None = None
 
     @property
     def support(self) -> Support | None:
@@ -252,6 +254,7 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         ranges = joint_ranges(robot)
     composer = Composer(robot, fields, comp)
     return Scenario(
+        compliance=comp.copy(),
         name=config.name,
         config=config,
         robot=robot,

@@ -54,10 +54,12 @@ class Relaxation:
         speed_after: The same after relaxing [rad/s].
         max_joint_change_deg: Largest change of an actuated joint [deg].
         ee_displacement_m: How far the end-effector moved [m].
+        q: The relaxed configuration (reusable with ``simulate(..., relaxed=...)``).
     """
 
     steps: int = 0
     time_s: float = 0.0
+    q: np.ndarray | None = field(default=None, repr=False)
     converged: bool = True
     speed_before: float = 0.0
     speed_after: float = 0.0
@@ -69,6 +71,7 @@ class Relaxation:
         return {
             k: (float(v) if isinstance(v, float | np.floating) else v)
             for k, v in vars(self).items()
+            if k != "q"
         }
 
 
@@ -316,6 +319,7 @@ def relax(
     report.speed_after = speed
     report.max_joint_change_deg = float(np.degrees(np.max(np.abs(change), initial=0.0)))
     report.ee_displacement_m = float(np.linalg.norm(state.p_world_ee - ee0))
+    report.q = q.copy()
     return q, report
 
 
@@ -328,6 +332,8 @@ def simulate(
     t0: float = 0.0,
     settle: float = 0.0,
     relax_start: bool = True,
+    relax_compliance: np.ndarray | None = None,
+    relaxed: Relaxation | None = None,
     record_dt: float = 1.0e-3,
     record_fields: bool = False,
     progress: Callable[[int], None] | None = None,
@@ -342,6 +348,10 @@ def simulate(
         t0: Go signal time [s].
         settle: Extra time after T [s] (the target stays at the goal).
         relax_start: Relax the start posture to the fields' equilibrium before the Go signal.
+        relax_compliance: Compliance used while relaxing (default: the composer's). Plans that
+            compare compliances from the same start posture relax with the same one.
+        relaxed: A relaxation already computed for this start posture and these fields (from
+            ``trajectory.relaxation`` of an earlier plan): reused instead of relaxing again.
         record_dt: Sample spacing [s] (rounded to whole steps; every step when dt is larger).
         record_fields: Also record every field's torque at every sample (costs one evaluation
             of each field per sample; the last sample's are always kept).
@@ -360,11 +370,20 @@ def simulate(
     composer.start(q, t0)
     check_start(composer, q)
     relaxation = Relaxation()
-    if relax_start:
+    if relaxed is not None:
+        relaxation = relaxed
+        q = relaxed.q.copy()
+    elif relax_start:
         # The moving target stays where it held the hand during the relaxation (the hand lags it
         # by a few micrometres): restarting it at the hand would release the focal spring's tension
         # that balances the other fields and start the motion with a transient.
-        q, relaxation = relax(composer, q, t0, integrator=integrator)
+        plan_compliance = composer.compliance
+        if relax_compliance is not None:
+            composer.with_compliance(relax_compliance)
+        try:
+            q, relaxation = relax(composer, q, t0, integrator=integrator)
+        finally:
+            composer.with_compliance(plan_compliance)
     total = duration + settle
     dt = integrator.dt
     n_steps = max(1, math.ceil(total / dt - 1e-9))

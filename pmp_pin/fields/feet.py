@@ -21,9 +21,10 @@ from ..robot import Robot
 from ..state import RobotState
 from .base import Field
 
-DEFAULT_STIFFNESS = 2.0e4
-"""``K_p`` [N/m]: drift below 0.1 mm with the linearly-implicit integrator on Talos."""
-DEFAULT_ROTATIONAL_STIFFNESS = 2.0e3
+DEFAULT_STIFFNESS = 3.0e5
+"""``K_p`` [N/m]: a held foot drifts by ~F / K_p (measured at 1e5: 0.06 mm on Talos, 0.1-0.2 mm
+on iCub; drift scales as 1 / K_p); the linearly-implicit integrator is stable at any stiffness."""
+DEFAULT_ROTATIONAL_STIFFNESS = 3.0e4
 """``K_r`` [N m/rad]."""
 
 

@@ -1,0 +1,70 @@
+"""The paper's composer on 3D humanoids: configs/humanoids/*.yaml, run as a user would.
+
+Each config runs in full (all its reaches, 1-1.5 s of motion at the default 5 ms step); only the
+Talos adaptation is shortened to 3 steps here (the config asks for 15), which still must lower the
+peak torque.
+"""
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+import pmp_pin as pp
+from pmp_pin.config import load_config
+from pmp_pin.runner import run
+
+HUMANOIDS = ROOT / "configs" / "humanoids"
+LEGS_AND_TRUNK = ("knee", "leg_left_4", "leg_right_4", "torso_2", "waist_pitch", "torso_pitch")
+
+
+@pytest.fixture(scope="module", params=["talos", "g1", "icub"])
+def reaches(request):
+    config = load_config(HUMANOIDS / f"{request.param}_reach.yaml")
+    return request.param, run(config, progress=False)
+
+
+def test_every_reach_meets_the_acceptance(reaches):
+    robot, result = reaches
+    assert set(result.variants) == {"forward", "sideways", "down", "low"}
+    for name, r in result.variants.items():
+        m = r.metrics
+        where = f"{robot}/{name}"
+        assert m["reached"] and m["final_error_m"] <= 1e-3, where
+        assert m["foot_max_drift_m"] <= 0.5e-3, where
+        assert m["com_min_margin_m"] > 0, where
+        assert m["rom_min_margin_rad"] >= 0, where
+        assert m["limiting"] is None, where
+        traj = r.trajectory
+        for arr in (traj.q, traj.v, traj.a, traj.com, r.torques.tau):
+            assert np.all(np.isfinite(arr)), where
+        assert r.torques.base_residual < 1e-6, where  # the feet carry the base wrench
+
+
+def test_the_low_reach_bends_the_knees_or_the_trunk(reaches):
+    robot, result = reaches
+    low = result.variants["low"].metrics["joint_travel_deg"]
+    others = result.variants["forward"].metrics["joint_travel_deg"]
+    bend = {j: abs(v) for j, v in low.items() if any(k in j for k in LEGS_AND_TRUNK)}
+    assert bend, robot
+    assert max(bend.values()) > 5.0, (robot, bend)  # [deg]
+    # the forward reach hardly needs them
+    assert max(bend.values()) > 2 * max(abs(others[j]) for j in bend), (robot, bend)
+
+
+def test_code_path_is_the_planar_one(reaches):
+    # One composer, the same field classes, a free-flyer found by type: no robot-specific branch.
+    _, result = reaches
+    sc = next(iter(result.variants.values())).scenario
+    kinds = {type(f) for f in sc.composer.fields}
+    assert kinds == {pp.FocalField, pp.RomField, pp.ComField, pp.FootAnchorField}
+    assert sc.robot.floating_base and sc.support.dim == 2
+
+
+def test_talos_torque_adaptation_per_joint_group_lowers_the_peak():
+    config = load_config(HUMANOIDS / "talos_adapt.yaml", ["adaptation.steps=3"])
+    result = run(config, progress=False)
+    m = result.metrics
+    assert m["adaptation_groups"] == ["legs", "torso", "right_arm", "left_arm"]
+    assert len(m["cvec_adapted"]) == 4
+    assert m["q_peak_adapted_nm"] < 0.85 * m["q_peak_initial_nm"]
+    assert m["reached"] and m["foot_max_drift_m"] < 0.5e-3 and m["com_min_margin_m"] > 0
