@@ -3,7 +3,7 @@
 # they are the same in every figure config and kept fixed. With Cvec = 1 the CoM stays >= 2 cm
 # inside the foot: the paper's regime, not the "CoM slammed into the toe wall" one.
 name: fig4
-description: "Fig. 4: 0.43 m at -30, -45 and -75 deg in 1 s, no load"
+description: "Fig. 4: 0.43 m at -15, -30 and -45 deg in 1 s, no load"
 robot:
   urdf: ../../urdf/planar7.urdf
   end_effector: hand_tip
@@ -24,6 +24,6 @@ task:
   duration: 1.0
   load: 0.0
 variants:
+  - {name: dir15, task: {offset: [0.41535, -0.11129]}}   # -15 deg
   - {name: dir30, task: {offset: [0.37239, -0.215]}}   # -30 deg
   - {name: dir45, task: {offset: [0.30406, -0.30406]}}   # -45 deg
-  - {name: dir75, task: {offset: [0.11129, -0.41535]}}   # -75 deg
