@@ -13,12 +13,12 @@ PLANAR_URDF = ROOT / "urdf" / "planar7.urdf"
 JOINTS = ("ankle", "knee", "hip", "lumbar", "shoulder", "elbow", "wrist")
 # The natural standing posture of the paper configs (configs/paper/*.yaml): upright, arm forward.
 STANDING = {
-    "ankle": 85,
-    "knee": 10,
+    "ankle": 86,
+    "knee": 15,
     "hip": -5,
-    "lumbar": -10,
-    "shoulder": -120,
-    "elbow": 90,
+    "lumbar": -5,
+    "shoulder": -130,
+    "elbow": 110,
     "wrist": 0,
 }
 SUPPORT = (-0.05, 0.25)

@@ -7,7 +7,7 @@ from conftest import SUPPORT
 import pmp_pin as pp
 
 D, T = 0.43, 1.0
-DIRECTION_DEG = -45.0  # forward-down, the direction of configs/paper/fig3.yaml
+DIRECTION_DEG = -30.0  # forward-down, the direction of configs/paper/fig3.yaml
 
 
 def reach(robot, integrator=None, offset=None, cvec=None, duration=T):
