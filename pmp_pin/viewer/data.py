@@ -1,0 +1,168 @@
+"""The arrays a scene animates, from a planned :class:`~pmp_pin.simulate.Trajectory` or a saved run.
+
+:class:`SceneData` is the single input of the exporter: a live run and a run folder's
+``trajectory.npz`` both become one, so both go through the same code (:func:`pmp_pin.viewer.export`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ViewerError
+
+REQUIRED_KEYS = ("t", "q", "p_ee", "p_target", "com", "goal", "start", "task_axes")
+"""Keys of ``trajectory.npz`` the viewer reads (``support_vertices`` / ``support_axes`` optional)."""
+
+
+@dataclass(frozen=True)
+class SceneData:
+    """One planned motion, as arrays.
+
+    Attributes:
+        t: Sample times [s], shape (N,), increasing.
+        q: Configurations, shape (N, nq).
+        p_ee: End-effector along the task axes [m], shape (N, k).
+        p_target: Moving target along the task axes [m], shape (N, k).
+        com: Centre of mass in the world [m], shape (N, 3).
+        goal: Final target along the task axes [m], shape (k,).
+        start: End-effector start along the task axes [m], shape (k,).
+        task_axes: World axes of the task coordinates, e.g. ``(1, 2)``.
+        support_vertices: Support boundary in ground coordinates [m], shape (V, dim), or None.
+        support_axes: World axes of the ground coordinates, e.g. ``(1,)`` or ``(0, 1)``, or None.
+        name: Title of the scene (the run's name).
+        source: Where the arrays came from, for error messages (a file, or None).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    p_ee: np.ndarray
+    p_target: np.ndarray
+    com: np.ndarray
+    goal: np.ndarray
+    start: np.ndarray
+    task_axes: tuple[int, ...]
+    support_vertices: np.ndarray | None = None
+    support_axes: tuple[int, ...] | None = None
+    name: str = "scene"
+    source: str | None = None
+
+    def __post_init__(self):
+        def fail(message: str):
+            raise ViewerError(message, file=self.source)
+
+        for key in ("t", "q", "p_ee", "p_target", "com", "goal", "start"):
+            value = np.asarray(getattr(self, key), dtype=float)
+            if not np.all(np.isfinite(value)):
+                fail(f"{key} has non-finite values")
+            object.__setattr__(self, key, value)
+        axes = tuple(int(a) for a in np.atleast_1d(self.task_axes))
+        if not axes or any(a not in (0, 1, 2) for a in axes) or len(set(axes)) != len(axes):
+            fail(f"task_axes must be distinct world axes 0, 1, 2, got {axes}")
+        object.__setattr__(self, "task_axes", axes)
+        n, k = len(self.t), len(axes)
+        if self.t.ndim != 1 or n == 0:
+            fail(f"t must be a non-empty 1D array of times, got shape {self.t.shape}")
+        if np.any(np.diff(self.t) <= 0):
+            fail("t must be strictly increasing")
+        expected = {"q": (n, None), "p_ee": (n, k), "p_target": (n, k), "com": (n, 3)}
+        for key, (rows, cols) in expected.items():
+            shape = getattr(self, key).shape
+            if len(shape) != 2 or shape[0] != rows or (cols is not None and shape[1] != cols):
+                want = f"({rows}, {'nq' if cols is None else cols})"
+                fail(
+                    f"{key} has shape {shape}, expected {want} for {n} samples and task axes {axes}"
+                )
+        for key in ("goal", "start"):
+            if getattr(self, key).shape != (k,):
+                fail(f"{key} has shape {getattr(self, key).shape}, expected ({k},)")
+        self._check_support(fail)
+
+    def _check_support(self, fail) -> None:
+        if (self.support_vertices is None) != (self.support_axes is None):
+            fail("support_vertices and support_axes come together (one is missing)")
+        if self.support_vertices is None:
+            return
+        verts = np.atleast_2d(np.asarray(self.support_vertices, dtype=float))
+        axes = tuple(int(a) for a in np.atleast_1d(self.support_axes))
+        if not axes or any(a not in (0, 1, 2) for a in axes) or len(set(axes)) != len(axes):
+            fail(f"support_axes must be distinct world axes 0, 1, 2, got {axes}")
+        if verts.ndim != 2 or verts.shape[1] != len(axes) or not np.all(np.isfinite(verts)):
+            fail(f"support_vertices has shape {verts.shape}, expected (V, {len(axes)}) finite")
+        object.__setattr__(self, "support_vertices", verts)
+        object.__setattr__(self, "support_axes", axes)
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_trajectory(
+        cls, trajectory, task_axes, support=None, *, name: str = "scene"
+    ) -> SceneData:
+        """Arrays of a planned motion.
+
+        Args:
+            trajectory: A :class:`pmp_pin.simulate.Trajectory` (or anything with its ``t``, ``q``,
+                ``p_ee``, ``p_target``, ``com``, ``goal`` and ``start``).
+            task_axes: World axes of the task coordinates (``robot.task_axes``).
+            support: A :class:`pmp_pin.support.Support`, or None.
+            name: Title of the scene.
+        """
+        return cls(
+            t=trajectory.t,
+            q=trajectory.q,
+            p_ee=trajectory.p_ee,
+            p_target=trajectory.p_target,
+            com=trajectory.com,
+            goal=trajectory.goal,
+            start=trajectory.start,
+            task_axes=tuple(task_axes),
+            support_vertices=None if support is None else support.vertices,
+            support_axes=None if support is None else tuple(support.axes),
+            name=name,
+        )
+
+    @classmethod
+    def from_arrays(
+        cls, arrays: Mapping[str, np.ndarray], *, name: str = "scene", source: str | None = None
+    ) -> SceneData:
+        """Arrays of a run folder's ``trajectory.npz`` (see :func:`pmp_pin.output.trajectory_arrays`).
+
+        Raises:
+            ViewerError: naming ``source`` and the missing keys.
+        """
+        missing = [k for k in REQUIRED_KEYS if k not in arrays]
+        if missing:
+            raise ViewerError(f"missing arrays {', '.join(missing)}", file=source)
+        has_support = "support_vertices" in arrays and "support_axes" in arrays
+        return cls(
+            **{k: np.asarray(arrays[k]) for k in REQUIRED_KEYS if k != "task_axes"},
+            task_axes=tuple(int(a) for a in np.atleast_1d(arrays["task_axes"])),
+            support_vertices=np.asarray(arrays["support_vertices"]) if has_support else None,
+            support_axes=(
+                tuple(int(a) for a in np.atleast_1d(arrays["support_axes"]))
+                if has_support
+                else None
+            ),
+            name=name,
+            source=source,
+        )
+
+    # ------------------------------------------------------------------ reads
+    @property
+    def duration(self) -> float:
+        """Time spanned by the samples [s]."""
+        return float(self.t[-1] - self.t[0])
+
+    def check_model(self, nq: int) -> None:
+        """Check the configurations against a model's ``nq``.
+
+        Raises:
+            ViewerError: when ``q`` has another width.
+        """
+        if self.q.shape[1] != nq:
+            raise ViewerError(
+                f"q has {self.q.shape[1]} columns but the robot has nq = {nq} "
+                "(a trajectory of another robot?)",
+                file=self.source,
+            )

@@ -1,0 +1,208 @@
+"""Export scenes: from a run result, from a saved run folder, or from arrays (one code path).
+
+Everything ends in :func:`export` ``(robot, data, path)``: :func:`export_scene` builds the
+:class:`~.data.SceneData` from a :class:`~pmp_pin.runner.RunResult`, :func:`export_run_dir` from a
+run folder's ``config.yaml`` and ``trajectory.npz``.
+"""
+
+from __future__ import annotations
+
+import html
+import time
+import zipfile
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from ..robot import Robot
+from .data import SceneData
+from .errors import RunDirError, ViewerError
+from .frames import DEFAULT_FPS
+from .page import render_page, write_text_atomic
+from .scene import build_scene
+
+PAGE_NAME = "scene.html"
+
+
+class ExportReport(NamedTuple):
+    """What an export wrote.
+
+    Attributes:
+        path: The page.
+        size_bytes: Size of the page [bytes].
+        seconds: Wall time of the export [s].
+        frames: Animation frames.
+        commands: meshcat commands in the page.
+    """
+
+    path: Path
+    size_bytes: int
+    seconds: float
+    frames: int
+    commands: int
+
+
+def export(
+    robot: Robot,
+    data: SceneData,
+    path: str | Path,
+    *,
+    fps: float = DEFAULT_FPS,
+    loop: bool = True,
+    compress: bool = True,
+) -> ExportReport:
+    """Write the offline animated page of a motion.
+
+    Args:
+        robot: The robot that planned the motion.
+        data: The motion's arrays.
+        path: The HTML file to write (parent folders are created).
+        fps: Animation frames per second of motion (at most 100).
+        loop: Repeat the animation forever.
+        compress: gzip the commands inside the page (about half the size).
+
+    Returns:
+        The page written, its size and the time taken.
+
+    Raises:
+        ViewerError: for arrays that do not fit the robot, or a page that cannot be written.
+    """
+    start = time.perf_counter()
+    scene = build_scene(robot, data, fps=fps, loop=loop)
+    text = render_page(scene, compress=compress)
+    path = Path(path)
+    write_text_atomic(path, text)
+    return ExportReport(
+        path=path,
+        size_bytes=path.stat().st_size,
+        seconds=time.perf_counter() - start,
+        frames=int(scene.info["frames"]),
+        commands=len(scene.commands),
+    )
+
+
+def export_scene(result, path: str | Path, **options) -> Path:
+    """Write the page of a run (``pmp-pin run`` writes ``<run>/scene.html`` with it).
+
+    Args:
+        result: A :class:`pmp_pin.runner.RunResult`. For a suite of variants each variant's page
+            goes to ``<path's folder>/<variant>/<path's name>`` and ``path`` becomes an index
+            linking to them.
+        path: The HTML file to write.
+        **options: ``fps``, ``loop``, ``compress`` of :func:`export`.
+
+    Returns:
+        ``path``.
+
+    Raises:
+        ViewerError: for a result without a planned motion.
+    """
+    path = Path(path)
+    if result.variants:
+        pages = {
+            name: export_scene(sub, path.parent / name / path.name, **options)
+            for name, sub in result.variants.items()
+        }
+        write_text_atomic(path, index_page(result.name, pages, path.parent))
+        return path
+    if result.scenario is None or result.trajectory is None:
+        raise ViewerError(f"run {result.name!r} has no planned motion to show", file=str(path))
+    robot = result.scenario.robot
+    data = SceneData.from_trajectory(
+        result.trajectory, robot.task_axes, result.scenario.support, name=result.name
+    )
+    return export(robot, data, path, **options).path
+
+
+def export_run_dir(run_dir: str | Path, out: str | Path | None = None, **options) -> Path:
+    """Re-export the page of a saved run folder (``pmp-pin view RUN_DIR [--out FILE]``).
+
+    The robot is rebuilt from the folder's ``config.yaml`` (the resolved config, with absolute
+    paths) and its load; the motion is read from ``trajectory.npz``. A suite folder (one
+    sub-folder per variant) gets each variant's page and an index.
+
+    Args:
+        run_dir: The folder ``pmp-pin run`` wrote.
+        out: The HTML file (default ``RUN_DIR/scene.html``).
+        **options: ``fps``, ``loop``, ``compress`` of :func:`export`.
+
+    Returns:
+        The page written.
+
+    Raises:
+        RunDirError: for a missing folder, a missing or unreadable ``trajectory.npz`` or
+            ``config.yaml``.
+        PmpError: for a config or robot that no longer loads (naming the file and key).
+    """
+    return _export_run_dir(Path(run_dir), out, options, {})
+
+
+def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
+    out = Path(out) if out is not None else run_dir / PAGE_NAME
+    if not run_dir.exists():
+        raise RunDirError("run folder not found", file=str(run_dir))
+    if not run_dir.is_dir():
+        raise RunDirError("not a folder (pass the run folder pmp-pin run wrote)", file=str(run_dir))
+    if not (run_dir / "trajectory.npz").exists():
+        variants = sorted(p.parent for p in run_dir.glob("*/trajectory.npz"))
+        if variants and (run_dir / "summary.json").exists():
+            pages = {
+                v.name: _export_run_dir(v, out.parent / v.name / out.name, options, robots)
+                for v in variants
+            }
+            write_text_atomic(out, index_page(run_dir.name, pages, out.parent))
+            return out
+        raise RunDirError(
+            "no trajectory.npz: not a run folder written by pmp-pin run", file=str(run_dir)
+        )
+    robot, name = _run_robot(run_dir, robots)
+    data = _run_data(run_dir / "trajectory.npz", name)
+    return export(robot, data, out, **options).path
+
+
+def _run_robot(run_dir: Path, robots: dict) -> tuple[Robot, str]:
+    """The robot of a run folder's config, reusing one already loaded for the same ``robot:``."""
+    from ..config import load_config
+    from ..scenario import load_robot
+
+    config_path = run_dir / "config.yaml"
+    if not config_path.is_file():
+        raise RunDirError("no config.yaml: cannot rebuild the robot of this run", file=str(run_dir))
+    config = load_config(config_path)
+    if config.variant_names:
+        raise RunDirError(
+            "config.yaml has variants but the folder has a trajectory.npz: pass a variant's folder",
+            file=str(config_path),
+        )
+    key = config.spec.robot.model_dump_json()
+    if key not in robots:
+        robots[key] = load_robot(config)
+    return robots[key].with_load(config.spec.task.load), config.name
+
+
+def _run_data(npz_path: Path, name: str) -> SceneData:
+    try:
+        with np.load(npz_path, allow_pickle=False) as npz:
+            arrays = {key: npz[key] for key in npz.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise RunDirError(f"cannot read: {exc}", file=str(npz_path)) from exc
+    try:
+        return SceneData.from_arrays(arrays, name=name, source=str(npz_path))
+    except ViewerError as exc:
+        raise RunDirError(exc.message, file=str(npz_path)) from exc
+
+
+def index_page(title: str, pages: dict[str, Path], folder: Path) -> str:
+    """A small offline page linking to each variant's page (relative links)."""
+    items = "".join(
+        f'<li><a href="{html.escape(Path(p).relative_to(folder).as_posix())}">'
+        f"{html.escape(name)}</a></li>"
+        for name, p in pages.items()
+    )
+    return (
+        '<!DOCTYPE html>\n<html lang="en">\n<head><meta charset="utf-8">'
+        f"<title>{html.escape(title)} — pmp_pin</title></head>\n<body>\n"
+        f"<h1>{html.escape(title)}</h1>\n<p>One animated scene per variant:</p>\n"
+        f"<ul>{items}</ul>\n</body>\n</html>\n"
+    )
