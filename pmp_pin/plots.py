@@ -23,8 +23,8 @@ same bytes) into a run's ``figures/`` folder:
     ``Q_peak`` per accepted adaptation step, and the final error of each step against the tolerance.
 
 A suite (a result with ``variants``) gets comparison figures instead (:func:`write_suite_figures`):
-postures and torques of every variant side by side, the adapted Cvec of each variant, and Q_peak
-before / after with its static and dynamic parts.
+postures and torques of every variant side by side, the adapted Cvec of each variant, Q_peak
+before / after with its static and dynamic parts, and the hand speed and path deviation of each.
 
 Robots with many joints (Talos: ~30 actuated) keep readable legends: the :data:`MAX_LINES` joints
 with the largest peak torque are drawn in colour, the others in thin grey.
@@ -122,7 +122,8 @@ def write_suite_figures(result, folder: Path) -> list[Path]:
 
     ``postures.png`` and ``torques.png`` hold one row per variant (default and adapted Cvec side by
     side); ``cvec.png`` the adapted Cvec of every variant; ``qpeak.png`` Q_peak before and after, and
-    the static and dynamic parts of each plan's peak.
+    the static and dynamic parts of each plan's peak; ``speed.png`` the hand speed and the distance
+    from the straight path of every variant.
 
     Args:
         result: A :class:`pmp_pin.runner.RunResult` with ``variants``.
@@ -144,6 +145,7 @@ def write_suite_figures(result, folder: Path) -> list[Path]:
         if any(r.adaptation is not None for r in variants.values()):
             written.append(_save(suite_cvec_figure(variants), folder / "cvec.png"))
         written.append(_save(suite_qpeak_figure(variants), folder / "qpeak.png"))
+        written.append(_save(suite_speed_figure(variants), folder / "speed.png"))
     return written
 
 
@@ -548,7 +550,7 @@ def _torque_columns(axes, curves: list[_Curve], duration: float, *, dynamic=True
         _torque_lines(ax, t, tq.tau, names, colors, duration)
         ax.set_title(curve.label, color=curve.color)
         i_t, i_j = np.unravel_index(np.argmax(np.abs(tq.tau)), tq.tau.shape)
-        ax.plot(
+        (star,) = ax.plot(
             t[i_t],
             tq.tau[i_t, i_j],
             "*",
@@ -558,10 +560,11 @@ def _torque_columns(axes, curves: list[_Curve], duration: float, *, dynamic=True
             zorder=10,
             label="Q_peak",
         )
-        _info_box(
+        _note(
             ax,
-            f"Q_peak = {tq.q_peak:.1f} N m\n{names[i_j]}, t = {t[i_t]:.2f} s\n"
+            f"Q_peak = {tq.q_peak:.1f} N m ({names[i_j]}, t = {t[i_t]:.2f} s)\n"
             f"peak of the static part g(q): {np.abs(tq.tau_static).max():.1f} N m",
+            star,
         )
         if col == 0:
             ax.set_ylabel("Q(t) [N m]")
@@ -570,7 +573,7 @@ def _torque_columns(axes, curves: list[_Curve], duration: float, *, dynamic=True
         ax = axes[1][col]
         part = tq.tau - tq.tau_static
         _torque_lines(ax, t, part, names, colors, duration)
-        _info_box(ax, f"peak |Q - g(q)| = {np.abs(part).max():.1f} N m")
+        _note(ax, f"peak |Q - g(q)| = {np.abs(part).max():.1f} N m")
         if col == 0:
             ax.set_ylabel("dynamic part Q - g(q) [N m]")
 
@@ -593,8 +596,25 @@ def _torque_lines(ax, t, data, names, colors: dict, duration: float) -> None:
 
 
 def _outside_legend(ax) -> None:
+    """The joints' legend to the right of the figure (the axes keep their own notes)."""
     handles, labels = ax.get_legend_handles_labels()
-    ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    ax.figure.legend(handles, labels, loc="outside right upper")
+
+
+def _note(ax, text: str, handle=None) -> None:
+    """A short note placed where it hides the least data (a one-entry legend, ``loc="best"``)."""
+    from matplotlib.lines import Line2D
+
+    if handle is None:
+        handle = Line2D([], [], lw=0)
+    ax.legend(
+        [handle],
+        [text],
+        loc="best",
+        handlelength=1.0 if handle.get_label() == "Q_peak" else 0.0,
+        fontsize=8,
+        framealpha=0.85,
+    )
 
 
 # ---------------------------------------------------------------------------------- joints
@@ -956,4 +976,50 @@ def suite_qpeak_figure(variants: dict) -> Figure:
     ax_parts.legend(loc="upper left", fontsize=7)
     ymax = ax.get_ylim()[1]
     ax.set_ylim(0, ymax * 1.12)
+    return fig
+
+
+VARIANT_COLORS = ("tab:purple", "tab:orange", "tab:green", "tab:brown", "tab:pink", "tab:olive")
+"""Colours of the variants of a suite in the speed comparison."""
+
+
+def suite_speed_figure(variants: dict) -> Figure:
+    """Hand speed and distance from the straight path of every variant (``speed.png``)."""
+    from .metrics import segment_distance
+
+    fig = Figure(figsize=(8.5, 6.8), layout="constrained")
+    ax, ax_dev = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
+    for k, (name, r) in enumerate(variants.items()):
+        color = VARIANT_COLORS[k % len(VARIANT_COLORS)]
+        duration = _duration(r)
+        for curve in _curves(r):
+            tr = curve.plan.trajectory
+            t = _time(curve.plan)
+            adapted = curve.color == ADAPTED_COLOR
+            style = "--" if adapted else "-"
+            label = f"{name}, {'adapted' if adapted else 'default'} Cvec"
+            ax.plot(t, tr.hand_speed(), style, color=color, lw=1.6, label=label)
+            dev = 1000 * segment_distance(tr.p_ee, tr.start, tr.goal)
+            ax_dev.plot(
+                t, dev, style, color=color, lw=1.4, label=f"{label}: max {dev.max():.2f} mm"
+            )
+        tr = _curves(r)[0].plan.trajectory
+        distance = float(np.linalg.norm(np.asarray(tr.goal) - np.asarray(tr.start)))
+        fine = np.linspace(0.0, float(_time(_curves(r)[0].plan)[-1]), 400)
+        ax.plot(
+            fine,
+            minimum_jerk_speed(fine, distance, duration),
+            ":",
+            color="black",
+            lw=1.0,
+            label="minimum-jerk bell" if k == 0 else None,
+        )
+    ax.set_ylabel("hand speed [m/s]")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="upper left", fontsize=7)
+    ax.set_title("hand speed of each variant (dotted: minimum-jerk bell, peak 1.875 d/T at T/2)")
+    ax_dev.set_ylabel("distance from the\nstraight path [mm]")
+    ax_dev.set_xlabel("time t [s]")
+    ax_dev.set_ylim(bottom=0)
+    ax_dev.legend(loc="upper left", fontsize=7, ncol=2)
     return fig

@@ -1,0 +1,1083 @@
+"""Run the paper's figures (Morasso 2025, Figs. 3-6) fresh and write ``docs/results.md``.
+
+Usage::
+
+    python tools/make_results.py                    # all four: runs/paper/, docs/results.md
+    python tools/make_results.py --only fig3        # quick: runs/paper/results.md (docs untouched)
+    python tools/make_results.py --only fig3 --set adaptation.steps=3
+
+Each config ``configs/paper/figN.yaml`` is loaded with :func:`pmp_pin.config.load_config`, run with
+:func:`pmp_pin.runner.run` and written with :func:`pmp_pin.output.write_run` into
+``runs/paper/figN/`` (suites also get their comparison figures in ``runs/paper/figN/figures/``).
+The figures the page embeds are copied into ``docs/figures/figN/``, and ``docs/results.md`` sets the
+paper's claims beside our numbers. Every number and verdict on that page comes from this script:
+never edit the page by hand, run the script again.
+
+Without ``--only`` (and without ``--allow-missing``) the script refuses to write the page when one of
+the four configs is missing. With ``--only`` or ``--set`` the page goes to ``<runs>/results.md`` and
+its figures to ``<runs>/figures/`` unless ``--docs`` is given.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import itertools
+import math
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+FIGURES = ("fig3", "fig4", "fig5", "fig6")
+
+PAPER = {
+    "fig3": {
+        "title": "Fig. 3: one reach, then 15 steps of compliance adaptation",
+        "setting": "duration 1 s, target distance 0.43 m, no load",
+        "claim": (
+            "Q_peak falls from 130 N m (uniform Cvec) to 43 N m after 15 gradient steps (-67 %), "
+            '"a rather small modification of the kinematics can significantly improve the '
+            'dynamics, reducing the peak torque by more than 50 %".'
+        ),
+    },
+    "fig4": {
+        "title": "Fig. 4: three target directions",
+        "setting": "duration 1 s, target distance 0.43 m, no load, three target directions",
+        "claim": (
+            "In all cases a significant Q_peak reduction; the adapted Cvec profiles share the "
+            "shoulder as the prominent DoF and keep the upper-limb DoFs above the lower-limb ones; "
+            "some direction is more challenging: the hand deviates more from the straight path."
+        ),
+    },
+    "fig5": {
+        "title": "Fig. 5: loads of 0, 20 and 40 kg",
+        "setting": "same direction, 0.43 m, 1 s; load 0 / 20 / 40 kg in the hand",
+        "claim": (
+            "In all cases a significant Q_peak reduction; as the load increases the prominent DoF "
+            "of the adapted Cvec shifts from the upper to the lower part of the body."
+        ),
+    },
+    "fig6": {
+        "title": "Fig. 6: durations of 1.4, 1.0 and 0.6 s",
+        "setting": "same direction, 0.43 m, no load; duration 1.4 / 1.0 / 0.6 s",
+        "claim": (
+            "In all cases a significant Q_peak reduction; the adapted Cvec and the torques are very "
+            "similar for the slow (1.4 s) and the 1 s movement; at 0.6 s the kinetic part of the "
+            "Lagrangian becomes preponderant over the potential part."
+        ),
+    },
+}
+PAPER_FIG3 = (130.0, 43.0, 15)
+"""Fig. 3 of the paper: Q_peak before and after [N m], gradient steps."""
+
+BODY_PART = {
+    "ankle": "lower",
+    "knee": "lower",
+    "hip": "lower",
+    "lumbar": "trunk",
+    "shoulder": "upper",
+    "elbow": "upper",
+    "wrist": "upper",
+}
+"""Body part of each DoF of the planar body (lower limb, trunk, upper limb)."""
+
+SIGNIFICANT = 0.25
+"""A Q_peak reduction of at least this share is called significant."""
+SMALL_CHANGE_DEG = 15.0
+"""[deg] a joint-angle difference between the two plans up to this is a small change of kinematics."""
+PAPER_RANGE_NM = (80.0, 250.0)
+"""[N m] Q_peak with the uniform Cvec of the paper's regime (paper: 130 N m)."""
+WALL_NM = 400.0
+"""[N m] Q_peak from which a reach is in the wall regime (method notes: 500-1700 N m)."""
+WALL_LENGTHS = 3.0
+"""The CoM is pressed into a wall when its margin is below this many wall lengths."""
+SIMILAR_DECADES = 0.5
+"""Two Cvec profiles are very similar when no group differs by more than this many decades."""
+SIMILAR_TORQUE = 0.15
+"""Two Q_peaks are very similar when they differ by at most this share."""
+
+
+# ---------------------------------------------------------------------------------- the facts
+@dataclass
+class PlanFacts:
+    """Numbers of one plan."""
+
+    q_peak: float
+    peak_joint: str
+    peak_time: float
+    static_peak: float
+    dynamic_peak: float
+    static_final: float
+    com_range_mm: tuple[float, float] | None
+    com_margin_mm: float | None
+    final_error_mm: float
+    path_dev_mm: float
+    reached: bool
+    peak_speed: float
+    peak_speed_expected: float | None
+    q0: np.ndarray
+    q: np.ndarray
+    joint_names: tuple[str, ...]
+    excursion_deg: dict[str, float] = field(default_factory=dict)
+    start_deg: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def moves_most(self) -> str | None:
+        """The joint with the largest excursion."""
+        return max(self.excursion_deg, key=self.excursion_deg.get) if self.excursion_deg else None
+
+
+@dataclass
+class RunFacts:
+    """Numbers of one run (a figure or one variant of it)."""
+
+    name: str
+    spec: object
+    default: PlanFacts
+    adapted: PlanFacts | None
+    groups: list[str] = field(default_factory=list)
+    cvec: list[float] = field(default_factory=list)
+    steps: int = 0
+    best_step: int = 0
+    stop: str = ""
+    wall_time_s: float = 0.0
+    relax_change_deg: float = 0.0
+    wall_length_mm: float | None = None
+    com_gain: float | None = None
+
+    @property
+    def final(self) -> PlanFacts:
+        """The final plan (adapted when adaptation ran)."""
+        return self.adapted or self.default
+
+    @property
+    def reduction(self) -> float | None:
+        """Relative Q_peak reduction by the adaptation."""
+        if self.adapted is None:
+            return None
+        return 1.0 - self.adapted.q_peak / self.default.q_peak
+
+    @property
+    def prominent(self) -> str | None:
+        """The group with the largest adapted compliance (None when Cvec stayed uniform)."""
+        if not self.cvec or max(self.cvec) <= 1.01 * min(self.cvec):
+            return None
+        return self.groups[int(np.argmax(self.cvec))]
+
+    def part_cvec(self, part: str) -> list[float]:
+        """Adapted Cvec of the groups of one body part."""
+        return [c for g, c in zip(self.groups, self.cvec, strict=True) if BODY_PART.get(g) == part]
+
+
+def plan_facts(plan, support, robot) -> PlanFacts:
+    """The numbers of one plan."""
+    tr, tq, m = plan.trajectory, plan.torques, plan.metrics
+    excursion, start = {}, {}
+    for j in robot.actuated_joint_ids:
+        joint = robot.model.joints[j]
+        if joint.nq == 1 and joint.nv == 1:
+            angle = np.degrees(tr.q[:, joint.idx_q])
+            excursion[robot.model.names[j]] = float(np.ptp(angle))
+            start[robot.model.names[j]] = float(angle[0])
+    com_range = None
+    if support is not None and support.dim == 1:
+        axis = support.axes[0]
+        com_range = (1000 * float(tr.com[:, axis].min()), 1000 * float(tr.com[:, axis].max()))
+    margin = m.get("com_min_margin_m")
+    i_t = int(np.argmax(np.abs(tq.tau).max(axis=1)))
+    return PlanFacts(
+        q_peak=tq.q_peak,
+        peak_joint=tq.peak_joint,
+        peak_time=float(tq.t[i_t] - tq.t[0]),
+        static_peak=float(np.abs(tq.tau_static).max()),
+        dynamic_peak=float(np.abs(tq.tau - tq.tau_static).max()),
+        static_final=float(np.abs(tq.tau_static[-1]).max()),
+        com_range_mm=com_range,
+        com_margin_mm=None if margin is None else 1000 * margin,
+        final_error_mm=1000 * m["final_error_m"],
+        path_dev_mm=1000 * m["path_max_deviation_m"],
+        reached=bool(m["reached"]),
+        peak_speed=m.get("peak_speed_m_s"),
+        peak_speed_expected=m.get("peak_speed_expected_m_s"),
+        q0=np.asarray(tr.q[0]),
+        q=np.asarray(tr.q),
+        joint_names=tuple(tq.names),
+        excursion_deg=excursion,
+        start_deg=start,
+    )
+
+
+def run_facts(name: str, result) -> RunFacts:
+    """The numbers of a single run."""
+    scenario = result.scenario
+    support = scenario.support
+    first = result.initial or result.plan
+    facts = RunFacts(
+        name=name,
+        spec=result.config.spec,
+        default=plan_facts(first, support, scenario.robot),
+        adapted=None
+        if result.initial is None
+        else plan_facts(result.plan, support, scenario.robot),
+        wall_time_s=float(result.metrics.get("wall_time_s", 0.0)),
+    )
+    relax = first.metrics.get("relaxation") or {}
+    facts.relax_change_deg = float(relax.get("max_joint_change_deg", 0.0))
+    if result.adaptation is not None:
+        ad = result.adaptation
+        facts.groups = list(ad.groups)
+        facts.cvec = [float(c) for c in ad.adapted.cvec]
+        facts.steps = len(ad.history) - 1
+        facts.best_step = ad.adapted.step
+        facts.stop = ad.stop_reason
+    spec = result.config.spec
+    if spec.support is not None and spec.support.com_interval is not None:
+        lo, hi = spec.support.com_interval
+        facts.wall_length_mm = 1000 * (hi - lo) / spec.fields.com.sharpness
+        facts.com_gain = spec.fields.com.gain
+    return facts
+
+
+# ---------------------------------------------------------------------------------- verdicts
+def regime(f: RunFacts) -> tuple[str, str]:
+    """Which regime the reach with the uniform Cvec is in: a short name and the evidence.
+
+    The CoM decides: pressed into a wall (margin below :data:`WALL_LENGTHS` wall lengths) is the
+    wall regime; otherwise the paper regime when Q_peak is in :data:`PAPER_RANGE_NM`, else the CoM is
+    inside but the torque is outside the paper's range (a load, a fast movement).
+    """
+    d = f.default
+    pressed = (
+        d.com_margin_mm is not None
+        and f.wall_length_mm is not None
+        and d.com_margin_mm < WALL_LENGTHS * f.wall_length_mm
+    )
+    force = ""
+    if d.com_margin_mm is not None and f.wall_length_mm and f.com_gain:
+        wall = f.com_gain * math.exp(-d.com_margin_mm / f.wall_length_mm)
+        force = f", CoM-wall force at most {wall:.2g} N"
+    evidence = f"CoM margin {_num(d.com_margin_mm, 1)} mm{force}, Q_peak {d.q_peak:.0f} N m"
+    if pressed:
+        return "wall", evidence
+    if PAPER_RANGE_NM[0] <= d.q_peak <= PAPER_RANGE_NM[1]:
+        return "paper", evidence
+    if d.q_peak > PAPER_RANGE_NM[1]:
+        return "CoM inside, Q_peak above the paper's range", evidence
+    return "CoM inside, Q_peak below the paper's range", evidence
+
+
+def order_verdict(f: RunFacts) -> tuple[bool | None, str]:
+    """Whether every upper-limb DoF is more compliant than every lower-limb DoF."""
+    upper, lower = f.part_cvec("upper"), f.part_cvec("lower")
+    if not upper or not lower:
+        return None, "no upper/lower-limb groups"
+    ok = min(upper) > max(lower)
+    return ok, f"smallest upper-limb {min(upper):.2g} vs largest lower-limb {max(lower):.2g}"
+
+
+def largest_change(f: RunFacts) -> tuple[float, str]:
+    """Largest joint-angle difference between the default and the adapted plan [deg]."""
+    if f.adapted is None or f.default.q.shape != f.adapted.q.shape:
+        return 0.0, "-"
+    diff = np.degrees(np.abs(f.adapted.q - f.default.q)).max(axis=0)
+    j = int(np.argmax(diff))
+    names = f.default.joint_names
+    return float(diff[j]), names[j] if j < len(names) else str(j)
+
+
+def start_difference(f: RunFacts) -> float:
+    """Largest start-posture difference between the default and adapted plans [deg]."""
+    if f.adapted is None:
+        return 0.0
+    return float(np.degrees(np.abs(f.adapted.q0 - f.default.q0)).max())
+
+
+# ---------------------------------------------------------------------------------- formatting
+def _num(value, digits=1) -> str:
+    if value is None:
+        return "-"
+    return f"{value:.{digits}f}"
+
+
+def _pct(value) -> str:
+    return "-" if value is None else f"{100 * value:.0f} %"
+
+
+def _yes(flag: bool | None) -> str:
+    return {True: "reproduced", False: "**NOT reproduced**", None: "not applicable"}[flag]
+
+
+def scenario_line(spec) -> str:
+    """Direction, distance, duration and load of a config."""
+    task = spec.task
+    axes = "".join(spec.robot.task_axes)
+    if task.offset is not None and len(task.offset) == 2:
+        dy, dz = task.offset
+        angle = math.degrees(math.atan2(dz, dy))
+        where = (
+            f"offset ({dy:+.3f}, {dz:+.3f}) m along {axes}: {math.hypot(dy, dz):.3f} m "
+            f"at {angle:+.0f} deg from the forward axis"
+        )
+    elif task.offset is not None:
+        where = f"offset {list(task.offset)} m along {axes}"
+    else:
+        where = f"target {list(task.target)} m along {axes}"
+    return f"{where}; T = {task.duration:g} s; load {task.load:g} kg"
+
+
+def direction_deg(spec) -> float | None:
+    """Direction of a planar reach [deg] from the forward axis (up positive)."""
+    off = spec.task.offset
+    if off is None or len(off) != 2:
+        return None
+    return math.degrees(math.atan2(off[1], off[0]))
+
+
+def posture_line(spec) -> str:
+    """The start posture of a config [deg]."""
+    posture = spec.robot.posture
+    if not posture:
+        return "the model's reference posture"
+    return ", ".join(f"{k} {v:g}" for k, v in posture.items()) + " [deg]"
+
+
+def cvec_cells(f: RunFacts) -> str:
+    """Adapted Cvec as ``name value`` pairs."""
+    return ", ".join(f"{g} {c:.2g}" for g, c in zip(f.groups, f.cvec, strict=True))
+
+
+# ---------------------------------------------------------------------------------- page
+@dataclass
+class FigureRun:
+    """One figure's run."""
+
+    key: str
+    config_path: Path
+    result: object = None
+    folder: Path | None = None
+    wall_time_s: float = 0.0
+    runs: dict[str, RunFacts] = field(default_factory=dict)
+    figures: list[Path] = field(default_factory=list)
+    missing: bool = False
+
+
+def result_table(fr: FigureRun) -> list[str]:
+    """The numbers of each run of a figure."""
+    lines = [
+        "| run | regime (uniform Cvec) | Q_peak uniform -> adapted [N m] | reduction | "
+        "peak joint (uniform / adapted) | static / dynamic part of the peak, uniform -> adapted "
+        "[N m] | CoM range [mm] (uniform / adapted) | CoM margin [mm] | final error [mm] | "
+        "path deviation [mm] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, f in fr.runs.items():
+        d, a = f.default, f.adapted
+        reg, evidence = regime(f)
+
+        def both(fn, digits=1, d=d, a=a):
+            x = fn(d)
+            y = None if a is None else fn(a)
+            return _num(x, digits) if y is None else f"{_num(x, digits)} / {_num(y, digits)}"
+
+        def com(p):
+            return (
+                "-"
+                if p.com_range_mm is None
+                else f"{p.com_range_mm[0]:.0f}..{p.com_range_mm[1]:.0f}"
+            )
+
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    name,
+                    f"{reg} ({evidence})",
+                    f"{d.q_peak:.1f}" + ("" if a is None else f" -> {a.q_peak:.1f}"),
+                    _pct(f.reduction),
+                    d.peak_joint + ("" if a is None else f" / {a.peak_joint}"),
+                    f"{d.static_peak:.0f} / {d.dynamic_peak:.0f}"
+                    + ("" if a is None else f" -> {a.static_peak:.0f} / {a.dynamic_peak:.0f}"),
+                    com(d) + ("" if a is None else f" / {com(a)}"),
+                    both(lambda p: p.com_margin_mm),
+                    both(lambda p: p.final_error_mm, 3),
+                    both(lambda p: p.path_dev_mm, 2),
+                ]
+            )
+            + " |"
+        )
+    return lines
+
+
+def cvec_table(fr: FigureRun) -> list[str]:
+    """Adapted Cvec per run, with the prominent DoF and the upper/lower order."""
+    first = next(iter(fr.runs.values()))
+    if not first.groups:
+        return []
+    lines = [
+        "| run | " + " | ".join(first.groups) + " | prominent | upper-limb DoFs above lower-limb |",
+        "|---|" + "---|" * (len(first.groups) + 2),
+    ]
+    for name, f in fr.runs.items():
+        ok, why = order_verdict(f)
+        cells = [f"{c:.2g}" for c in f.cvec]
+        part = BODY_PART.get(f.prominent or "", "-")
+        lines.append(
+            f"| {name} | "
+            + " | ".join(cells)
+            + f" | {f.prominent or 'none'} ({part}) | {'yes' if ok else 'no' if ok is False else '-'} ({why}) |"
+        )
+    return lines
+
+
+def _cause(spec) -> str:
+    """What raises Q_peak above the paper's range in a run whose CoM stays inside."""
+    if spec.task.load > 0:
+        return f"the {spec.task.load:g} kg load"
+    if spec.task.duration < 1.0:
+        return f"the short duration ({spec.task.duration:g} s)"
+    return "the whole-body motion this direction takes with the uniform Cvec"
+
+
+def why_limited(f: RunFacts, tolerance_mm: float = 1.0) -> str:
+    """Why the adaptation of a run lowered Q_peak only a little (from its own numbers)."""
+    a, d = f.adapted, f.default
+    if a is None:
+        return "no adaptation"
+    if f.best_step == 0:
+        text = f"the adaptation kept the uniform Cvec (no accepted step beat it; stop: {f.stop})"
+        if not d.reached:
+            text += (
+                f"; the uniform plan already ends {d.final_error_mm:.2f} mm from the target, "
+                f"beyond the {tolerance_mm:g} mm reach tolerance, so the descent starts from an "
+                "infeasible point"
+            )
+        return text
+    if a.q_peak <= 1.3 * a.static_peak:
+        return (
+            f"the adapted Q_peak {a.q_peak:.0f} N m is only {100 * (a.q_peak / a.static_peak - 1):.0f} "
+            f"% above its own static part ({a.static_peak:.0f} N m): a peak set by holding the body "
+            "up cannot be lowered by changing how it moves"
+        )
+    return (
+        f"the descent stopped after {f.steps} steps (stop: {f.stop}) with the peak at the "
+        f"{a.peak_joint} still mostly dynamic ({a.dynamic_peak:.0f} of {a.q_peak:.0f} N m, static "
+        f"part {a.static_peak:.0f} N m): a local minimum of the surrogate, not the static floor"
+    )
+
+
+def _excursions(p: PlanFacts, top: int = 3) -> str:
+    """The joints that move most in a plan, with their excursions [deg]."""
+    items = sorted(p.excursion_deg.items(), key=lambda kv: -kv[1])[:top]
+    return ", ".join(f"{k} {v:.0f}" for k, v in items)
+
+
+def trends(fr: FigureRun) -> list[str]:
+    """The paper's trends for this figure: reproduced or not, and why."""
+    out: list[str] = []
+    runs = fr.runs
+    all_runs = list(runs.values())
+
+    # --- significant reduction, reach kept
+    reductions = {n: f.reduction for n, f in runs.items() if f.reduction is not None}
+    if reductions:
+        ok = all(r >= SIGNIFICANT for r in reductions.values())
+        small = [n for n, r in reductions.items() if r < SIGNIFICANT]
+        text = ", ".join(f"{n} {_pct(r)}" for n, r in reductions.items())
+        why = ""
+        if small:
+            tol = 1000 * all_runs[0].spec.task.tolerance
+            why = " Why: " + "; ".join(f"{n}: {why_limited(runs[n], tol)}" for n in small) + "."
+        out.append(
+            f"- *Significant Q_peak reduction (at least {_pct(SIGNIFICANT)}) in every case*: "
+            f"{text}: {_yes(ok)}.{why}"
+        )
+        lost = [n for n, f in runs.items() if f.adapted is not None and not f.adapted.reached]
+        short = [n for n, f in runs.items() if not f.default.reached]
+        text = "every adapted plan does" if not lost else f"**not**: {', '.join(lost)}"
+        if short:
+            text += "; with the uniform Cvec " + ", ".join(
+                f"{n} ends {runs[n].default.final_error_mm:.2f} mm short" for n in short
+            )
+        out.append(
+            f"- *The adapted plan still reaches* (final error within the tolerance): {text}."
+        )
+
+    # --- invariance of the hand path and speed (paper, section 2: same trajectory and speed)
+    worst_dev = max(max(f.default.path_dev_mm, f.final.path_dev_mm) for f in all_runs)
+    speeds = []
+    for f in all_runs:
+        for p in (f.default, f.adapted):
+            if p is not None and p.peak_speed and p.peak_speed_expected:
+                speeds.append(abs(p.peak_speed / p.peak_speed_expected - 1.0))
+    worst_speed = max(speeds, default=0.0)
+    ok = worst_dev <= 5.0 and worst_speed <= 0.03
+    out.append(
+        "- *Any Cvec gives the same hand path and bell-shaped speed* (paper, section 2): the hand "
+        f"stays within {worst_dev:.2f} mm of the straight path and its peak speed within "
+        f"{100 * worst_speed:.1f} % of 1.875 d/T in every plan: {_yes(ok)}."
+    )
+
+    if fr.key == "fig3":
+        f = all_runs[0]
+        before, after, steps = PAPER_FIG3
+        if f.adapted is not None:
+            ok = f.reduction >= 0.5
+            text = (
+                f"- *Q_peak {before:.0f} -> {after:.0f} N m (-{100 * (1 - after / before):.0f} %) "
+                f"in {steps} steps*: ours {f.default.q_peak:.0f} -> {f.adapted.q_peak:.0f} N m "
+                f"({_pct(-f.reduction)}) in {f.steps} steps (best at step {f.best_step}); the "
+                f"relative reduction of more than 50 % is {_yes(ok)}. The absolute values differ: "
+                "the start posture and the direction are ours (the paper gives neither). The "
+                "static torque of the adapted final posture is "
+                f"{f.adapted.static_final:.0f} N m (mostly the ankle's M g y_com), the floor of "
+                "any Cvec that ends in that posture"
+            )
+            floor = f.adapted.q_peak <= 1.2 * f.adapted.static_final
+            if floor and f.default.com_range_mm and f.adapted.com_range_mm:
+                text += (
+                    "; the adaptation gets close to it by keeping the CoM nearer the ankle (CoM "
+                    f"range {f.default.com_range_mm[0]:.0f}..{f.default.com_range_mm[1]:.0f} mm "
+                    f"-> {f.adapted.com_range_mm[0]:.0f}..{f.adapted.com_range_mm[1]:.0f} mm)"
+                )
+            if not ok:
+                tol = 1000 * f.spec.task.tolerance
+                text += f". Why not more: {why_limited(f, tol)}"
+            out.append(text + ".")
+            change, joint = largest_change(f)
+            ok = change <= SMALL_CHANGE_DEG
+            why = ""
+            if not ok:
+                spread = math.log10(max(f.cvec) / min(f.cvec))
+                why = (
+                    f" The adapted Cvec spans {spread:.1f} decades (the descent is free in log "
+                    f"Cvec); joint excursions with the uniform Cvec: {_excursions(f.default)}; "
+                    f"adapted: {_excursions(f.adapted)} [deg]. The paper's panel with its adapted "
+                    "Cvec is missing from the text, so its spread is unknown."
+                )
+            out.append(
+                "- *A rather small modification of the kinematics*: the largest joint-angle "
+                f"difference between the two plans is {change:.0f} deg ({joint}): {_yes(ok)} "
+                f"(small = at most {SMALL_CHANGE_DEG:.0f} deg).{why}"
+            )
+
+    if fr.key in ("fig3", "fig4"):
+        where = " (the paper states it for Fig. 4; checked here too)" if fr.key == "fig3" else ""
+        prominent = {n: f.prominent for n, f in runs.items() if f.prominent}
+        if prominent:
+            ok = all(p == "shoulder" for p in prominent.values())
+            text = ", ".join(
+                f"{n}: {p} (shoulder {dict(zip(runs[n].groups, runs[n].cvec, strict=True)).get('shoulder', float('nan')):.2g}; "
+                f"moves most: {runs[n].final.moves_most})"
+                for n, p in prominent.items()
+            )
+            why = ""
+            if not ok:
+                stiff_legs = [
+                    n
+                    for n, f in runs.items()
+                    if f.part_cvec("lower") and max(f.part_cvec("lower")) < 0.1
+                ]
+                why = (
+                    " Likely why: Q_peak occurs in the lower body with the uniform Cvec ("
+                    + ", ".join(f"{n}: {f.default.peak_joint}" for n, f in runs.items())
+                    + ")"
+                    + (
+                        f" and the descent lowers it by making the legs stiff ({', '.join(stiff_legs)})"
+                        if stiff_legs
+                        else ""
+                    )
+                    + "; among the arm joints the torque objective then favours the distal ones: "
+                    "moving the hand with the elbow accelerates only the forearm and hand (5 kg), "
+                    "while the shoulder swings the whole arm and its reaction loads the trunk and "
+                    "legs. What made the shoulder prominent in the paper (its start posture, its "
+                    "directions, its gradient) is not in the text."
+                )
+            out.append(f"- *The shoulder is the prominent DoF*{where}: {text}: {_yes(ok)}.{why}")
+            verdicts = {n: order_verdict(f) for n, f in runs.items()}
+            ok_all = all(v[0] for v in verdicts.values() if v[0] is not None)
+            text = "; ".join(f"{n}: {v[1]}" for n, v in verdicts.items())
+            why = ""
+            failing = [n for n, v in verdicts.items() if v[0] is False]
+            if failing:
+                parts = []
+                for n in failing:
+                    f = runs[n]
+                    cv = dict(zip(f.groups, f.cvec, strict=True))
+                    stiff = min((g for g in f.groups if BODY_PART.get(g) == "upper"), key=cv.get)
+                    a = f.adapted
+                    parts.append(
+                        f"{n}: the {stiff} is made stiffer ({cv[stiff]:.2g}) than the legs; the "
+                        f"adapted peak stays at the {a.peak_joint} and is mostly dynamic "
+                        f"({a.dynamic_peak:.0f} of {a.q_peak:.0f} N m): the descent stopped in "
+                        f"another basin ({_pct(f.reduction)} reduction)"
+                    )
+                why = " Why: " + "; ".join(parts) + "."
+            out.append(
+                f"- *Upper-limb DoFs above lower-limb DoFs*{where} (shoulder, elbow, wrist vs "
+                f"ankle, knee, hip): {text}: {_yes(ok_all)}.{why}"
+            )
+
+    if fr.key == "fig4":
+        devs = {n: f.final.path_dev_mm for n, f in runs.items()}
+        dev0 = {n: f.default.path_dev_mm for n, f in runs.items()}
+        worst = max(devs, key=devs.get)
+        best = min(devs, key=devs.get)
+        ratio = devs[worst] / max(devs[best], 1e-9)
+        ok = ratio >= 2.0
+        dirs = ", ".join(
+            f"{n} ({_num(direction_deg(f.spec), 0)} deg): {dev0[n]:.2f} / {devs[n]:.2f} mm"
+            for n, f in runs.items()
+        )
+        out.append(
+            "- *Some direction deviates more from the straight path* (uniform / adapted Cvec): "
+            f"{dirs}; with the adapted Cvec the worst ({worst}) deviates {ratio:.1f} times more "
+            f"than the best ({best}): {_yes(ok)} (at least 2 times). Every deviation stays below "
+            f"{max(max(devs.values()), max(dev0.values())):.1f} mm: the focal field keeps each "
+            "direction close to straight."
+        )
+
+    if fr.key == "fig5":
+        loads = {n: f.spec.task.load for n, f in runs.items()}
+        ordered = sorted(runs, key=loads.get)
+        parts = {n: BODY_PART.get(runs[n].prominent or "", "?") for n in ordered}
+        text = ", ".join(
+            f"{loads[n]:g} kg: {runs[n].prominent} ({parts[n]})"
+            if runs[n].prominent
+            else f"{loads[n]:g} kg: none (Cvec not changed by the adaptation)"
+            for n in ordered
+            if runs[n].cvec
+        )
+        ordered_all = ordered
+        ordered = [n for n in ordered if runs[n].prominent]
+        rank = {"upper": 2, "trunk": 1, "lower": 0}
+        seq = [rank.get(parts[n], -1) for n in ordered]
+        ok = None
+        if len(seq) >= 2 and all(x >= 0 for x in seq):
+            ok = seq[0] == 2 and seq[-1] < 2 and all(b <= a for a, b in itertools.pairwise(seq))
+        shares = []
+        for n in ordered_all:
+            f = runs[n]
+            if f.cvec:
+                lower = sum(f.part_cvec("lower")) + sum(f.part_cvec("trunk"))
+                shares.append(f"{loads[n]:g} kg: {100 * lower / sum(f.cvec):.0f} %")
+        why = ""
+        loaded = [n for n in ordered if loads[n] > 0 and runs[n].adapted is not None]
+        unchanged = [n for n in ordered_all if runs[n].cvec and not runs[n].prominent]
+        if ok is False and loaded:
+            why = (
+                " Likely why: with a load the peak stays at the "
+                + "/".join(sorted({runs[n].adapted.peak_joint for n in loaded}))
+                + " and the adapted plans keep a large static part (the load held in front: "
+                + ", ".join(
+                    f"{loads[n]:g} kg: {runs[n].adapted.static_peak:.0f} of "
+                    f"{runs[n].adapted.q_peak:.0f} N m"
+                    for n in loaded
+                )
+                + "). Lowering it further needs the legs and trunk to shift the body backwards "
+                "to counterbalance the load, i.e. compliance in the lower body; but with the "
+                "uniform Cvec most of the peak is dynamic ("
+                + ", ".join(
+                    f"{loads[n]:g} kg: {runs[n].default.dynamic_peak:.0f} of "
+                    f"{runs[n].default.q_peak:.0f} N m"
+                    for n in loaded
+                )
+                + ", the whole body sways), so the steepest way down is to stiffen the legs, and "
+                "the descent stays in that basin."
+            )
+        if unchanged:
+            tol = 1000 * all_runs[0].spec.task.tolerance
+            why += (
+                " "
+                + "; ".join(
+                    f"{loads[n]:g} kg cannot be judged: {why_limited(runs[n], tol)}"
+                    for n in unchanged
+                )
+                + "."
+            )
+        out.append(
+            "- *The prominent DoF moves from the upper to the lower body as the load grows*: "
+            f"{text} (share of the lower body and trunk in the adapted Cvec: "
+            f"{', '.join(shares)}): {_yes(ok)}.{why}"
+        )
+
+    if fr.key == "fig6":
+        durations = {n: f.spec.task.duration for n, f in runs.items()}
+        ordered = sorted(runs, key=durations.get)
+        fast = ordered[0]
+        f = runs[fast]
+
+        def parts(p):
+            return f"{p.dynamic_peak:.0f} / {p.static_peak:.0f}"
+
+        rows = ", ".join(
+            f"{durations[n]:g} s: {parts(runs[n].default)}"
+            + ("" if runs[n].adapted is None else f" (adapted {parts(runs[n].adapted)})")
+            for n in ordered
+        )
+        ok = f.default.dynamic_peak > f.default.static_peak
+        out.append(
+            "- *At the shortest duration the kinetic part dominates*: peak |Q - g(q)| / peak "
+            f"|g(q)| [N m], uniform Cvec: {rows}: {_yes(ok)}."
+        )
+        slow = [n for n in ordered if durations[n] >= 1.0 - 1e-9]
+        if len(slow) >= 2 and all(runs[n].cvec for n in slow):
+            a, b = runs[slow[-1]], runs[slow[-2]]
+            decades = float(np.max(np.abs(np.log10(a.cvec) - np.log10(b.cvec))))
+            torque = abs(a.final.q_peak / b.final.q_peak - 1.0)
+            ok = decades <= SIMILAR_DECADES and torque <= SIMILAR_TORQUE
+            why = ""
+            if not ok:
+                why = (
+                    f" Why: the two descents ended differently ({durations[slow[-1]]:g} s: "
+                    f"{a.steps} steps, {a.stop}; {durations[slow[-2]]:g} s: {b.steps} steps, "
+                    f"{b.stop}); the dynamic part of the peak with the uniform Cvec is "
+                    f"{a.default.dynamic_peak:.0f} vs {b.default.dynamic_peak:.0f} N m, so the "
+                    "two objectives are not alike either."
+                )
+            out.append(
+                f"- *Cvec and torques very similar for {durations[slow[-1]]:g} s and "
+                f"{durations[slow[-2]]:g} s*: the adapted Cvec differ by at most {decades:.2f} "
+                f"decades, the adapted Q_peak by {100 * torque:.0f} % ({a.final.q_peak:.0f} vs "
+                f"{b.final.q_peak:.0f} N m): {_yes(ok)} (similar = at most {SIMILAR_DECADES} "
+                f"decade and {100 * SIMILAR_TORQUE:.0f} %).{why}"
+            )
+
+    # --- same start posture for both plans (paper: "the same initial posture")
+    moved = {n: start_difference(f) for n, f in runs.items() if f.adapted is not None}
+    if moved:
+        worst = max(moved, key=moved.get)
+        ok = moved[worst] <= 1.0
+        why = ""
+        if not ok:
+            why = (
+                " Why: before the Go signal each plan relaxes its start posture to the fields' "
+                "equilibrium (see docs/method.md), and that relaxation runs with the plan's own "
+                "Cvec: joints made compliant by the adaptation drift further. The hand starts at "
+                "the same point in both plans."
+            )
+        out.append(
+            '- *Both plans start from the same posture* (paper: "the same initial posture"): '
+            f"the adapted plan starts up to {moved[worst]:.1f} deg away from the uniform one "
+            f"({worst}): {_yes(ok)} (same = within 1 deg).{why}"
+        )
+
+    # --- regimes
+    regimes = {n: regime(f)[0] for n, f in runs.items()}
+    walls = [n for n, r in regimes.items() if r == "wall"]
+    if walls:
+        out.append(
+            f"- *Regime*: {', '.join(walls)} {'is' if len(walls) == 1 else 'are'} in the wall "
+            "regime: the CoM is pushed into the toe or heel wall and the wall's force, braking "
+            "the whole body at the ankle, sets Q_peak; the paper's numbers (130 N m) belong to "
+            "reaches with the CoM well inside the foot."
+        )
+    above = [n for n, r in regimes.items() if r.startswith("CoM inside, Q_peak above")]
+    if above:
+        out.append(
+            f"- *Regime*: {', '.join(above)}: the CoM stays well inside the foot (no wall), but "
+            f"Q_peak with the uniform Cvec is above the paper's {PAPER_RANGE_NM[1]:.0f} N m "
+            "because of: "
+            + ", ".join(
+                f"{n}: {_cause(runs[n].spec)} (dynamic part "
+                f"{runs[n].default.dynamic_peak:.0f}, static {runs[n].default.static_peak:.0f} N m)"
+                for n in above
+            )
+            + "."
+        )
+    return out
+
+
+def figure_section(fr: FigureRun, docs: Path) -> list[str]:
+    """The section of one figure."""
+    info = PAPER[fr.key]
+    lines = [f"## {info['title']}", ""]
+    rel = (
+        fr.config_path.relative_to(ROOT) if fr.config_path.is_relative_to(ROOT) else fr.config_path
+    )
+    if fr.missing:
+        return [*lines, f"Not run: `{rel}` does not exist yet.", ""]
+    lines += [
+        f"**Paper** ({info['setting']}): {info['claim']}",
+        "",
+        f"**Ours** (`{rel}`, run in {fr.wall_time_s:.0f} s):",
+        "",
+    ]
+    spec = fr.result.config.spec
+    lines.append(f"- start posture of the config: {posture_line(spec)};")
+    first = next(iter(fr.runs.values()))
+    if first.default.start_deg:
+        relaxed = ", ".join(f"{k} {v:.1f}" for k, v in first.default.start_deg.items())
+        lines.append(
+            "- start posture after the relaxation (uniform Cvec"
+            + ("" if len(fr.runs) == 1 else f", {next(iter(fr.runs))}")
+            + f"): {relaxed} [deg];"
+        )
+    for name, f in fr.runs.items():
+        prefix = "" if name == fr.key else f"{name}: "
+        adapt = (
+            f"{f.steps} adaptation steps (best at {f.best_step}, stop: {f.stop})"
+            if f.adapted is not None
+            else "no adaptation"
+        )
+        lines.append(
+            f"- {prefix}{scenario_line(f.spec)}; {adapt}; the relaxation before the Go signal "
+            f"moved a joint by up to {f.relax_change_deg:.1f} deg" + ";"
+        )
+    lines += ["", *result_table(fr), ""]
+    table = cvec_table(fr)
+    if table:
+        lines += ["Adapted Cvec (largest = 1):", "", *table, ""]
+    lines += ["**Paper's trends against ours**", "", *trends(fr), ""]
+    for path in fr.figures:
+        caption = FIGURE_CAPTIONS.get(path.stem, path.stem)
+        lines += [
+            f"![{fr.key} {path.stem}]({path.relative_to(docs).as_posix()})",
+            "",
+            f"*{caption}*",
+            "",
+        ]
+    return lines
+
+
+FIGURE_CAPTIONS = {
+    "posture": (
+        "Initial (grey) and final (black) postures, hand path (blue), moving target (dashed), CoM "
+        "and its ground projection (green) over the foot (grey): uniform Cvec left, adapted right."
+    ),
+    "postures": "Postures of each run: uniform Cvec left, adapted right.",
+    "torques": (
+        "Joint torques Q_i(t) by inverse dynamics with Q_peak (star); for a single run the lower "
+        "row is the dynamic part Q - g(q)."
+    ),
+    "joints": "Joint angles, uniform (blue) and adapted (red) Cvec.",
+    "cvec": "Cvec before (blue) and after (red) adaptation, log scale, largest = 1.",
+    "qpeak": (
+        "Q_peak per accepted adaptation step and the final error against the reach tolerance; for "
+        "a suite, Q_peak before/after and the static and dynamic parts of each plan's peak."
+    ),
+    "speed": (
+        "Hand speed against the minimum-jerk bell (1.875 d/T at T/2) and the distance from the "
+        "straight path."
+    ),
+}
+SINGLE_FIGURES = ("posture", "torques", "joints", "cvec", "qpeak", "speed")
+SUITE_FIGURES = ("postures", "torques", "cvec", "qpeak", "speed")
+
+
+def summary_table(done: list[FigureRun]) -> list[str]:
+    """One line per run of every figure."""
+    lines = [
+        "| figure | run | regime | Q_peak [N m] | reduction | prominent DoF | final error [mm] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for fr in done:
+        if fr.missing:
+            lines.append(f"| {fr.key} | not run (config missing) | | | | | |")
+            continue
+        for name, f in fr.runs.items():
+            q = f"{f.default.q_peak:.0f}" + (
+                "" if f.adapted is None else f" -> {f.adapted.q_peak:.0f}"
+            )
+            lines.append(
+                f"| {fr.key} | {name} | {regime(f)[0]} | {q} | {_pct(f.reduction)} | "
+                f"{f.prominent or '-'} | {f.final.final_error_mm:.3f} |"
+            )
+    if any(fr.key == "fig3" and not fr.missing for fr in done):
+        b, a, _s = PAPER_FIG3
+        lines.append(f"| paper Fig. 3 | | paper | {b:.0f} -> {a:.0f} | 67 % | - | - |")
+    return lines
+
+
+def environment(total_s: float, overrides: list[str]) -> list[str]:
+    """Machine, versions and time of the run."""
+    import pinocchio as pin
+
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    commit = _git("rev-parse", "--short", "HEAD") or "unknown"
+    dirty = _git("status", "--porcelain", "--untracked-files=no")
+    state = " with uncommitted changes" if dirty else ""
+    from pmp_pin.adaptation import default_workers
+
+    lines = [
+        "## Run environment",
+        "",
+        f"- date: {dt.datetime.now(dt.UTC).strftime('%Y-%m-%d %H:%M UTC')}",
+        f"- machine: {platform.system()} {platform.release()} ({platform.machine()}), {cpu}, "
+        f"{os.cpu_count()} logical CPUs, {default_workers()} adaptation workers",
+        f"- software: Python {platform.python_version()}, Pinocchio {pin.__version__}, "
+        f"NumPy {np.__version__}, pmp_pin at commit {commit}{state}",
+        f"- total time of the runs: {total_s:.0f} s",
+        f"- command: `python tools/make_results.py{_args_text()}`",
+    ]
+    if overrides:
+        lines.append(
+            f"- **config overrides**: {', '.join(f'`{o}`' for o in overrides)} (not the paper configs)"
+        )
+    return [*lines, ""]
+
+
+def _args_text() -> str:
+    args = sys.argv[1:]
+    return "" if not args else " " + " ".join(args)
+
+
+def _git(*args: str) -> str:
+    try:
+        out = subprocess.run(
+            ["git", *args], cwd=ROOT, capture_output=True, text=True, check=True, timeout=30
+        )
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return out.stdout.strip()
+
+
+def page(done: list[FigureRun], docs: Path, total_s: float, overrides: list[str]) -> str:
+    """The whole of ``results.md``."""
+    lines = [
+        "# Results: Morasso (2025), Figs. 3-6, reproduced",
+        "",
+        "<!-- generated by tools/make_results.py: do not edit, run the script again -->",
+        "",
+        "Generated by `tools/make_results.py`, which runs `configs/paper/fig3.yaml` ... `fig6.yaml` "
+        "fresh and writes every number and verdict below; do not edit this page by hand. Run "
+        "folders (metrics, trajectories, all figures) are in `runs/paper/`.",
+        "",
+        "**Regimes.** With the uniform Cvec a reach is in the *paper regime* when the CoM stays "
+        f"well inside the foot (margin at least {WALL_LENGTHS:g} wall lengths, the CoM field's "
+        "wall length being the foot's 0.30 m / k = 6 mm) and Q_peak is of the paper's order "
+        f"({PAPER_RANGE_NM[0]:.0f}-{PAPER_RANGE_NM[1]:.0f} N m; paper: 130 N m), and in the "
+        "*wall regime* when the CoM is pushed into the toe or heel wall or Q_peak reaches "
+        f"{WALL_NM:.0f} N m (seen: 500-1700 N m, almost all of it the wall braking the whole body "
+        "at the ankle). **Static / dynamic parts**: g(q) is the gravity torque of the posture "
+        "(RNEA at zero velocity and acceleration), Q - g(q) what the motion adds (the kinetic "
+        "part of the Lagrangian). *Significant* reduction: at least "
+        f"{_pct(SIGNIFICANT)}. Cvec values are normalised to a largest element of 1.",
+        "",
+        "## Summary",
+        "",
+        *summary_table(done),
+        "",
+    ]
+    for fr in done:
+        lines += figure_section(fr, docs)
+    lines += environment(total_s, overrides)
+    return "\n".join(lines).rstrip() + "\n"
+
+
+# ---------------------------------------------------------------------------------- running
+def run_figure(fr: FigureRun, runs_dir: Path, overrides: list[str], progress: bool) -> None:
+    """Run one figure's config and write its run folder (and suite figures)."""
+    from pmp_pin import plots
+    from pmp_pin.config import load_config
+    from pmp_pin.output import write_run
+    from pmp_pin.runner import run
+
+    config = load_config(fr.config_path, overrides)
+    start = time.perf_counter()
+    result = run(config, progress=progress)
+    fr.wall_time_s = time.perf_counter() - start
+    fr.folder = write_run(result, runs_dir / fr.key, html=False)
+    if result.variants:
+        plots.write_suite_figures(result, fr.folder / "figures")
+        fr.runs = {name: run_facts(name, r) for name, r in result.variants.items()}
+    else:
+        fr.runs = {fr.key: run_facts(fr.key, result)}
+    fr.result = result
+
+
+def copy_figures(fr: FigureRun, figures_dir: Path) -> None:
+    """Copy the figures the page embeds into ``figures_dir/<fig>/``."""
+    target = figures_dir / fr.key
+    if target.exists():
+        shutil.rmtree(target)
+    target.mkdir(parents=True)
+    names = SUITE_FIGURES if fr.result.variants else SINGLE_FIGURES
+    for name in names:
+        src = fr.folder / "figures" / f"{name}.png"
+        if src.exists():
+            dst = target / src.name
+            shutil.copyfile(src, dst)
+            fr.figures.append(dst)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Command-line options."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--only", nargs="+", choices=FIGURES, help="run only these figures")
+    parser.add_argument(
+        "--configs", type=Path, default=ROOT / "configs" / "paper", help="folder of figN.yaml"
+    )
+    parser.add_argument(
+        "--runs", type=Path, default=ROOT / "runs" / "paper", help="folder of the run folders"
+    )
+    parser.add_argument(
+        "--docs",
+        type=Path,
+        default=None,
+        help="folder of results.md and figures/ (default: docs/, or --runs with --only / --set)",
+    )
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY.PATH=VALUE",
+        help="override a value of every config (the page says so), repeatable",
+    )
+    parser.add_argument(
+        "--allow-missing",
+        action="store_true",
+        help="write the page even when some figN.yaml does not exist",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the figures and write the page; 0 on success, 1 when configs are missing."""
+    args = build_parser().parse_args(argv)
+    keys = list(args.only or FIGURES)
+    partial = bool(args.only) or bool(args.set)
+    docs = args.docs or (args.runs if partial else ROOT / "docs")
+    figs = [FigureRun(k, args.configs / f"{k}.yaml") for k in keys]
+    missing = [fr for fr in figs if not fr.config_path.is_file()]
+    for fr in missing:
+        fr.missing = True
+        print(f"make_results: {fr.config_path} does not exist", file=sys.stderr)
+    if missing and not partial and not args.allow_missing:
+        print("make_results: not writing the page (use --allow-missing or --only)", file=sys.stderr)
+        return 1
+    progress = not args.quiet and sys.stderr.isatty()
+    start = time.perf_counter()
+    for fr in figs:
+        if fr.missing:
+            continue
+        print(f"make_results: running {fr.config_path}", file=sys.stderr)
+        run_figure(fr, args.runs, args.set, progress)
+        copy_figures(fr, docs / "figures")
+    total = time.perf_counter() - start
+    docs.mkdir(parents=True, exist_ok=True)
+    out = docs / "results.md"
+    out.write_text(page(figs, docs, total, args.set))
+    print(f"make_results: wrote {out} ({total:.0f} s)", file=sys.stderr)
+    return 1 if missing and not args.allow_missing and not partial else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
