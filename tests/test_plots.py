@@ -96,7 +96,8 @@ def test_suite_gets_comparison_figures(adapted_run, plain_run, tmp_path):
         variants={"adapted": adapted_run, "plain": plain_run},
     )
     paths = plots.write_figures(suite, tmp_path)
-    assert_pngs(paths, tmp_path, {"postures.png", "torques.png", "cvec.png", "qpeak.png"})
+    expected = {"postures.png", "torques.png", "cvec.png", "qpeak.png", "speed.png"}
+    assert_pngs(paths, tmp_path, expected)
 
 
 def test_minimum_jerk_bell_peaks_at_half_time():
