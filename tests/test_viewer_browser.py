@@ -264,3 +264,37 @@ def test_screenshot_changes_when_the_robot_is_hidden(loaded, tmp_path):
     changed = np.any(shown != hidden, axis=2).mean()
     assert changed > 0.02, f"only {changed:.1%} of the pixels changed"
     assert len(np.unique(shown.reshape(-1, 3), axis=0)) > 50  # not a blank canvas
+
+
+def test_a_failing_command_is_shown_and_the_rest_still_replayed(browser, tmp_path):
+    import umsgpack
+
+    from pmp_pin.viewer.page import render_page
+    from pmp_pin.viewer.recorder import RecordingWindow, import_meshcat
+    from pmp_pin.viewer.scene import Scene
+
+    window = RecordingWindow()
+    vis = window.visualizer()
+    vis["before"].set_object(import_meshcat().geometry.Box([0.2, 0.2, 0.2]))
+    bad = umsgpack.packb({"type": "set_transform", "path": "/meshcat/broken", "matrix": None})
+    vis["after"].set_object(import_meshcat().geometry.Sphere(0.1))
+    commands = [window.commands[0], bad, window.commands[1]]
+    entries = [window.entries[0], ("set_transform", "/meshcat/broken"), window.entries[1]]
+    info = {"title": "broken", "camera": {"target": [0, 0, 0], "position": [2, 0, 1]}}
+    path = tmp_path / "broken.html"
+    path.write_text(render_page(Scene(commands, entries, info)))
+    page = LoadedPage(browser, path)
+    try:
+        errors = page.page.evaluate("window.__pmp_errors")
+        assert (
+            len(errors) == 1 and errors[0]["where"] == "command 1 (set_transform /meshcat/broken)"
+        )
+        box = page.page.locator("#pmp-errors")
+        assert box.is_visible() and "1 error(s)" in box.inner_text()
+        exists = page.page.evaluate(
+            "() => ['before', 'after'].map(n => n in viewer.scene_tree.children.meshcat.children)"
+        )
+        assert exists == [True, True]
+        assert page.page_errors == []  # caught, not thrown
+    finally:
+        page.page.close()
