@@ -306,6 +306,7 @@ class Robot:
         model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + point
         loaded = replace(base, model=model, load=float(mass), notes=list(base.notes))
         loaded._unloaded = base
+        loaded._share_geometry(base)
         return loaded
 
     def unloaded(self) -> Robot:
@@ -317,7 +318,12 @@ class Robot:
         other = replace(self, q0=np.asarray(q0, float).copy(), notes=list(self.notes))
         if hasattr(self, "_unloaded"):
             other._unloaded = self._unloaded.with_start(q0)
+        other._share_geometry(self)
         return other
+
+    def _share_geometry(self, other: Robot) -> None:
+        """Use ``other``'s geometry cache: a load or a start posture does not change geometry."""
+        self.__dict__["_geometry"] = other.__dict__.setdefault("_geometry", {})
 
     # ------------------------------------------------------------------ names and indices
     @property
