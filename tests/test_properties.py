@@ -19,11 +19,11 @@ Each example is generated from one integer seed; a failure message names it, and
 
 import numpy as np
 import pytest
+from conftest import PLANAR_URDF, ROOT, STANDING, SUPPORT
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import pmp_pin as pp
-from conftest import PLANAR_URDF, ROOT, STANDING, SUPPORT
 from pmp_pin.config import load_config
 from pmp_pin.runner import plan
 from pmp_pin.scenario import build_scenario, load_robot

@@ -8,8 +8,8 @@ import sys
 import time
 
 import pytest
-
 from conftest import ROOT
+
 from pmp_pin.cli import main
 from pmp_pin.config import load_config
 from pmp_pin.runner import run
@@ -43,7 +43,7 @@ def test_infeasible_tasks_complete_balanced_and_say_what_stopped_them(
             "--quiet",
             "--set",
             "adaptation=null",
-            *sum((["--set", o] for o in overrides), []),
+            *[arg for o in overrides for arg in ("--set", o)],
         ]
     )
     assert code == 0
@@ -87,7 +87,7 @@ def _interrupt(sig, tmp_path):
     time.sleep(4.0)  # well into the adaptation
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
-    stdout, stderr = proc.communicate(timeout=60)
+    _, stderr = proc.communicate(timeout=60)
     return proc.returncode, stderr, out
 
 
