@@ -78,20 +78,23 @@ def contact_wrenches(
         robot: The robot (floating base).
         data: Pinocchio data with joint Jacobians computed at the sample.
         foot_ids: Frame ids of the feet.
-        base_wrench: RNEA's base rows, shape (6,).
+        base_wrench: RNEA's base rows, shape (6,) or (6, m) for several right-hand sides.
 
     Returns:
-        Foot wrenches, shape (n_feet, 6).
+        Foot wrenches, shape (n_feet, 6) (or (n_feet, 6, m)).
     """
-    base = robot.base_v_idx
     jac = np.vstack(
-        [
-            pin.getFrameJacobian(robot.model, data, f, pin.LOCAL_WORLD_ALIGNED)[:, base]
-            for f in foot_ids
-        ]
-    )  # (6 n_feet, 6)
-    w = np.linalg.lstsq(jac.T, base_wrench, rcond=None)[0]
-    return w.reshape(len(foot_ids), 6)
+        [pin.getFrameJacobian(robot.model, data, f, pin.LOCAL_WORLD_ALIGNED) for f in foot_ids]
+    )
+    return _min_norm_wrenches(jac[:, robot.base_v_idx], base_wrench).reshape(
+        (len(foot_ids), 6, *np.shape(base_wrench)[1:])
+    )
+
+
+def _min_norm_wrenches(jac_base: np.ndarray, base_wrench: np.ndarray) -> np.ndarray:
+    """``w = J_b (J_b^T J_b)^-1 tau_b``: the least-norm solution of ``J_b^T w = tau_b``."""
+    gram = jac_base.T @ jac_base  # (6, 6), positive definite for a non-degenerate stance
+    return jac_base @ np.linalg.solve(gram, base_wrench)
 
 
 def torque_profile(
@@ -124,6 +127,7 @@ def torque_profile(
     wrenches = None
     residual = 0.0
     foot_ids: list[int] = []
+    world = pin.LOCAL_WORLD_ALIGNED
     if robot.floating_base:
         if feet is None:
             from .fields.feet import FootAnchorField
@@ -132,20 +136,19 @@ def torque_profile(
             feet = anchors[0].frames if anchors else []
         foot_ids = [robot.frame_id(f) for f in feet]
         wrenches = np.zeros((n, len(foot_ids), 6))
+    base = robot.base_v_idx
     for k in range(n):
         q, v, a = traj.q[k], traj.v[k], acc[k]
         full = pin.rnea(model, data, q, v, a).copy()
         grav = pin.computeGeneralizedGravity(model, data, q).copy()
         if robot.floating_base and foot_ids:
             pin.computeJointJacobians(model, data, q)
-            w = contact_wrenches(robot, data, foot_ids, full[robot.base_v_idx])
-            wg = contact_wrenches(robot, data, foot_ids, grav[robot.base_v_idx])
-            for i, f in enumerate(foot_ids):
-                jac = pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)
-                full -= jac.T @ w[i]
-                grav -= jac.T @ wg[i]
-            wrenches[k] = w
-            residual = max(residual, float(np.abs(full[robot.base_v_idx]).max()))
+            jac = np.vstack([pin.getFrameJacobian(model, data, f, world) for f in foot_ids])
+            both = _min_norm_wrenches(jac[:, base], np.column_stack([full[base], grav[base]]))
+            full -= jac.T @ both[:, 0]
+            grav -= jac.T @ both[:, 1]
+            wrenches[k] = both[:, 0].reshape(len(foot_ids), 6)
+            residual = max(residual, float(np.abs(full[base]).max()))
         tau[k] = full[act]
         static[k] = grav[act]
     return TorqueProfile(traj.t.copy(), tau, robot.actuated_dof_names, static, wrenches, residual)

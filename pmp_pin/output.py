@@ -190,6 +190,13 @@ def write_run(result: RunResult, out_dir: Path, *, html: bool = True, plots: boo
             write_json(tmp / "summary.json", summary(result))
             (tmp / "summary.md").write_text(summary_markdown(result))
             (tmp / "config.yaml").write_text(result.config.dump())
+            if plots:
+                try:
+                    from .plots import write_figures
+                except ImportError:  # pragma: no cover - matplotlib is in the plots extra
+                    pass
+                else:
+                    write_figures(result, tmp / "figures")  # the variants side by side
         else:
             notes = _write_single(result, tmp, html=html, plots=plots)
         if notes:

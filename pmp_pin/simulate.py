@@ -157,7 +157,6 @@ class _Recorder:
         self.q[i] = q
         if self.focal is not None:
             self.p_ee[i] = st.view_translation(self.focal.frame_id)[self.focal._rows]
-            self.p_mt[i] = self.focal.target.position(t)
         else:
             self.p_ee[i] = self.p_mt[i] = st.view_translation(st.robot.ee_frame_id)
         if st.with_com:
@@ -182,6 +181,11 @@ class _Recorder:
         self, integrator: Integrator, steps: int, relaxation: Relaxation, t_end: float, dt: float
     ) -> Trajectory:
         n = self.n
+        if self.focal is not None:  # the moving target in closed form, all samples at once
+            target = self.focal.target
+            d = np.clip((self.t[:n] - target.t0) / target.duration, 0.0, 1.0)
+            rho = d**3 * (10.0 + d * (-15.0 + 6.0 * d))
+            self.p_mt[:n] = target.start + np.outer(rho, target.goal - target.start)
         before, after = self.v[:n], self.a[:n]
         self.v, self.a = (before + after) * (0.5 / dt), (after - before) * (1.0 / dt**2)
         n = self.n
@@ -398,6 +402,7 @@ def simulate(
     previous = integrator.step(composer, q, t0 - dt, dt)
     state.update(q)
     step = integrator.step
+    explicit = integrator.method != "implicit"  # implicit steps are checked (and split) inside
     for n in range(n_steps + 1):  # one step past the end gives the last sample's derivatives
         t = t0 + n * dt
         if n:
@@ -406,7 +411,7 @@ def simulate(
         if sample:
             rec.record(q, t)
         dq = step(composer, q, t, dt)
-        if not np.abs(dq).max() <= MAX_STEP_RAD:  # also catches NaN
+        if explicit and not np.abs(dq).max() <= MAX_STEP_RAD:  # also catches NaN
             check_step(composer, dq, t, integrator)
         if sample:
             rec.motion(previous, dq)

@@ -76,7 +76,9 @@ def _interrupt(sig, tmp_path):
             "--no-html",
             "--no-plots",
             "--set",
-            "adaptation.steps=500",
+            "integrator.method=euler",  # the reference integrator: ~100 plans of 0.5 s each
+            "--set",
+            "integrator.dt=1e-4",
         ],
         cwd=ROOT,
         stdout=subprocess.PIPE,
@@ -84,7 +86,7 @@ def _interrupt(sig, tmp_path):
         text=True,
         env=env,
     )
-    time.sleep(4.0)  # well into the adaptation
+    time.sleep(4.0)  # well into the adaptation (the first plan takes ~0.5 s)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
     _, stderr = proc.communicate(timeout=60)

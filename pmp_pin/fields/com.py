@@ -23,6 +23,7 @@ from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
 from ..support import Support
+from ._blas import add_jt_f, add_jt_j
 from .base import Field
 
 DEFAULT_GAIN = 400.0
@@ -122,16 +123,16 @@ class ComField(Field):
             tau += (self.gain * (w_lo - w_hi)) * row
             if stiffness is not None:
                 k = self.gain * self._inv_delta * (w_lo + w_hi)
-                stiffness += np.outer(k * row, state.data.Jcom[axis])
+                add_jt_j(stiffness, row[None, :], state.data.Jcom[axis : axis + 1], k)
             return
         w = self._weights(state)
         normals = self.support.normals
         jac_app = self._application_jacobian(state)
-        tau += jac_app.T @ (-self.gain * (w @ normals))
+        add_jt_f(tau, jac_app, w @ normals, -self.gain)
         if stiffness is not None:
-            hess = (self.gain * self._inv_delta) * ((normals.T * w) @ normals)
+            hess = (normals.T * w) @ normals
             jac_com = state.view_com_jacobian()[self._rows]
-            stiffness += jac_app.T @ (hess @ jac_com)
+            add_jt_j(stiffness, jac_app, hess @ jac_com, self.gain * self._inv_delta)
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_com D sum_i exp(-d_i / D)`` [J]."""

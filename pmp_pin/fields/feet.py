@@ -19,6 +19,7 @@ import pinocchio as pin
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
+from ._blas import add_jt_f, add_jt_j
 from .base import Field
 
 DEFAULT_STIFFNESS = 3.0e5
@@ -60,7 +61,8 @@ class FootAnchorField(Field):
         self.stiffness = float(stiffness)
         self.rotational_stiffness = float(rotational_stiffness)
         self.anchors: list[pin.SE3] = []
-        self._gains = np.repeat([self.stiffness, self.rotational_stiffness], 3)
+        self._neg_gains = -np.repeat([self.stiffness, self.rotational_stiffness], 3)
+        self._wrench = np.zeros(6)
 
     def start(self, state: RobotState, t0: float) -> None:
         """Anchor each frame at its current placement (only the first time)."""
@@ -77,15 +79,20 @@ class FootAnchorField(Field):
     def wrench(self, state: RobotState, i: int) -> np.ndarray:
         """Spring wrench [F; M] on foot ``i`` in world-aligned axes [N, N m]."""
         dp, dr = self._errors(state, i)
-        return np.concatenate([-self.stiffness * dp, -self.rotational_stiffness * dr])
+        w = self._wrench
+        w[:3] = dp
+        w[3:] = dr
+        return w * self._neg_gains
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``sum J_i^T w_i`` and the Gauss-Newton stiffness ``sum J_i^T diag(K_p, K_r) J_i``."""
         for i, fid in enumerate(self.frame_ids):
             jac = state.frame_jacobian(fid)
-            tau += jac.T @ self.wrench(state, i)
+            add_jt_f(tau, jac, self.wrench(state, i))
             if stiffness is not None:
-                stiffness += jac.T @ (self._gains[:, None] * jac)
+                lin, ang = jac[:3], jac[3:]
+                add_jt_j(stiffness, lin, lin, self.stiffness)
+                add_jt_j(stiffness, ang, ang, self.rotational_stiffness)
 
     def potential(self, state: RobotState, t: float) -> float:
         """Spring energy [J]."""

@@ -20,6 +20,7 @@ from ..errors import ModelError
 from ..moving_target import MovingTarget
 from ..robot import Robot
 from ..state import RobotState
+from ._blas import add_jt_f, add_jt_j
 from .base import Field
 
 DEFAULT_STIFFNESS = 2000.0
@@ -122,9 +123,9 @@ class FocalField(Field):
         jac = state.frame_jacobian(self.frame_id)[self._rows]
         err = self.target.position(t) - state.view_translation(self.frame_id)[self._rows]
         gain = self._gain(err)
-        tau += jac.T @ (gain * err)
+        add_jt_f(tau, jac, err, gain)
         if stiffness is not None:
-            stiffness += gain * (jac.T @ jac)
+            add_jt_j(stiffness, jac, jac, gain)
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_e |e|^2 / 2`` [J], continued linearly beyond the saturation."""

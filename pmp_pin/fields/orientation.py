@@ -16,6 +16,7 @@ from ..errors import ModelError
 from ..moving_target import rho
 from ..robot import Robot
 from ..state import RobotState
+from ._blas import add_jt_f, add_jt_j
 from .base import Field
 
 
@@ -87,9 +88,9 @@ class OrientationField(Field):
         """Add ``J_w^T M`` and the Gauss-Newton stiffness ``K_r J_w^T J_w``."""
         jac = state.frame_jacobian(self.frame_id)[3:]
         moment, _ = self._moment(state, t)
-        tau += jac.T @ moment
+        add_jt_f(tau, jac, moment)
         if stiffness is not None:
-            stiffness += self.stiffness * (jac.T @ jac)
+            add_jt_j(stiffness, jac, jac, self.stiffness)
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_r |e|^2 / 2`` [J]."""

@@ -1,0 +1,422 @@
+"""pmp_pin benchmarks: every figure a ratio measured in this one run (machines are noisy).
+
+Usage::
+
+    python benchmarks/run_benchmarks.py            # all, writes docs/performance.md
+    python benchmarks/run_benchmarks.py --quick    # fewer repeats
+    python benchmarks/run_benchmarks.py --no-pink  # without the Pink side-by-side
+
+Measured:
+
+1. a 1 s planar reach (configs/paper/fig3.yaml without adaptation): the default linearly-implicit
+   integrator against the reference (explicit Euler at 0.1 ms, the paper's method) and against the
+   Pinocchio kernel floor (the same number of steps of the kinematics calls alone), with the
+   accuracy against the reference (hand path, Q_peak, final error);
+2. the full Fig. 3 adaptation (15 steps), on all cores and on one;
+3. a 1 s Talos reach (right hand +0.3 m forward, both soles held): implicit against the reference
+   (explicit Euler needs soft foot anchors to be stable at 0.1 ms, so both are also run with the
+   reference's 2e3 N/m anchors), and the default (stiff anchors) for the feet drift;
+4. the same Talos reach with Pink (pin-pink + daqp, ``pip install -e ".[bench]"``): feet, CoM and
+   posture tasks, configuration and velocity limits, dt = 1 ms, 1000 steps; hand error, feet drift,
+   CoM margin and joint-limit margin for both.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from pmp_pin.config import load_config  # noqa: E402
+from pmp_pin.runner import plan, run  # noqa: E402
+from pmp_pin.scenario import build_scenario  # noqa: E402
+from pmp_pin.soles import sole_outline, support_polygon  # noqa: E402
+from pmp_pin.state import RobotState  # noqa: E402
+
+FIG3 = ROOT / "configs" / "paper" / "fig3.yaml"
+TALOS = ROOT / "configs" / "humanoids" / "talos_reach.yaml"
+SOFT_FEET = ["fields.feet.stiffness=2000", "fields.feet.rotational_stiffness=200"]
+REFERENCE = ["integrator.method=euler", "integrator.dt=1e-4"]
+
+
+def best_time(fn, repeat: int) -> tuple[float, object]:
+    """Smallest wall-clock time of ``repeat`` calls [s] and the last result."""
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def kernel_floor(scenario, steps: int, samples: int, repeat: int) -> float:
+    """Time of the Pinocchio calls one plan makes, alone [s].
+
+    Per step: ``computeJointJacobians``, ``updateFramePlacements``, ``jacobianCenterOfMass``, one
+    ``getFrameJacobian`` per frame the fields read, ``integrate``; per sample: ``rnea`` and
+    ``computeGeneralizedGravity`` (and the feet Jacobians of the contact split).
+    """
+    robot = scenario.robot
+    model, data = robot.model, robot.model.createData()
+    frames = {robot.ee_frame_id}
+    for f in scenario.composer.fields:
+        for attr in ("frame_id",):
+            if getattr(f, attr, None) is not None:
+                frames.add(getattr(f, attr))
+        frames.update(getattr(f, "frame_ids", []))
+    frames = sorted(frames)
+    feet = [robot.frame_id(f) for f in scenario.feet] if robot.floating_base else []
+    q, dq, zero = robot.q0.copy(), np.zeros(model.nv), np.zeros(model.nv)
+    world = pin.LOCAL_WORLD_ALIGNED
+
+    def loop():
+        for _ in range(steps):
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            pin.jacobianCenterOfMass(model, data, False)
+            for fid in frames:
+                pin.getFrameJacobian(model, data, fid, world)
+            pin.integrate(model, q, dq)
+        for _ in range(samples):
+            pin.rnea(model, data, q, zero, zero)
+            pin.computeGeneralizedGravity(model, data, q)
+            if feet:
+                pin.computeJointJacobians(model, data, q)
+                for fid in feet:
+                    pin.getFrameJacobian(model, data, fid, world)
+
+    return best_time(loop, repeat)[0]
+
+
+def path_difference(traj, ref) -> float:
+    """Largest distance between a hand path and the reference's at the same times [m]."""
+    interp = np.column_stack(
+        [np.interp(traj.t, ref.t, ref.p_ee[:, k]) for k in range(ref.p_ee.shape[1])]
+    )
+    return float(np.linalg.norm(traj.p_ee - interp, axis=1).max())
+
+
+def plan_case(config_path, overrides, repeat):
+    scenario = build_scenario(load_config(config_path, overrides))
+    seconds, p = best_time(lambda: plan(scenario), repeat)
+    steps = p.trajectory.steps + p.trajectory.relaxation.steps
+    floor = kernel_floor(scenario, steps, len(p.trajectory.t), repeat)
+    return {"seconds": seconds, "plan": p, "steps": steps, "floor_s": floor, "scenario": scenario}
+
+
+def accuracy(fast, ref) -> dict:
+    pf, pr = fast["plan"], ref["plan"]
+    return {
+        "hand_path_vs_reference_mm": 1000 * path_difference(pf.trajectory, pr.trajectory),
+        "q_peak_nm": pf.torques.q_peak,
+        "q_peak_reference_nm": pr.torques.q_peak,
+        "q_peak_vs_reference_pct": 100 * (pf.torques.q_peak / pr.torques.q_peak - 1),
+        "final_error_mm": 1000 * pf.metrics["final_error_m"],
+        "final_error_reference_mm": 1000 * pr.metrics["final_error_m"],
+    }
+
+
+def summary(case) -> dict:
+    m = case["plan"].metrics
+    return {
+        "seconds": case["seconds"],
+        "steps": case["steps"],
+        "kernel_floor_s": case["floor_s"],
+        "ratio_to_floor": case["seconds"] / case["floor_s"],
+        "final_error_mm": 1000 * m["final_error_m"],
+        "feet_drift_mm": None if m["foot_max_drift_m"] is None else 1000 * m["foot_max_drift_m"],
+    }
+
+
+def bench_planar(repeat: int) -> dict:
+    ref = plan_case(FIG3, ["adaptation=null", *REFERENCE], max(1, repeat // 3))
+    fast = plan_case(FIG3, ["adaptation=null"], repeat)
+    return {
+        "reference": summary(ref),
+        "fast": summary(fast),
+        "speedup_vs_reference": ref["seconds"] / fast["seconds"],
+        **accuracy(fast, ref),
+    }
+
+
+def bench_adaptation(repeat: int) -> dict:
+    out = {}
+    for label, workers in (("all_cores", None), ("one_core", 1)):
+        sets = [] if workers is None else [f"adaptation.workers={workers}"]
+        config = load_config(FIG3, sets)
+        seconds, result = best_time(lambda c=config: run(c, progress=False), repeat)
+        m = result.metrics
+        out[label] = {
+            "seconds": seconds,
+            "evaluations": m["adaptation_evaluations"],
+            "ms_per_plan": 1000 * seconds / m["adaptation_evaluations"],
+            "q_peak_initial_nm": m["q_peak_initial_nm"],
+            "q_peak_adapted_nm": m["q_peak_adapted_nm"],
+        }
+    from pmp_pin.adaptation import default_workers
+
+    out["workers"] = default_workers()
+    return out
+
+
+def bench_talos(repeat: int) -> dict:
+    base = ["variants=null"]
+    ref = plan_case(TALOS, [*base, *REFERENCE, *SOFT_FEET], 1)
+    fast_soft = plan_case(TALOS, [*base, *SOFT_FEET], repeat)
+    fast = plan_case(TALOS, base, repeat)
+    return {
+        "reference_soft_feet": summary(ref),
+        "fast_soft_feet": summary(fast_soft),
+        "fast": summary(fast),
+        "speedup_vs_reference": ref["seconds"] / fast["seconds"],
+        **accuracy(fast_soft, ref),
+        "_fast_case": fast,
+    }
+
+
+def bench_pink(fast_case: dict, repeat: int) -> dict:
+    """The same Talos reach with Pink, timed in this process."""
+    import pink
+    from pink.limits import ConfigurationLimit, VelocityLimit
+    from pink.tasks import ComTask, FrameTask, PostureTask
+
+    from pmp_pin.moving_target import MovingTarget
+
+    scenario = fast_case["scenario"]
+    robot = scenario.robot
+    model = robot.model
+    feet = scenario.feet
+    q0 = fast_case["plan"].trajectory.q[0].copy()  # the same (relaxed) start
+    state = RobotState(robot).update(q0)
+    outlines = {f: sole_outline(robot, f) for f in feet}
+    support = support_polygon(state, feet, outlines)
+    hand = robot.end_effector
+    p0 = state.frame_position(robot.ee_frame_id)
+    goal = p0 + np.array([0.30, 0.0, 0.0])
+    target = MovingTarget(p0, goal, 0.0, 1.0)
+    foot0 = {f: state.frame_position(robot.frame_id(f)) for f in feet}
+    ranges = scenario.ranges
+    dt, steps = 1e-3, 1000
+
+    def solve():
+        data = model.createData()
+        configuration = pink.Configuration(model, data, q0.copy())
+        tasks = {
+            "hand": FrameTask(hand, position_cost=1.0, orientation_cost=0.0),
+            "com": ComTask(cost=1.0),
+            "posture": PostureTask(cost=1e-3),
+        }
+        for f in feet:
+            tasks[f] = FrameTask(f, position_cost=10.0, orientation_cost=10.0)
+        for task in tasks.values():
+            task.set_target_from_configuration(configuration)
+        limits = [ConfigurationLimit(model), VelocityLimit(model)]
+        drift, com_margin, rom_margin = 0.0, np.inf, np.inf
+        hand_target = tasks["hand"].transform_target_to_world.copy()
+        for k in range(steps):
+            t = (k + 1) * dt
+            hand_target.translation = target.position(t)
+            tasks["hand"].set_target(hand_target)
+            velocity = pink.solve_ik(
+                configuration, tasks.values(), dt, solver="daqp", limits=limits
+            )
+            configuration.integrate_inplace(velocity, dt)
+            q = configuration.q
+            st = state.update(q)
+            drift = max(
+                drift,
+                max(np.linalg.norm(st.frame_position(robot.frame_id(f)) - foot0[f]) for f in feet),
+            )
+            com_margin = min(com_margin, float(support.signed_distance(st.com[:2])))
+            rom_margin = min(rom_margin, float(ranges.margins(q).min()))
+        final = np.linalg.norm(
+            state.update(configuration.q).frame_position(robot.ee_frame_id) - goal
+        )
+        return {
+            "final_error_mm": 1000 * final,
+            "feet_drift_mm": 1000 * drift,
+            "com_margin_mm": 1000 * com_margin,
+            "rom_margin_deg": float(np.degrees(rom_margin)),
+        }
+
+    seconds, pink_metrics = best_time(solve, repeat)
+    ours = fast_case["plan"].metrics
+    return {
+        "pink": {"seconds": seconds, "steps": steps, **pink_metrics},
+        "pmp_pin": {
+            "seconds": fast_case["seconds"],
+            "steps": fast_case["steps"],
+            "final_error_mm": 1000 * ours["final_error_m"],
+            "feet_drift_mm": 1000 * ours["foot_max_drift_m"],
+            "com_margin_mm": 1000 * ours["com_min_margin_m"],
+            "rom_margin_deg": float(np.degrees(ours["rom_min_margin_rad"])),
+        },
+        "speedup": seconds / fast_case["seconds"],
+    }
+
+
+def machine() -> dict:
+    try:
+        cpu = next(
+            (
+                line.split(":", 1)[1].strip()
+                for line in Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")
+            ),
+            platform.processor(),
+        )
+    except OSError:
+        cpu = platform.processor()
+    return {
+        "cpu": cpu,
+        "cores": len(os.sched_getaffinity(0)),
+        "python": platform.python_version(),
+        "pinocchio": pin.__version__,
+        "numpy": np.__version__,
+        "load_average": os.getloadavg(),
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+    }
+
+
+def report(results: dict) -> str:
+    p, a, t = results["planar"], results["adaptation"], results["talos"]
+    mach = results["machine"]
+    lines = [
+        "# Performance",
+        "",
+        "Generated by `python benchmarks/run_benchmarks.py` (do not edit by hand). Every figure is",
+        "measured in one run on the machine below; compare ratios, not seconds.",
+        "",
+        f"Machine: {mach['cpu']}, {mach['cores']} cores, Python {mach['python']}, Pinocchio "
+        f"{mach['pinocchio']}, numpy {mach['numpy']}, load average "
+        f"{', '.join(f'{x:.1f}' for x in mach['load_average'])}, {mach['date']}.",
+        "",
+        "Method: best of several wall-clock runs of one plan (relaxation, integration, inverse",
+        "dynamics and metrics). The *kernel floor* is the time of the Pinocchio calls the same plan",
+        "makes (per step: joint Jacobians, frame placements, CoM Jacobian, frame Jacobians,",
+        "integrate; per sample: RNEA and gravity), timed alone for the same number of steps.",
+        "",
+        "## Planar 1 s reach (configs/paper/fig3.yaml, Cvec = 1)",
+        "",
+        "| integrator | steps | time [ms] | x kernel floor | final error [mm] |",
+        "|---|---|---|---|---|",
+        f"| reference: explicit Euler, 0.1 ms | {p['reference']['steps']} | "
+        f"{1000 * p['reference']['seconds']:.1f} | {p['reference']['ratio_to_floor']:.1f} | "
+        f"{p['reference']['final_error_mm']:.3f} |",
+        f"| default: linearly-implicit, 5 ms | {p['fast']['steps']} | {1000 * p['fast']['seconds']:.1f} | "
+        f"{p['fast']['ratio_to_floor']:.1f} | {p['fast']['final_error_mm']:.3f} |",
+        "",
+        f"Speed-up over the reference: **{p['speedup_vs_reference']:.0f}x**. Accuracy against the "
+        f"reference: hand path within {p['hand_path_vs_reference_mm']:.3f} mm, Q_peak "
+        f"{p['q_peak_nm']:.2f} vs {p['q_peak_reference_nm']:.2f} N m "
+        f"({p['q_peak_vs_reference_pct']:+.2f} %).",
+        "",
+        "## Fig. 3 adaptation (15 steps, finite-difference gradient)",
+        "",
+        "| processes | time [s] | plans | ms per plan | Q_peak [N m] |",
+        "|---|---|---|---|---|",
+    ]
+    for label, title in (("all_cores", f"{a['workers']} (default)"), ("one_core", "1")):
+        r = a[label]
+        lines.append(
+            f"| {title} | {r['seconds']:.2f} | {r['evaluations']} | {r['ms_per_plan']:.1f} | "
+            f"{r['q_peak_initial_nm']:.1f} -> {r['q_peak_adapted_nm']:.1f} |"
+        )
+    lines += [
+        "",
+        "## Talos 1 s reach (right hand +0.3 m forward, both soles held)",
+        "",
+        "Explicit Euler at 0.1 ms is only stable with soft foot anchors (2e3 N/m; the default",
+        "3e5 N/m anchors need dt < 2 us): the accuracy comparison uses those anchors for both",
+        "methods; the default row shows the drift with the default stiff anchors.",
+        "",
+        "| run | steps | time [ms] | x kernel floor | final error [mm] | feet drift [mm] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key, title in (
+        ("reference_soft_feet", "reference: Euler 0.1 ms, soft anchors"),
+        ("fast_soft_feet", "implicit 5 ms, soft anchors"),
+        ("fast", "default: implicit 5 ms, stiff anchors"),
+    ):
+        r = t[key]
+        lines.append(
+            f"| {title} | {r['steps']} | {1000 * r['seconds']:.1f} | {r['ratio_to_floor']:.1f} | "
+            f"{r['final_error_mm']:.3f} | {r['feet_drift_mm']:.4f} |"
+        )
+    lines += [
+        "",
+        f"Speed-up of the default over the reference: **{t['speedup_vs_reference']:.0f}x**. "
+        f"Implicit vs reference (same anchors): hand path within {t['hand_path_vs_reference_mm']:.3f} mm, "
+        f"Q_peak {t['q_peak_vs_reference_pct']:+.2f} %.",
+    ]
+    if "pink" in results:
+        k = results["pink"]
+        pk, ours = k["pink"], k["pmp_pin"]
+        lines += [
+            "",
+            "## Side by side with Pink (same Talos reach, same start posture)",
+            "",
+            "Pink: right-hand frame task following the same minimum-jerk target, both soles as frame",
+            "tasks (cost 10), CoM task, posture task (1e-3), configuration and velocity limits, daqp,",
+            "dt = 1 ms, 1000 steps. pmp_pin: the default run above.",
+            "",
+            "| | time [ms] | steps | final error [mm] | feet drift [mm] | CoM margin [mm] | joint-limit margin [deg] |",
+            "|---|---|---|---|---|---|---|",
+            f"| Pink | {1000 * pk['seconds']:.1f} | {pk['steps']} | {pk['final_error_mm']:.3f} | "
+            f"{pk['feet_drift_mm']:.4f} | {pk['com_margin_mm']:.1f} | {pk['rom_margin_deg']:.2f} |",
+            f"| pmp_pin | {1000 * ours['seconds']:.1f} | {ours['steps']} | {ours['final_error_mm']:.3f} | "
+            f"{ours['feet_drift_mm']:.4f} | {ours['com_margin_mm']:.1f} | {ours['rom_margin_deg']:.2f} |",
+            "",
+            f"pmp_pin is **{k['speedup']:.1f}x** faster here. Where Pink is better: its tasks are",
+            "exact constraints of a QP solved every millisecond (the feet do not drift at all when the",
+            "QP is feasible, and any other task or limit adds without tuning a field), and it gives",
+            "joint velocities directly for control; pmp_pin plans the whole motion offline, its feet",
+            "are held by stiff springs (a drift of micrometres), and its limits are soft walls.",
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    parser.add_argument("--no-pink", action="store_true", help="skip the Pink side-by-side")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "performance.md")
+    args = parser.parse_args(argv)
+    repeat = 2 if args.quick else 5
+    results = {"machine": machine()}
+    print("planar reach ...", flush=True)
+    results["planar"] = bench_planar(repeat)
+    print("fig3 adaptation ...", flush=True)
+    results["adaptation"] = bench_adaptation(1 if args.quick else 2)
+    print("talos reach ...", flush=True)
+    talos = bench_talos(repeat)
+    fast_case = talos.pop("_fast_case")
+    results["talos"] = talos
+    if not args.no_pink:
+        try:
+            import pink  # noqa: F401
+        except ImportError:
+            print("pink not installed (pip install -e '.[bench]'): skipping the side-by-side")
+        else:
+            print("pink ...", flush=True)
+            results["pink"] = bench_pink(fast_case, max(1, repeat // 2))
+    args.out.write_text(report(results))
+    (ROOT / "benchmarks" / "results.json").write_text(
+        json.dumps(results, indent=2, default=float) + "\n"
+    )
+    print(report(results))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
