@@ -7,11 +7,17 @@ The layout is the architecture:
 - :mod:`pmp_pin.fields` -- focal attractor, range of motion, balance, foot anchors;
 - :mod:`pmp_pin.composer` -- ``tau = sum of fields``, ``q_dot = C tau``;
 - :mod:`pmp_pin.integrator` / :mod:`pmp_pin.simulate` -- time stepping and the planned motion;
-- :mod:`pmp_pin.metrics` -- reach metrics.
+- :mod:`pmp_pin.metrics` -- reach metrics;
+- :mod:`pmp_pin.dynamics` -- joint torques by inverse dynamics, Q_peak;
+- :mod:`pmp_pin.adaptation` -- compliance adaptation on the peak torque;
+- :mod:`pmp_pin.config` / :mod:`pmp_pin.scenario` / :mod:`pmp_pin.runner` -- YAML task runs;
+- :mod:`pmp_pin.output`, :mod:`pmp_pin.plots`, :mod:`pmp_pin.viewer` -- run folders, figures, scene;
+- :mod:`pmp_pin.cli` -- the ``pmp-pin`` command.
 """
 
 from .compliance import compliance_vector
 from .composer import Composer
+from .config import Config, load_config
 from .errors import ConfigError, DivergenceError, ModelError, PmpError, TaskError
 from .fields import ComField, Field, FocalField, FootAnchorField, RomField
 from .integrator import Integrator
@@ -19,6 +25,7 @@ from .limits import joint_ranges
 from .metrics import reach_metrics
 from .moving_target import MovingTarget
 from .robot import Robot
+from .runner import RunResult, run
 from .simulate import Trajectory, simulate
 from .state import RobotState
 from .support import Support
@@ -28,6 +35,7 @@ __version__ = "0.1.0"
 __all__ = [
     "ComField",
     "Composer",
+    "Config",
     "ConfigError",
     "DivergenceError",
     "Field",
@@ -40,12 +48,15 @@ __all__ = [
     "Robot",
     "RobotState",
     "RomField",
+    "RunResult",
     "Support",
     "TaskError",
     "Trajectory",
     "__version__",
     "compliance_vector",
     "joint_ranges",
+    "load_config",
     "reach_metrics",
+    "run",
     "simulate",
 ]
