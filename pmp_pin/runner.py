@@ -15,8 +15,9 @@ import numpy as np
 from .adaptation import AdaptationResult, Adapter, Outcome, soft_peak
 from .config import Config
 from .dynamics import TorqueProfile, torque_profile
-from .errors import ConfigError, DivergenceError
+from .errors import ConfigError, DivergenceError, PmpError
 from .fields import ComField, FocalField, FootAnchorField, RomField
+from .fields.orientation import OrientationField
 from .metrics import joint_travel, reach_metrics
 from .progress import progress_bar
 from .scenario import Scenario, build_scenario, load_robot
@@ -87,12 +88,16 @@ def run(config: Config, *, progress: bool = True) -> RunResult:
         return run_scenario(build_scenario(config), progress=progress)
     results: dict[str, RunResult] = {}
     robots: dict[str, object] = {}
-    for name in config.variant_names:
+    for index, name in enumerate(config.variant_names):
         sub = config.variant(name)
         key = sub.spec.robot.model_dump_json()
-        if key not in robots:
-            robots[key] = load_robot(sub)
-        results[name] = run_scenario(build_scenario(sub, robots[key]), progress=progress)
+        try:
+            if key not in robots:
+                robots[key] = load_robot(sub)
+            results[name] = run_scenario(build_scenario(sub, robots[key]), progress=progress)
+        except PmpError as exc:  # say which variant failed
+            exc.key = f"variants[{index}] ({name})" + (f": {exc.key}" if exc.key else "")
+            raise
     metrics = {name: r.metrics for name, r in results.items()}
     return RunResult(name=config.name, config=config, metrics=metrics, variants=results)
 
@@ -102,6 +107,7 @@ def plan(
     compliance: np.ndarray | None = None,
     progress=None,
     relaxed=None,
+    record_fields: bool = True,
 ) -> Plan:
     """Plan the scenario's motion with a compliance (default: the config's).
 
@@ -121,11 +127,15 @@ def plan(
         progress=progress,
         relax_compliance=scenario.compliance,
         relaxed=relaxed,
+        record_fields=record_fields,
     )
     metrics = reach_metrics(
         traj, scenario.ranges, tolerance=scenario.tolerance, duration=scenario.duration
     )
     metrics["joint_travel_deg"] = joint_travel(scenario.robot, traj)
+    for f in comp.fields:  # the state is at the last sample after simulate()
+        if isinstance(f, OrientationField):
+            metrics["orientation_error_deg"] = float(np.degrees(f.error(comp.state, traj.t[-1])))
     torques = torque_profile(comp, traj, feet=scenario.feet or None)
     metrics.update(torque_metrics(torques))
     metrics["limiting"] = limiting(scenario, traj, metrics)
@@ -343,6 +353,6 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
 
 def _quick_plan(scenario: Scenario, c: np.ndarray, relaxed) -> Plan | None:
     try:
-        return plan(scenario, c, relaxed=relaxed)
+        return plan(scenario, c, relaxed=relaxed, record_fields=False)
     except DivergenceError:
         return None

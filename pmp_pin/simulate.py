@@ -339,7 +339,7 @@ def simulate(
     relax_compliance: np.ndarray | None = None,
     relaxed: Relaxation | None = None,
     record_dt: float = 1.0e-3,
-    record_fields: bool = False,
+    record_fields: bool = True,
     progress: Callable[[int], None] | None = None,
 ) -> Trajectory:
     """Plan a motion with the composer's fields.
@@ -357,8 +357,9 @@ def simulate(
         relaxed: A relaxation already computed for this start posture and these fields (from
             ``trajectory.relaxation`` of an earlier plan): reused instead of relaxing again.
         record_dt: Sample spacing [s] (rounded to whole steps; every step when dt is larger).
-        record_fields: Also record every field's torque at every sample (costs one evaluation
-            of each field per sample; the last sample's are always kept).
+        record_fields: Record every field's torque at every sample (one evaluation of each field
+            per sample; the adaptation's inner plans turn it off, the last sample's are always
+            kept).
         progress: Called with the number of steps done, every few percent of the run.
 
     Returns:

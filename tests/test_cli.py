@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import PLANAR_URDF, ROOT
+from conftest import PLANAR_URDF, ROOT, STANDING
 
 import pmp_pin
 from pmp_pin import runner
@@ -46,15 +46,7 @@ PLANAR = {
     "urdf": str(PLANAR_URDF),
     "end_effector": "hand_tip",
     "task_axes": ["y", "z"],
-    "posture": {
-        "ankle": 84,
-        "knee": 15,
-        "hip": -5,
-        "lumbar": -5,
-        "shoulder": -110,
-        "elbow": 80,
-        "wrist": 0,
-    },
+    "posture": dict(STANDING),
 }
 
 

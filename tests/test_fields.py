@@ -6,6 +6,7 @@ import pytest
 from conftest import SUPPORT, random_q
 
 import pmp_pin as pp
+from pmp_pin.fields.orientation import OrientationField
 
 
 def numeric_gradient(robot, field, state, q, t, h=1e-6):
@@ -26,6 +27,7 @@ def fields_for(robot):
     out = [
         pp.FocalField(robot, 1.0, offset=np.full(len(robot.task_axes), 0.1), stiffness=2000.0),
         pp.RomField(robot, gain=300.0, sharpness=10.0),  # soft walls: gradients visible mid-range
+        OrientationField(robot, 1.0, rpy_deg=(20.0, -10.0, 30.0), stiffness=50.0),
     ]
     if robot.floating_base:
         feet = [f for f in robot.frame_names if f.endswith(("leg_effector_body", "sole_link"))][:2]

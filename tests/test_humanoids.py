@@ -68,3 +68,34 @@ def test_talos_torque_adaptation_per_joint_group_lowers_the_peak():
     assert len(m["cvec_adapted"]) == 4
     assert m["q_peak_adapted_nm"] < 0.85 * m["q_peak_initial_nm"]
     assert m["reached"] and m["foot_max_drift_m"] < 0.5e-3 and m["com_min_margin_m"] > 0
+
+
+def test_hand_orientation_target_through_the_same_attractor():
+    # Off by default; here the right hand also turns 30 deg about its own z while reaching.
+    config = load_config(
+        HUMANOIDS / "talos_reach.yaml",
+        ["variants=null", "task.orientation={rpy_deg: [0, 0, 30], stiffness: 200}"],
+    )
+    m = run(config, progress=False).metrics
+    assert m["reached"] and m["orientation_error_deg"] < 0.5
+    plain = run(load_config(HUMANOIDS / "talos_reach.yaml", ["variants=null"]), progress=False)
+    assert "orientation_error_deg" not in plain.metrics
+
+
+def test_fast_integrator_matches_the_reference_on_talos():
+    # Explicit Euler at 0.1 ms is stable only with soft foot anchors: compare both with them.
+    soft = ["variants=null", "fields.feet.stiffness=2000", "fields.feet.rotational_stiffness=200"]
+    ref = run(
+        load_config(
+            HUMANOIDS / "talos_reach.yaml", [*soft, "integrator.method=euler", "integrator.dt=1e-4"]
+        ),
+        progress=False,
+    )
+    fast = run(load_config(HUMANOIDS / "talos_reach.yaml", soft), progress=False)
+    tr, rt = fast.trajectory, ref.trajectory
+    interp = np.column_stack([np.interp(tr.t, rt.t, rt.p_ee[:, k]) for k in range(3)])
+    assert np.linalg.norm(tr.p_ee - interp, axis=1).max() < 0.5e-3
+    assert abs(fast.torques.q_peak / ref.torques.q_peak - 1) < 0.01
+    assert fast.metrics["final_error_m"] < 1e-3
+    default = run(load_config(HUMANOIDS / "talos_reach.yaml", ["variants=null"]), progress=False)
+    assert default.metrics["foot_max_drift_m"] < 0.05e-3  # stiff anchors, default integrator

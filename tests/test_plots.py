@@ -7,6 +7,8 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
+from conftest import STANDING
+
 from pmp_pin import plots
 from pmp_pin.config import from_dict
 from pmp_pin.output import write_run
@@ -25,15 +27,7 @@ def planar_config(**extra) -> dict:
             "urdf": str(ROOT / "urdf" / "planar7.urdf"),
             "end_effector": "hand_tip",
             "task_axes": ["y", "z"],
-            "posture": {
-                "ankle": 84,
-                "knee": 15,
-                "hip": -5,
-                "lumbar": -5,
-                "shoulder": -110,
-                "elbow": 80,
-                "wrist": 0,
-            },
+            "posture": dict(STANDING),
         },
         "support": {"com_interval": [-0.05, 0.25], "com_frame": "pelvis_center"},
         "task": {"offset": [0.2, -0.2], "duration": 1.0},

@@ -5,6 +5,7 @@ import pytest
 from conftest import SUPPORT
 
 import pmp_pin as pp
+from pmp_pin.dynamics import torque_profile
 
 D, T = 0.43, 1.0
 DIRECTION_DEG = -30.0  # forward-down, the direction of configs/paper/fig3.yaml
@@ -64,6 +65,10 @@ def test_implicit_integrator_matches_the_reference(reference, fast):
     assert np.linalg.norm(traj.p_ee - p_ref, axis=1).max() < 0.5e-3
     assert abs(m["final_error_m"] - m_ref["final_error_m"]) < 1e-4
     assert traj.steps == 200 and ref.steps == 10000
+    composer_fast, composer_ref = fast[0], reference[0]
+    q_fast = torque_profile(composer_fast, traj).q_peak
+    q_ref = torque_profile(composer_ref, ref).q_peak
+    assert abs(q_fast / q_ref - 1) < 0.01
 
 
 def test_rk4_matches_euler(planar, reference):
