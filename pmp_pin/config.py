@@ -210,6 +210,7 @@ class AdaptationSpec(_Spec):
     gradient: Literal["central", "forward"] = "forward"
     workers: Annotated[int, Field(ge=1, le=64)] | None = None
     min_compliance: PositiveFloat = 1.0e-5
+    dt: PositiveFloat | None = None
 
 
 class VariantSpec(BaseModel):

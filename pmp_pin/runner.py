@@ -8,7 +8,7 @@ runs each variant (the base is their template) and returns a result whose ``vari
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -18,12 +18,16 @@ from .dynamics import TorqueProfile, torque_profile
 from .errors import ConfigError, DivergenceError, PmpError
 from .fields import ComField, FocalField, FootAnchorField, RomField
 from .fields.orientation import OrientationField
+from .integrator import Integrator
 from .metrics import joint_travel, reach_metrics
 from .progress import progress_bar
 from .scenario import Scenario, build_scenario, load_robot
 from .simulate import Trajectory, simulate
 from .state import RobotState
 
+ADAPTATION_DT_FACTOR = 2.0
+"""The adaptation's plans step ``2 x dt`` with the implicit integrator (Q_peak within ~1 % of the
+run's step on the paper and Talos scenarios; the adapted Cvec is re-planned at the run's step)."""
 LIMIT_SHARE = 0.05
 """A field limits a reach when it opposes the pull by more than this share of the pull's power."""
 
@@ -311,9 +315,17 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
     scale = first.torques.q_peak
 
     relaxed = first.trajectory.relaxation
+    # The descent's plans may use a coarser step (multi-fidelity); the adapted Cvec is re-planned
+    # with the run's own integrator and that plan is what is reported.
+    inner = scenario.integrator
+    if spec.dt is not None:
+        inner = Integrator(inner.method, spec.dt)
+    elif inner.method == "implicit":
+        inner = Integrator("implicit", ADAPTATION_DT_FACTOR * inner.dt)
+    quick = replace(scenario, integrator=inner)
 
     def evaluate(c: np.ndarray) -> Outcome:
-        p = _quick_plan(scenario, c, relaxed)
+        p = _quick_plan(quick, c, relaxed)
         if p is None:
             return Outcome.failed()
         m = p.metrics
