@@ -18,6 +18,14 @@ FIG3 = ROOT / "configs" / "paper" / "fig3.yaml"
 TALOS = ROOT / "configs" / "humanoids" / "talos_reach.yaml"
 
 
+def run_quietly(config, out, *overrides) -> int:
+    """``pmp-pin run CONFIG --out OUT --no-html --no-plots --quiet --set ...`` in-process."""
+    sets = [arg for o in overrides for arg in ("--set", o)]
+    return main(
+        ["run", str(config), "--out", str(out), "--no-html", "--no-plots", "--quiet", *sets]
+    )
+
+
 @pytest.mark.parametrize(
     ("config", "overrides", "limiting"),
     [
@@ -32,21 +40,7 @@ def test_infeasible_tasks_complete_balanced_and_say_what_stopped_them(
     config, overrides, limiting, tmp_path
 ):
     out = tmp_path / "run"
-    code = main(
-        [
-            "run",
-            str(config),
-            "--out",
-            str(out),
-            "--no-html",
-            "--no-plots",
-            "--quiet",
-            "--set",
-            "adaptation=null",
-            *[arg for o in overrides for arg in ("--set", o)],
-        ]
-    )
-    assert code == 0
+    assert run_quietly(config, out, "adaptation=null", *overrides) == 0
     m = json.loads((out / "metrics.json").read_text())
     assert m["reached"] is False
     assert m["com_min_margin_m"] >= 0  # a balanced end posture
@@ -107,22 +101,7 @@ def test_rerunning_a_config_gives_identical_metrics(tmp_path):
     texts = []
     for k in range(2):
         out = tmp_path / f"run{k}"
-        assert (
-            main(
-                [
-                    "run",
-                    str(FIG3),
-                    "--out",
-                    str(out),
-                    "--no-html",
-                    "--no-plots",
-                    "--quiet",
-                    "--set",
-                    "adaptation.steps=3",
-                ]
-            )
-            == 0
-        )
+        assert run_quietly(FIG3, out, "adaptation.steps=3") == 0
         m = json.loads((out / "metrics.json").read_text())
         m.pop("wall_time_s")
         texts.append(json.dumps(m, sort_keys=True))
