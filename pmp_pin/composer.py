@@ -39,7 +39,7 @@ class Composer:
         self.compliance = compliance
         self.state = RobotState(robot, with_com=any(f.needs_com for f in fields))
         self._tau = np.zeros(robot.nv)
-        self._stiffness = np.zeros((robot.nv, robot.nv), order="F")  # BLAS accumulates in place
+        self._stiffness = np.zeros((robot.nv, robot.nv))
 
     def field(self, name: str) -> Field:
         """The field called ``name``."""

@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from .composer import Composer
+from .fields._kernels import contact_split
 from .robot import Robot
 from .simulate import Trajectory
 
@@ -71,30 +72,28 @@ def contact_wrenches(
 
     Rule: the minimum-norm set of foot wrenches ``w_i`` (each [F; M] at the foot frame's origin,
     world-aligned axes) with ``sum_i J_i,base^T w_i = tau_base``, i.e. the feet supply exactly what
-    the floating base needs. With one foot the solution is unique (single support); with two it splits
-    the load between them. (Friction cones and unilateral contact are not modelled.)
+    the floating base needs: ``w = J_b (J_b^T J_b)^-1 tau_b``. With one foot the solution is unique
+    (single support); with two it splits the load between them. (Friction cones and unilateral
+    contact are not modelled.)
 
     Args:
         robot: The robot (floating base).
         data: Pinocchio data with joint Jacobians computed at the sample.
         foot_ids: Frame ids of the feet.
-        base_wrench: RNEA's base rows, shape (6,) or (6, m) for several right-hand sides.
+        base_wrench: RNEA's base rows, shape (6,).
 
     Returns:
-        Foot wrenches, shape (n_feet, 6) (or (n_feet, 6, m)).
+        Foot wrenches, shape (n_feet, 6).
     """
-    jac = np.vstack(
-        [pin.getFrameJacobian(robot.model, data, f, pin.LOCAL_WORLD_ALIGNED) for f in foot_ids]
-    )
-    return _min_norm_wrenches(jac[:, robot.base_v_idx], base_wrench).reshape(
-        (len(foot_ids), 6, *np.shape(base_wrench)[1:])
-    )
-
-
-def _min_norm_wrenches(jac_base: np.ndarray, base_wrench: np.ndarray) -> np.ndarray:
-    """``w = J_b (J_b^T J_b)^-1 tau_b``: the least-norm solution of ``J_b^T w = tau_b``."""
-    gram = jac_base.T @ jac_base  # (6, 6), positive definite for a non-degenerate stance
-    return jac_base @ np.linalg.solve(gram, base_wrench)
+    jac = np.vstack([
+        pin.getFrameJacobian(robot.model, data, f, pin.LOCAL_WORLD_ALIGNED) for f in foot_ids
+    ])
+    base = np.ascontiguousarray(robot.base_v_idx, dtype=np.int64)
+    full = np.zeros(robot.nv)
+    full[base] = base_wrench
+    wrench = np.zeros(6 * len(foot_ids))
+    contact_split(jac, base, full, np.zeros(robot.nv), wrench)
+    return wrench.reshape(len(foot_ids), 6)
 
 
 def torque_profile(
@@ -136,19 +135,20 @@ def torque_profile(
             feet = anchors[0].frames if anchors else []
         foot_ids = [robot.frame_id(f) for f in feet]
         wrenches = np.zeros((n, len(foot_ids), 6))
-    base = robot.base_v_idx
+    base = np.ascontiguousarray(robot.base_v_idx, dtype=np.int64)
+    jac = np.zeros((6 * len(foot_ids), model.nv))
+    wrench = np.zeros(6 * len(foot_ids))
     for k in range(n):
         q, v, a = traj.q[k], traj.v[k], acc[k]
         full = pin.rnea(model, data, q, v, a).copy()
         grav = pin.computeGeneralizedGravity(model, data, q).copy()
         if robot.floating_base and foot_ids:
             pin.computeJointJacobians(model, data, q)
-            jac = np.vstack([pin.getFrameJacobian(model, data, f, world) for f in foot_ids])
-            both = _min_norm_wrenches(jac[:, base], np.column_stack([full[base], grav[base]]))
-            full -= jac.T @ both[:, 0]
-            grav -= jac.T @ both[:, 1]
-            wrenches[k] = both[:, 0].reshape(len(foot_ids), 6)
-            residual = max(residual, float(np.abs(full[base]).max()))
+            for i, f in enumerate(foot_ids):
+                jac[6 * i : 6 * i + 6] = pin.getFrameJacobian(model, data, f, world)
+            left = contact_split(jac, base, full, grav, wrench)
+            wrenches[k] = wrench.reshape(len(foot_ids), 6)
+            residual = max(residual, left)
         tau[k] = full[act]
         static[k] = grav[act]
     return TorqueProfile(traj.t.copy(), tau, robot.actuated_dof_names, static, wrenches, residual)

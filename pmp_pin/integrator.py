@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dgesv as _dgesv
 
 from .composer import Composer
 from .errors import DivergenceError, PmpError
+from .fields._kernels import implicit_solve
 
 METHODS = ("implicit", "euler", "rk4")
 """Available methods; the first is the default."""
@@ -84,8 +84,8 @@ class Integrator:
         if self.method == "euler":
             return dt * composer.velocity(t)
         if self.method == "implicit":
-            dq = implicit_step(composer, t + dt, dt)
-            if np.abs(dq).max() <= MAX_SUBSTEP_RAD:  # False for NaN too
+            dq, largest = implicit_step_checked(composer, t + dt, dt)
+            if largest <= MAX_SUBSTEP_RAD:  # False for NaN too
                 return dq
             return self._split(composer, q, t, dt, MAX_SPLITS)
         return rk4_step(composer, q, t, dt)
@@ -109,14 +109,16 @@ class Integrator:
 
 def implicit_step(composer: Composer, t_end: float, dt: float) -> np.ndarray:
     """Solve ``(I + dt C K) dq = dt C tau`` with torque and stiffness at the current state."""
+    return implicit_step_checked(composer, t_end, dt)[0]
+
+
+def implicit_step_checked(composer: Composer, t_end: float, dt: float) -> tuple[np.ndarray, float]:
+    """:func:`implicit_step` and the step's largest coordinate change (NaN when not finite)."""
     tau, stiffness = composer.linearize(t_end)
-    dtc = dt * composer.compliance
-    lhs = stiffness * dtc[:, None]
-    lhs.flat[:: lhs.shape[0] + 1] += 1.0
-    _, _, dq, info = _dgesv(lhs, dtc * tau, overwrite_a=True, overwrite_b=True)
-    if info > 0:  # singular: report as a non-finite step
-        return np.full(len(tau), np.nan)
-    return dq
+    try:
+        return implicit_solve(stiffness, composer.compliance, tau, dt)
+    except np.linalg.LinAlgError:  # singular: report as a non-finite step
+        return np.full(len(tau), np.nan), np.nan
 
 
 def rk4_step(composer: Composer, q: np.ndarray, t: float, dt: float) -> np.ndarray:

@@ -59,6 +59,7 @@ class MovingTarget:
         goal: Goal position [m], shape (k,).
         t0: Go signal time [s]; before it the target stays at ``start``.
         duration: Movement time T [s] (> 0).
+        delta: ``goal - start`` [m] (derived).
     """
 
     start: np.ndarray
@@ -70,7 +71,7 @@ class MovingTarget:
         if not self.duration > 0:
             raise ValueError(f"duration must be > 0 s, got {self.duration}")
         object.__setattr__(
-            self, "_delta", np.asarray(self.goal, float) - np.asarray(self.start, float)
+            self, "delta", np.asarray(self.goal, float) - np.asarray(self.start, float)
         )
 
     def phase(self, t: float) -> float:
@@ -84,7 +85,7 @@ class MovingTarget:
             return self.start
         if d >= 1.0:
             return self.goal
-        return self.start + self._delta * (d * d * d * (10.0 + d * (-15.0 + 6.0 * d)))
+        return self.start + self.delta * (d * d * d * (10.0 + d * (-15.0 + 6.0 * d)))
 
     def velocity(self, t: float) -> np.ndarray:
         """Target velocity at time ``t`` [m/s]."""

@@ -111,13 +111,14 @@ def plan(
     compliance: np.ndarray | None = None,
     progress=None,
     relaxed=None,
-    record_fields: bool = True,
+    record_fields: bool = False,
 ) -> Plan:
     """Plan the scenario's motion with a compliance (default: the config's).
 
     The start posture is always relaxed with the config's compliance, so plans that compare
     compliances (the adaptation) start from the same posture; ``relaxed`` reuses a relaxation
-    already computed (``plan.trajectory.relaxation``).
+    already computed (``plan.trajectory.relaxation``). ``record_fields`` keeps every field's torque
+    at every sample (the plans a run writes out do; the adaptation's do not).
     """
     comp = scenario.composer
     if compliance is not None:
@@ -207,7 +208,7 @@ def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
     with progress_bar(
         n_steps, f"{scenario.name}: plan", enabled=progress and n_steps >= 2000
     ) as bar:
-        first = plan(scenario, progress=bar)
+        first = plan(scenario, progress=bar, record_fields=True)
     result = RunResult(scenario.name, scenario.config, {}, scenario, first)
     if spec.adaptation is not None:
         adaptation, adapted = adapt(scenario, first, progress=progress)
@@ -358,7 +359,12 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
             progress=lambda step, q: bar(step),
         )
         result = adapter.run()
-    adapted = plan(scenario, adapter.compliance(np.array(result.adapted.log_cvec)), relaxed=relaxed)
+    adapted = plan(
+        scenario,
+        adapter.compliance(np.array(result.adapted.log_cvec)),
+        relaxed=relaxed,
+        record_fields=True,
+    )
     scenario.composer.with_compliance(first.compliance)
     return result, adapted
 

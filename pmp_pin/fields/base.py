@@ -70,7 +70,7 @@ class Field(ABC):
     def linearize(self, state: RobotState, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Torque and stiffness ``K ~ -d tau / dq`` (nv, nv)."""
         nv = state.model.nv
-        tau, stiffness = np.zeros(nv), np.zeros((nv, nv), order="F")
+        tau, stiffness = np.zeros(nv), np.zeros((nv, nv))
         self.accumulate(state, t, tau, stiffness)
         return tau, stiffness
 

@@ -14,7 +14,6 @@ pelvis, ``tau = J_c^T F_c``, which is not the gradient of U) or at the CoM itsel
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
@@ -23,8 +22,10 @@ from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
 from ..support import Support
-from ._blas import add_jt_f, add_jt_j
+from . import _kernels as kernels
 from .base import Field
+
+_NO_STIFFNESS = np.zeros((1, 1))
 
 DEFAULT_GAIN = 400.0
 """``K_com`` [N] (paper)."""
@@ -78,8 +79,9 @@ class ComField(Field):
         axes = list(support.axes)
         contiguous = axes == list(range(axes[0], axes[0] + len(axes)))
         self._rows = slice(axes[0], axes[-1] + 1) if contiguous else np.array(axes)
+        self._normals = np.ascontiguousarray(support.normals, dtype=float)
         self._normals_t = np.ascontiguousarray(support.normals.T)
-        self._offsets = support.offsets
+        self._offsets = np.ascontiguousarray(support.offsets, dtype=float)
         self._interval = None
         if support.dim == 1:
             lo, hi = float(support.vertices[0, 0]), float(support.vertices[1, 0])
@@ -110,29 +112,19 @@ class ComField(Field):
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``J_c^T F_c`` and ``J_c^T (K_com / D) sum_i w_i n_i n_i^T J_com``."""
-        if self._interval is not None:  # one ground axis: scalar arithmetic
-            lo, hi, axis = self._interval
-            y = state.data.com[0][axis]
-            w_hi = math.exp((y - hi) * self._inv_delta)
-            w_lo = math.exp((lo - y) * self._inv_delta)
-            row = (
-                state.data.Jcom[axis]
-                if self.frame_id is None
-                else state.frame_jacobian(self.frame_id)[axis]
-            )
-            tau += (self.gain * (w_lo - w_hi)) * row
-            if stiffness is not None:
-                k = self.gain * self._inv_delta * (w_lo + w_hi)
-                add_jt_j(stiffness, row[None, :], state.data.Jcom[axis : axis + 1], k)
-            return
-        w = self._weights(state)
-        normals = self.support.normals
-        jac_app = self._application_jacobian(state)
-        add_jt_f(tau, jac_app, w @ normals, -self.gain)
-        if stiffness is not None:
-            hess = (normals.T * w) @ normals
-            jac_com = state.view_com_jacobian()[self._rows]
-            add_jt_j(stiffness, jac_app, hess @ jac_com, self.gain * self._inv_delta)
+        jac_com = state.view_com_jacobian()[self._rows]
+        kernels.support_walls(
+            state.view_com()[self._rows],
+            self._normals,
+            self._offsets,
+            self._inv_delta,
+            self.gain,
+            jac_com if self.frame_id is None else state.frame_jacobian(self.frame_id)[self._rows],
+            jac_com,
+            tau,
+            _NO_STIFFNESS if stiffness is None else stiffness,
+            stiffness is not None,
+        )
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_com D sum_i exp(-d_i / D)`` [J]."""

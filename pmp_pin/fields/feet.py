@@ -19,8 +19,10 @@ import pinocchio as pin
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
-from ._blas import add_jt_f, add_jt_j
+from . import _kernels as kernels
 from .base import Field
+
+_NO_STIFFNESS = np.zeros((1, 1))
 
 DEFAULT_STIFFNESS = 3.0e5
 """``K_p`` [N/m]: a held foot drifts by ~F / K_p (measured at 1e5: 0.06 mm on Talos, 0.1-0.2 mm
@@ -68,6 +70,9 @@ class FootAnchorField(Field):
         """Anchor each frame at its current placement (only the first time)."""
         if not self.anchors:
             self.anchors = [state.frame_placement(f).copy() for f in self.frame_ids]
+            self._anchor_arrays = [
+                (np.array(a.translation), np.ascontiguousarray(a.rotation)) for a in self.anchors
+            ]
 
     def _errors(self, state: RobotState, i: int) -> tuple[np.ndarray, np.ndarray]:
         oMf = state.data.oMf[self.frame_ids[i]]
@@ -86,13 +91,22 @@ class FootAnchorField(Field):
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``sum J_i^T w_i`` and the Gauss-Newton stiffness ``sum J_i^T diag(K_p, K_r) J_i``."""
-        for i, fid in enumerate(self.frame_ids):
-            jac = state.frame_jacobian(fid)
-            add_jt_f(tau, jac, self.wrench(state, i))
-            if stiffness is not None:
-                lin, ang = jac[:3], jac[3:]
-                add_jt_j(stiffness, lin, lin, self.stiffness)
-                add_jt_j(stiffness, ang, ang, self.rotational_stiffness)
+        stiff = _NO_STIFFNESS if stiffness is None else stiffness
+        with_stiffness = stiffness is not None
+        for fid, (p0, rot0) in zip(self.frame_ids, self._anchor_arrays, strict=True):
+            oMf = state.data.oMf[fid]
+            kernels.anchor(
+                state.frame_jacobian(fid),
+                p0,
+                rot0,
+                oMf.translation,
+                oMf.rotation,
+                self.stiffness,
+                self.rotational_stiffness,
+                tau,
+                stiff,
+                with_stiffness,
+            )
 
     def potential(self, state: RobotState, t: float) -> float:
         """Spring energy [J]."""

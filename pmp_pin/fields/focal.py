@@ -20,11 +20,12 @@ from ..errors import ModelError
 from ..moving_target import MovingTarget
 from ..robot import Robot
 from ..state import RobotState
-from ._blas import add_jt_f, add_jt_j
+from . import _kernels as kernels
 from .base import Field
 
 DEFAULT_STIFFNESS = 2000.0
 """[N/m] tracking lags well under 1 mm on the planar body at C = 1 (``K_e`` is not in the paper)."""
+_NO_STIFFNESS = np.zeros((1, 1))
 DEFAULT_MAX_FORCE = 100.0
 """[N] saturation of the pull (only an unreachable target meets it)."""
 
@@ -79,6 +80,7 @@ class FocalField(Field):
         self.max_force = None if max_force is None else float(max_force)
         self._e_sat = np.inf if max_force is None else self.max_force / self.stiffness
         self._e_sat2 = self._e_sat**2
+        self._max_force = 0.0 if max_force is None else self.max_force
         axes = list(self.axes)
         contiguous = axes == list(range(axes[0], axes[0] + len(axes)))
         self._rows = slice(axes[0], axes[-1] + 1) if contiguous else np.array(axes)
@@ -120,12 +122,22 @@ class FocalField(Field):
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``J_e^T F_e`` and the Gauss-Newton stiffness ``k J_e^T J_e`` (``k = |F| / |e|``)."""
-        jac = state.frame_jacobian(self.frame_id)[self._rows]
-        err = self.target.position(t) - state.view_translation(self.frame_id)[self._rows]
-        gain = self._gain(err)
-        add_jt_f(tau, jac, err, gain)
-        if stiffness is not None:
-            add_jt_j(stiffness, jac, jac, gain)
+        target = self.target
+        d = (t - target.t0) / target.duration
+        rho = 0.0 if d <= 0.0 else 1.0 if d >= 1.0 else d * d * d * (10.0 + d * (-15.0 + 6.0 * d))
+        kernels.moving_attractor(
+            state.frame_jacobian(self.frame_id)[self._rows],
+            target.start,
+            target.delta,
+            rho,
+            state.view_translation(self.frame_id)[self._rows],
+            self.stiffness,
+            self._e_sat2,
+            self._max_force,
+            tau,
+            _NO_STIFFNESS if stiffness is None else stiffness,
+            stiffness is not None,
+        )
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_e |e|^2 / 2`` [J], continued linearly beyond the saturation."""

@@ -16,8 +16,11 @@ from ..errors import ModelError
 from ..moving_target import rho
 from ..robot import Robot
 from ..state import RobotState
-from ._blas import add_jt_f, add_jt_j
+from . import _kernels as kernels
 from .base import Field
+
+_NO_STIFFNESS = np.zeros((1, 1))
+_ZERO3 = np.zeros(3)
 
 
 class OrientationField(Field):
@@ -86,11 +89,19 @@ class OrientationField(Field):
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``J_w^T M`` and the Gauss-Newton stiffness ``K_r J_w^T J_w``."""
-        jac = state.frame_jacobian(self.frame_id)[3:]
-        moment, _ = self._moment(state, t)
-        add_jt_f(tau, jac, moment)
-        if stiffness is not None:
-            add_jt_j(stiffness, jac, jac, self.stiffness)
+        r_mt = self.target(t)
+        current = r_mt @ pin.log3(r_mt.T @ state.frame_rotation(self.frame_id))
+        kernels.attractor(
+            state.frame_jacobian(self.frame_id)[3:],
+            _ZERO3,
+            current,
+            self.stiffness,
+            np.inf,
+            0.0,
+            tau,
+            _NO_STIFFNESS if stiffness is None else stiffness,
+            stiffness is not None,
+        )
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_r |e|^2 / 2`` [J]."""

@@ -15,7 +15,10 @@ from ..errors import ModelError
 from ..limits import joint_ranges
 from ..robot import Robot
 from ..state import RobotState
+from . import _kernels as kernels
 from .base import Field
+
+_NO_STIFFNESS = np.zeros((1, 1))
 
 DEFAULT_GAIN = 300.0
 """``K_rom`` [N m] (paper)."""
@@ -53,9 +56,8 @@ class RomField(Field):
         self.ranges = joint_ranges(robot, joints)
         self.nv = robot.nv
         self.delta = self.ranges.width / self.sharpness
-        self._iq = _as_slice(self.ranges.idx_q)
-        self._iv = _as_slice(self.ranges.idx_v)
-        self._diag = self.ranges.idx_v * (robot.nv + 1)  # flat indices of the diagonal entries
+        self._iq = np.ascontiguousarray(self.ranges.idx_q, dtype=np.int64)
+        self._iv = np.ascontiguousarray(self.ranges.idx_v, dtype=np.int64)
         self._mid = 0.5 * (self.ranges.lower + self.ranges.upper)
         self._inv_delta = 1.0 / self.delta
         self._scale = np.exp(-0.5 * self.sharpness)
@@ -70,11 +72,18 @@ class RomField(Field):
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add the wall torques and their exact diagonal stiffness ``K_rom (e_up + e_low) / D_i``."""
-        e = np.exp((state.q[self._iq] - self._mid) * self._inv_delta)
-        inv = 1.0 / e
-        tau[self._iv] -= self._gain_scale * (e - inv)
-        if stiffness is not None:
-            stiffness.flat[self._diag] += self._stiffness_scale * (e + inv)
+        kernels.joint_walls(
+            state.q,
+            self._iq,
+            self._iv,
+            self._mid,
+            self._inv_delta,
+            self._gain_scale,
+            self._stiffness_scale,
+            tau,
+            _NO_STIFFNESS if stiffness is None else stiffness,
+            stiffness is not None,
+        )
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_rom sum D_i (e_upper + e_lower)`` [J]."""
@@ -86,10 +95,3 @@ class RomField(Field):
         if not len(self.ranges.names):
             return None
         return float(self.ranges.margins(state.q).min())
-
-
-def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
-    """A slice for consecutive indices (a view instead of a copy), else the index array."""
-    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
-        return slice(int(idx[0]), int(idx[0]) + len(idx))
-    return idx
