@@ -85,9 +85,9 @@ def contact_wrenches(
     Returns:
         Foot wrenches, shape (n_feet, 6).
     """
-    jac = np.vstack([
-        pin.getFrameJacobian(robot.model, data, f, pin.LOCAL_WORLD_ALIGNED) for f in foot_ids
-    ])
+    jac = np.vstack(
+        [pin.getFrameJacobian(robot.model, data, f, pin.LOCAL_WORLD_ALIGNED) for f in foot_ids]
+    )
     base = np.ascontiguousarray(robot.base_v_idx, dtype=np.int64)
     full = np.zeros(robot.nv)
     full[base] = base_wrench
