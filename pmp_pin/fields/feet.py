@@ -63,8 +63,6 @@ class FootAnchorField(Field):
         self.stiffness = float(stiffness)
         self.rotational_stiffness = float(rotational_stiffness)
         self.anchors: list[pin.SE3] = []
-        self._neg_gains = -np.repeat([self.stiffness, self.rotational_stiffness], 3)
-        self._wrench = np.zeros(6)
 
     def start(self, state: RobotState, t0: float) -> None:
         """Anchor each frame at its current placement (only the first time)."""
@@ -80,14 +78,6 @@ class FootAnchorField(Field):
         dp = oMf.translation - anchor.translation
         dr = pin.log3(anchor.rotation.T @ oMf.rotation)
         return dp, anchor.rotation @ dr
-
-    def wrench(self, state: RobotState, i: int) -> np.ndarray:
-        """Spring wrench [F; M] on foot ``i`` in world-aligned axes [N, N m]."""
-        dp, dr = self._errors(state, i)
-        w = self._wrench
-        w[:3] = dp
-        w[3:] = dr
-        return w * self._neg_gains
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``sum J_i^T w_i`` and the Gauss-Newton stiffness ``sum J_i^T diag(K_p, K_r) J_i``."""
