@@ -97,9 +97,8 @@ class Integrator:
         for k in range(2):
             tk, h = t + k * 0.5 * dt, 0.5 * dt
             composer.state.update(q_mid)
-            dq = implicit_step(composer, tk + h, h)
-            large = not np.all(np.isfinite(dq)) or np.max(np.abs(dq), initial=0.0) > MAX_SUBSTEP_RAD
-            if large and depth > 1:
+            dq, largest = implicit_step_checked(composer, tk + h, h)
+            if not largest <= MAX_SUBSTEP_RAD and depth > 1:  # also when NaN
                 dq = self._split(composer, q_mid, tk, h, depth - 1)
             check_step(composer, dq, tk, self)
             q_mid = pin.integrate(model, q_mid, dq)

@@ -29,6 +29,15 @@ def rho(d: float | np.ndarray) -> float | np.ndarray:
     return d**3 * (10.0 + d * (-15.0 + 6.0 * d))
 
 
+def rho_at(d: float) -> float:
+    """:func:`rho` for one float, without numpy (the focal field's hot path)."""
+    if d <= 0.0:
+        return 0.0
+    if d >= 1.0:
+        return 1.0
+    return d * d * d * (10.0 + d * (-15.0 + 6.0 * d))
+
+
 def rho_dot(d: float | np.ndarray) -> float | np.ndarray:
     """Derivative of :func:`rho` with respect to ``d``: ``30 d^2 (1 - d)^2`` (0 outside)."""
     inside = (np.asarray(d) > 0.0) & (np.asarray(d) < 1.0)
@@ -74,6 +83,10 @@ class MovingTarget:
             self, "delta", np.asarray(self.goal, float) - np.asarray(self.start, float)
         )
 
+    def progress(self, t: float) -> float:
+        """``rho`` of the normalised time: 0 before the Go signal, 1 from ``t0 + T`` on."""
+        return rho_at((t - self.t0) / self.duration)
+
     def phase(self, t: float) -> float:
         """Normalised time ``d = (t - t0) / T``."""
         return (t - self.t0) / self.duration
@@ -85,7 +98,7 @@ class MovingTarget:
             return self.start
         if d >= 1.0:
             return self.goal
-        return self.start + self.delta * (d * d * d * (10.0 + d * (-15.0 + 6.0 * d)))
+        return self.start + self.delta * rho_at(d)
 
     def velocity(self, t: float) -> np.ndarray:
         """Target velocity at time ``t`` [m/s]."""

@@ -27,6 +27,7 @@ from .fields.com import ComField
 from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
 from .integrator import MAX_STEP_RAD, Integrator, check_step, implicit_step
+from .moving_target import rho
 
 RELAX_DT = 1.0e-3
 """[s] first step of the (linearly-implicit) relaxation; each next step is 1.5 times longer."""
@@ -183,12 +184,10 @@ class _Recorder:
         n = self.n
         if self.focal is not None:  # the moving target in closed form, all samples at once
             target = self.focal.target
-            d = np.clip((self.t[:n] - target.t0) / target.duration, 0.0, 1.0)
-            rho = d**3 * (10.0 + d * (-15.0 + 6.0 * d))
-            self.p_mt[:n] = target.start + np.outer(rho, target.goal - target.start)
+            progress = rho(target.phase(self.t[:n]))
+            self.p_mt[:n] = target.start + np.outer(progress, target.delta)
         before, after = self.v[:n], self.a[:n]
         self.v, self.a = (before + after) * (0.5 / dt), (after - before) * (1.0 / dt**2)
-        n = self.n
         st = self.composer.state
         final = {f.name: f.torque(st, t_end) for f in self.composer.fields}
         goal = self.focal.goal if self.focal is not None else self.p_ee[n - 1]

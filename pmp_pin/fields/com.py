@@ -80,7 +80,6 @@ class ComField(Field):
         contiguous = axes == list(range(axes[0], axes[0] + len(axes)))
         self._rows = slice(axes[0], axes[-1] + 1) if contiguous else np.array(axes)
         self._normals = np.ascontiguousarray(support.normals, dtype=float)
-        self._normals_t = np.ascontiguousarray(support.normals.T)
         self._offsets = np.ascontiguousarray(support.offsets, dtype=float)
         self._interval = None
         if support.dim == 1:
@@ -99,7 +98,7 @@ class ComField(Field):
 
     def _weights(self, state: RobotState) -> np.ndarray:
         ground = state.view_com()[self._rows]
-        return np.exp((ground @ self._normals_t - self._offsets) * self._inv_delta)
+        return np.exp((ground @ self._normals.T - self._offsets) * self._inv_delta)
 
     def force(self, state: RobotState) -> np.ndarray:
         """``F_c`` [N] in ground coordinates, pointing into the support."""

@@ -123,13 +123,11 @@ class FocalField(Field):
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``J_e^T F_e`` and the Gauss-Newton stiffness ``k J_e^T J_e`` (``k = |F| / |e|``)."""
         target = self.target
-        d = (t - target.t0) / target.duration
-        rho = 0.0 if d <= 0.0 else 1.0 if d >= 1.0 else d * d * d * (10.0 + d * (-15.0 + 6.0 * d))
         kernels.moving_attractor(
             state.frame_jacobian(self.frame_id)[self._rows],
             target.start,
             target.delta,
-            rho,
+            target.progress(t),
             state.view_translation(self.frame_id)[self._rows],
             self.stiffness,
             self._e_sat2,
