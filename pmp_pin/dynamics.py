@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from .composer import Composer
-from .fields._kernels import contact_split
+from .kernels import contact_split
 from .robot import Robot
 from .simulate import Trajectory
 

@@ -31,7 +31,7 @@ import pinocchio as pin
 
 from .composer import Composer
 from .errors import DivergenceError, PmpError
-from .fields._kernels import implicit_solve
+from .kernels import implicit_solve
 
 METHODS = ("implicit", "euler", "rk4")
 """Available methods; the first is the default."""
@@ -114,10 +114,7 @@ def implicit_step(composer: Composer, t_end: float, dt: float) -> np.ndarray:
 def implicit_step_checked(composer: Composer, t_end: float, dt: float) -> tuple[np.ndarray, float]:
     """:func:`implicit_step` and the step's largest coordinate change (NaN when not finite)."""
     tau, stiffness = composer.linearize(t_end)
-    try:
-        return implicit_solve(stiffness, composer.compliance, tau, dt)
-    except np.linalg.LinAlgError:  # singular: report as a non-finite step
-        return np.full(len(tau), np.nan), np.nan
+    return implicit_solve(stiffness, composer.compliance, tau, dt, composer.work)
 
 
 def rk4_step(composer: Composer, q: np.ndarray, t: float, dt: float) -> np.ndarray:

@@ -336,7 +336,7 @@ class Robot:
         """Dimension of the velocity (tangent) vector."""
         return self.model.nv
 
-    @property
+    @cached_property
     def floating_base(self) -> bool:
         """Whether the model has a free-flyer root joint."""
         return has_free_flyer(self.model)

@@ -128,14 +128,27 @@ class Trajectory:
 
 
 class _Recorder:
-    """Collects samples from the composer's current state into preallocated arrays."""
+    """Collects samples from the composer's current state into preallocated arrays.
+
+    A sample only copies the state's live views (time, q, the end-effector, the CoM, the held
+    frames); margins and drifts are computed from those, for all samples at once, in
+    :meth:`finish`.
+    """
 
     def __init__(self, composer: Composer, n: int, record_fields: bool):
         self.composer = composer
         robot = composer.robot
+        st = composer.state
         self.focal = next((f for f in composer.fields if isinstance(f, FocalField)), None)
         self.com_field = next((f for f in composer.fields if isinstance(f, ComField)), None)
         self.feet = next((f for f in composer.fields if isinstance(f, FootAnchorField)), None)
+        ee = self.focal.frame_id if self.focal is not None else robot.ee_frame_id
+        self._ee = st.view_translation(ee)
+        self._ee_rows = self.focal._rows if self.focal is not None else slice(None)
+        self._com = st.view_com() if st.with_com else None
+        self._held = (
+            [] if self.feet is None else [st.view_translation(f) for f in self.feet.frame_ids]
+        )
         k = len(self.focal.axes) if self.focal is not None else 3
         self.n = 0
         self.t = np.zeros(n)
@@ -145,30 +158,26 @@ class _Recorder:
         self.p_ee = np.zeros((n, k))
         self.p_mt = np.zeros((n, k))
         self.com = np.zeros((n, 3))
-        self.margin = np.zeros(n) if self.com_field is not None else None
-        self.drift = np.zeros(n) if self.feet is not None else None
+        self.held = np.zeros((n, len(self._held), 3))
         self.torques = (
             {f.name: np.zeros((n, robot.nv)) for f in composer.fields} if record_fields else None
         )
 
     def record(self, q: np.ndarray, t: float) -> None:
         """Record the composer's current state (at ``q``, time ``t``)."""
-        i, st = self.n, self.composer.state
+        i = self.n
         self.t[i] = t
         self.q[i] = q
-        if self.focal is not None:
-            self.p_ee[i] = st.view_translation(self.focal.frame_id)[self.focal._rows]
+        self.p_ee[i] = self._ee[self._ee_rows]
+        if self._com is not None:
+            self.com[i] = self._com
         else:
-            self.p_ee[i] = self.p_mt[i] = st.view_translation(st.robot.ee_frame_id)
-        if st.with_com:
-            self.com[i] = st.view_com()
-        else:
+            st = self.composer.state
             self.com[i] = pin.centerOfMass(st.model, st.data, q, False)
-        if self.margin is not None:
-            self.margin[i] = self.com_field.margin(st)
-        if self.drift is not None:
-            self.drift[i] = self.feet.drift(st)
+        for k, p in enumerate(self._held):
+            self.held[i, k] = p
         if self.torques is not None:
+            st = self.composer.state
             for f in self.composer.fields:
                 self.torques[f.name][i] = f.torque(st, t)
 
@@ -186,6 +195,10 @@ class _Recorder:
             target = self.focal.target
             progress = rho(target.phase(self.t[:n]))
             self.p_mt[:n] = target.start + np.outer(progress, target.delta)
+        else:
+            self.p_mt[:n] = self.p_ee[:n]
+        margin = None if self.com_field is None else self.com_field.margins(self.com[:n])
+        drift = None if self.feet is None else self.feet.drifts(self.held[:n])
         before, after = self.v[:n], self.a[:n]
         self.v, self.a = (before + after) * (0.5 / dt), (after - before) * (1.0 / dt**2)
         st = self.composer.state
@@ -199,8 +212,8 @@ class _Recorder:
             p_ee=self.p_ee[:n],
             p_target=self.p_mt[:n],
             com=self.com[:n],
-            com_margin=None if self.margin is None else self.margin[:n],
-            foot_drift=None if self.drift is None else self.drift[:n],
+            com_margin=margin,
+            foot_drift=drift,
             goal=np.array(goal, dtype=float),
             start=self.p_ee[0].copy(),
             final_torques=final,

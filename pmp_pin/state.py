@@ -1,19 +1,55 @@
 """The kinematic state every field reads: one Pinocchio pass per configuration.
 
 :meth:`RobotState.update` runs ``computeJointJacobians`` (which includes forward kinematics),
-``updateFramePlacements`` and, when a field needs it, ``jacobianCenterOfMass`` once; frame Jacobians
-are then read from that cache, so adding a field adds no kinematics pass. All Jacobians are expressed
-in ``LOCAL_WORLD_ALIGNED``: origin at the frame, axes of the world.
+``updateFramePlacements`` and, when a field needs it, ``jacobianCenterOfMass`` once; every frame
+Jacobian is then derived from that pass, so adding a field adds no kinematics pass. All Jacobians are
+expressed in ``LOCAL_WORLD_ALIGNED``: origin at the frame, axes of the world.
+
+Hot-loop access. Pinocchio's ``data`` arrays are allocated once and overwritten in place by each
+pass, so the views a state hands out (:meth:`RobotState.frame`, :attr:`RobotState.joint_jacobians`,
+:meth:`RobotState.view_com`) are *live*: taken once, they always show the last update. The built-in
+fields pass them straight to their compiled kernels, which form each frame's Jacobian from the joint
+Jacobians (:func:`~pmp_pin.kernels.frame_jacobian`) over the columns of the joints that move
+the frame: no Pinocchio accessor and no copy per step.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import pinocchio as pin
 
+from .kernels import frame_jacobian as _frame_jacobian
 from .robot import Robot
 
 WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class FrameView(NamedTuple):
+    """Live views of one frame's placement, and the Jacobian columns that can move it.
+
+    Attributes:
+        translation: Position in the world [m], shape (3,), a live view into ``data``.
+        rotation: Rotation to the world, shape (3, 3), a live view into ``data``.
+        columns: Velocity indices of the joints supporting the frame (root to parent joint),
+            int64, shape (m,): the frame Jacobian is zero elsewhere.
+    """
+
+    translation: np.ndarray
+    rotation: np.ndarray
+    columns: np.ndarray
+
+
+def support_columns(model: pin.Model, frame_id: int) -> np.ndarray:
+    """Velocity indices of the joints from the root to a frame's parent joint (int64, sorted)."""
+    cols: list[int] = []
+    for j in model.supports[model.frames[frame_id].parentJoint]:
+        if j == 0:  # the universe
+            continue
+        joint = model.joints[j]
+        cols.extend(range(joint.idx_v, joint.idx_v + joint.nv))
+    return np.array(sorted(cols), dtype=np.int64)
 
 
 class RobotState:
@@ -31,6 +67,13 @@ class RobotState:
         self.with_com = with_com
         self.q = robot.q0.copy()
         self._jacobians: dict[int, np.ndarray] = {}
+        self._frames: dict[int, FrameView] = {}
+        self.joint_jacobians = self.data.J
+        """Joint Jacobians in the world frame at the world origin, shape (6, nv), a live view."""
+        self._com = self.data.com[0]
+        self._com_jacobian = self.data.Jcom
+        self.all_columns = np.arange(robot.nv, dtype=np.int64)
+        """Every velocity index, int64 (the CoM Jacobian's columns)."""
         self.update(self.q)
 
     def update(self, q: np.ndarray) -> RobotState:
@@ -40,39 +83,55 @@ class RobotState:
         pin.updateFramePlacements(self.model, self.data)
         if self.with_com:
             pin.jacobianCenterOfMass(self.model, self.data, False)
-        self._jacobians.clear()
+        if self._jacobians:
+            self._jacobians.clear()
         return self
 
-    # ------------------------------------------------------------------ reads
+    # ------------------------------------------------------------------ hot-loop views (live)
+    def frame(self, frame_id: int) -> FrameView:
+        """Live views of a frame's placement and its Jacobian's columns (see :class:`FrameView`)."""
+        view = self._frames.get(frame_id)
+        if view is None:
+            oMf = self.data.oMf[frame_id]
+            view = FrameView(oMf.translation, oMf.rotation, support_columns(self.model, frame_id))
+            self._frames[frame_id] = view
+        return view
+
+    def view_translation(self, frame_id: int) -> np.ndarray:
+        """World position of a frame, a live view into ``data`` [m]."""
+        return self.frame(frame_id).translation
+
+    def view_com(self) -> np.ndarray:
+        """Centre of mass [m], a live view into ``data``."""
+        return self._com
+
+    def view_com_jacobian(self) -> np.ndarray:
+        """CoM Jacobian (3, nv), a live view into ``data``."""
+        return self._com_jacobian
+
+    # ------------------------------------------------------------------ reads (copies)
     def frame_jacobian(self, frame_id: int) -> np.ndarray:
-        """Frame Jacobian (6, nv), rows [linear; angular], world-aligned axes [m/rad, 1]."""
+        """Frame Jacobian (6, nv), rows [linear; angular], world-aligned axes [m/rad, 1].
+
+        Computed once per update and cached; do not modify it.
+        """
         jac = self._jacobians.get(frame_id)
         if jac is None:
-            jac = pin.getFrameJacobian(self.model, self.data, frame_id, WORLD_ALIGNED)  # a copy
+            view = self.frame(frame_id)
+            jac = np.zeros((6, self.model.nv))
+            jac[:, view.columns] = _frame_jacobian(
+                self.joint_jacobians, view.columns, view.translation
+            )
             self._jacobians[frame_id] = jac
         return jac
 
-    # Reads return copies: Pinocchio's arrays are views into ``data`` and would dangle once the
-    # state is gone. Fields use the ``view_*`` variants in the hot loop (valid until the next update).
-    def view_translation(self, frame_id: int) -> np.ndarray:
-        """World position of a frame, a view into ``data`` (valid until the next update)."""
-        return self.data.oMf[frame_id].translation
-
-    def view_com(self) -> np.ndarray:
-        """Centre of mass, a view into ``data`` (valid until the next update)."""
-        return self.data.com[0]
-
-    def view_com_jacobian(self) -> np.ndarray:
-        """CoM Jacobian, a view into ``data`` (valid until the next update)."""
-        return self.data.Jcom
-
     def frame_position(self, frame_id: int) -> np.ndarray:
         """Position of a frame in the world [m], shape (3,)."""
-        return np.array(self.data.oMf[frame_id].translation)
+        return np.array(self.frame(frame_id).translation)
 
     def frame_rotation(self, frame_id: int) -> np.ndarray:
         """Rotation of a frame in the world, shape (3, 3)."""
-        return np.array(self.data.oMf[frame_id].rotation)
+        return np.array(self.frame(frame_id).rotation)
 
     def frame_placement(self, frame_id: int) -> pin.SE3:
         """Placement of a frame in the world (``oMf``), a copy."""
@@ -81,12 +140,12 @@ class RobotState:
     @property
     def com(self) -> np.ndarray:
         """Centre of mass in the world [m], shape (3,), load included."""
-        return np.array(self.data.com[0])
+        return np.array(self._com)
 
     @property
     def com_jacobian(self) -> np.ndarray:
         """Jacobian of the centre of mass, shape (3, nv)."""
-        return np.array(self.data.Jcom)
+        return np.array(self._com_jacobian)
 
     @property
     def p_world_ee(self) -> np.ndarray:

@@ -18,11 +18,11 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import kernels
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
 from ..support import Support
-from . import _kernels as kernels
 from .base import Field
 
 _NO_STIFFNESS = np.zeros((1, 1))
@@ -79,6 +79,7 @@ class ComField(Field):
         axes = list(support.axes)
         contiguous = axes == list(range(axes[0], axes[0] + len(axes)))
         self._rows = slice(axes[0], axes[-1] + 1) if contiguous else np.array(axes)
+        self._axes = np.array(axes, dtype=np.int64)
         self._normals = np.ascontiguousarray(support.normals, dtype=float)
         self._offsets = np.ascontiguousarray(support.offsets, dtype=float)
         self._interval = None
@@ -104,24 +105,39 @@ class ComField(Field):
         """``F_c`` [N] in ground coordinates, pointing into the support."""
         return -self.gain * (self._weights(state) @ self.support.normals)
 
-    def _application_jacobian(self, state: RobotState) -> np.ndarray:
-        if self.frame_id is None:
-            return state.view_com_jacobian()[self._rows]
-        return state.frame_jacobian(self.frame_id)[self._rows]
-
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``J_c^T F_c`` and ``J_c^T (K_com / D) sum_i w_i n_i n_i^T J_com``."""
-        jac_com = state.view_com_jacobian()[self._rows]
-        kernels.support_walls(
-            state.view_com()[self._rows],
+        stiff = _NO_STIFFNESS if stiffness is None else stiffness
+        if self.frame_id is None:
+            kernels.support_walls(
+                state.view_com(),
+                self._axes,
+                self._normals,
+                self._offsets,
+                self._inv_delta,
+                self.gain,
+                state.view_com_jacobian(),
+                state.all_columns,
+                state.view_com_jacobian(),
+                tau,
+                stiff,
+                stiffness is not None,
+            )
+            return
+        view = state.frame(self.frame_id)
+        kernels.frame_support_walls(
+            state.joint_jacobians,
+            view.columns,
+            view.translation,
+            state.view_com(),
+            self._axes,
             self._normals,
             self._offsets,
             self._inv_delta,
             self.gain,
-            jac_com if self.frame_id is None else state.frame_jacobian(self.frame_id)[self._rows],
-            jac_com,
+            state.view_com_jacobian(),
             tau,
-            _NO_STIFFNESS if stiffness is None else stiffness,
+            stiff,
             stiffness is not None,
         )
 
@@ -131,8 +147,20 @@ class ComField(Field):
 
     def margin(self, state: RobotState) -> float | None:
         """Signed distance of the CoM's ground projection to the support boundary [m]."""
+        return float(self.margins(state.view_com()[None])[0])
+
+    def margins(self, com: np.ndarray) -> np.ndarray:
+        """:meth:`margin` for many CoM positions [m].
+
+        Args:
+            com: World CoM positions, shape (N, 3).
+
+        Returns:
+            Signed distances to the support boundary, shape (N,).
+        """
+        com = np.asarray(com, dtype=float)
         if self._interval is not None:
             lo, hi, axis = self._interval
-            y = state.data.com[0][axis]
-            return min(y - lo, hi - y)
-        return float(self.support.signed_distance(self.ground_com(state)))
+            y = com[:, axis]
+            return np.minimum(y - lo, hi - y)
+        return np.asarray(self.support.signed_distance(com[:, self._axes]), dtype=float)

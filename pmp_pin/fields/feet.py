@@ -16,10 +16,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from .. import kernels
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
-from . import _kernels as kernels
 from .base import Field
 
 _NO_STIFFNESS = np.zeros((1, 1))
@@ -83,14 +83,16 @@ class FootAnchorField(Field):
         """Add ``sum J_i^T w_i`` and the Gauss-Newton stiffness ``sum J_i^T diag(K_p, K_r) J_i``."""
         stiff = _NO_STIFFNESS if stiffness is None else stiffness
         with_stiffness = stiffness is not None
+        jacobians = state.joint_jacobians
         for fid, (p0, rot0) in zip(self.frame_ids, self._anchor_arrays, strict=True):
-            oMf = state.data.oMf[fid]
-            kernels.anchor(
-                state.frame_jacobian(fid),
+            view = state.frame(fid)
+            kernels.frame_anchor(
+                jacobians,
+                view.columns,
+                view.translation,
+                view.rotation,
                 p0,
                 rot0,
-                oMf.translation,
-                oMf.rotation,
                 self.stiffness,
                 self.rotational_stiffness,
                 tau,
@@ -108,7 +110,17 @@ class FootAnchorField(Field):
 
     def drift(self, state: RobotState) -> float:
         """Largest distance of a held frame from its anchor [m]."""
-        return max(
-            float(np.linalg.norm(state.frame_position(f) - a.translation))
-            for f, a in zip(self.frame_ids, self.anchors, strict=True)
-        )
+        held = [state.view_translation(f) for f in self.frame_ids]
+        return float(self.drifts(np.array(held)[None])[0])
+
+    def drifts(self, positions: np.ndarray) -> np.ndarray:
+        """Largest distance of a held frame from its anchor [m] for many samples.
+
+        Args:
+            positions: World positions of the held frames, shape (N, n_frames, 3).
+
+        Returns:
+            Shape (N,).
+        """
+        anchors = np.array([a.translation for a in self.anchors]).reshape(1, -1, 3)
+        return np.linalg.norm(np.asarray(positions) - anchors, axis=2).max(axis=1)

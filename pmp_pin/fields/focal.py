@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import kernels
 from ..errors import ModelError
 from ..moving_target import MovingTarget
 from ..robot import Robot
 from ..state import RobotState
-from . import _kernels as kernels
 from .base import Field
 
 DEFAULT_STIFFNESS = 2000.0
@@ -84,6 +84,7 @@ class FocalField(Field):
         axes = list(self.axes)
         contiguous = axes == list(range(axes[0], axes[0] + len(axes)))
         self._rows = slice(axes[0], axes[-1] + 1) if contiguous else np.array(axes)
+        self._axes = np.array(axes, dtype=np.int64)
         self.duration = float(duration)
         self._goal = None if goal is None else np.asarray(goal, float).copy()
         self._offset = None if offset is None else np.asarray(offset, float).copy()
@@ -122,13 +123,15 @@ class FocalField(Field):
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``J_e^T F_e`` and the Gauss-Newton stiffness ``k J_e^T J_e`` (``k = |F| / |e|``)."""
-        target = self.target
-        kernels.moving_attractor(
-            state.frame_jacobian(self.frame_id)[self._rows],
+        target, view = self.target, state.frame(self.frame_id)
+        kernels.frame_attractor(
+            state.joint_jacobians,
+            view.columns,
+            view.translation,
+            self._axes,
             target.start,
             target.delta,
             target.progress(t),
-            state.view_translation(self.frame_id)[self._rows],
             self.stiffness,
             self._e_sat2,
             self._max_force,

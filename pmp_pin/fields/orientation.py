@@ -12,11 +12,11 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from .. import kernels
 from ..errors import ModelError
 from ..moving_target import rho
 from ..robot import Robot
 from ..state import RobotState
-from . import _kernels as kernels
 from .base import Field
 
 _NO_STIFFNESS = np.zeros((1, 1))
@@ -93,6 +93,7 @@ class OrientationField(Field):
         current = r_mt @ pin.log3(r_mt.T @ state.frame_rotation(self.frame_id))
         kernels.attractor(
             state.frame_jacobian(self.frame_id)[3:],
+            state.all_columns,
             _ZERO3,
             current,
             self.stiffness,

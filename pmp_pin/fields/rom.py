@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import kernels
 from ..errors import ModelError
 from ..limits import joint_ranges
 from ..robot import Robot
 from ..state import RobotState
-from . import _kernels as kernels
 from .base import Field
 
 _NO_STIFFNESS = np.zeros((1, 1))

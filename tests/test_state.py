@@ -1,0 +1,60 @@
+"""The shared kinematic state: frame Jacobians formed from the joint Jacobians, and live views."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import random_q
+
+import pmp_pin as pp
+from pmp_pin.state import support_columns
+
+WORLD = pin.LOCAL_WORLD_ALIGNED
+
+
+@pytest.mark.parametrize("name", ["planar", "humanoid", "talos"])
+def test_every_frame_jacobian_matches_pinocchio(name, request):
+    robot = request.getfixturevalue(name)
+    model, data = robot.model, robot.model.createData()
+    state = pp.RobotState(robot)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q = random_q(robot, rng)
+        state.update(q)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        for fid in range(model.nframes):
+            expected = pin.getFrameJacobian(model, data, fid, WORLD)
+            np.testing.assert_allclose(state.frame_jacobian(fid), expected, atol=1e-12)
+            # Outside the supporting joints' columns the Jacobian is exactly zero.
+            outside = np.setdiff1d(np.arange(model.nv), support_columns(model, fid))
+            assert np.all(expected[:, outside] == 0.0)
+
+
+def test_frame_jacobian_is_the_derivative_of_the_frame_position(talos):
+    state = pp.RobotState(talos)
+    rng = np.random.default_rng(5)
+    q = random_q(talos, rng)
+    fid = talos.ee_frame_id
+    jac = state.update(q).frame_jacobian(fid)[:3].copy()
+    p0 = state.frame_position(fid)
+    eps = 1e-7
+    for i in range(talos.nv):
+        dq = np.zeros(talos.nv)
+        dq[i] = eps
+        p1 = state.update(pin.integrate(talos.model, q, dq)).frame_position(fid)
+        np.testing.assert_allclose((p1 - p0) / eps, jac[:, i], atol=1e-5)
+
+
+def test_views_are_live_and_reads_are_copies(talos):
+    state = pp.RobotState(talos)
+    view = state.frame(talos.ee_frame_id)
+    com_view = state.view_com()
+    copy = state.frame_position(talos.ee_frame_id)
+    q = random_q(talos, np.random.default_rng(7))
+    state.update(q)
+    data = talos.model.createData()
+    pin.framesForwardKinematics(talos.model, data, q)
+    np.testing.assert_allclose(view.translation, data.oMf[talos.ee_frame_id].translation)
+    np.testing.assert_allclose(view.rotation, data.oMf[talos.ee_frame_id].rotation)
+    np.testing.assert_allclose(com_view, pin.centerOfMass(talos.model, data, q), atol=1e-12)
+    assert not np.allclose(copy, view.translation)  # the copy kept the old position
