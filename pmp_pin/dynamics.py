@@ -20,9 +20,10 @@ import numpy as np
 import pinocchio as pin
 
 from .composer import Composer
-from .kernels import contact_split
+from .kernels import contact_split, frame_jacobian_into
 from .robot import Robot
 from .simulate import Trajectory
+from .state import support_columns
 
 
 @dataclass
@@ -91,8 +92,8 @@ def contact_wrenches(
     base = np.ascontiguousarray(robot.base_v_idx, dtype=np.int64)
     full = np.zeros(robot.nv)
     full[base] = base_wrench
-    wrench = np.zeros(6 * len(foot_ids))
-    contact_split(jac, base, full, np.zeros(robot.nv), wrench)
+    wrench = np.zeros((1, 6 * len(foot_ids)))
+    contact_split(jac[None], base, full[None], np.zeros((1, robot.nv)), wrench)
     return wrench.reshape(len(foot_ids), 6)
 
 
@@ -121,12 +122,9 @@ def torque_profile(
     acc = traj.a if acceleration is None else acceleration
     act = robot.actuated_v_idx
     n = len(traj.t)
-    tau = np.zeros((n, len(act)))
-    static = np.zeros((n, len(act)))
     wrenches = None
     residual = 0.0
     foot_ids: list[int] = []
-    world = pin.LOCAL_WORLD_ALIGNED
     if robot.floating_base:
         if feet is None:
             from .fields.feet import FootAnchorField
@@ -134,21 +132,26 @@ def torque_profile(
             anchors = [f for f in composer.fields if isinstance(f, FootAnchorField)]
             feet = anchors[0].frames if anchors else []
         foot_ids = [robot.frame_id(f) for f in feet]
-        wrenches = np.zeros((n, len(foot_ids), 6))
     base = np.ascontiguousarray(robot.base_v_idx, dtype=np.int64)
-    jac = np.zeros((6 * len(foot_ids), model.nv))
-    wrench = np.zeros(6 * len(foot_ids))
+    full = np.zeros((n, model.nv))
+    grav = np.zeros((n, model.nv))
+    split = robot.floating_base and bool(foot_ids)
+    if split:  # the feet Jacobians, formed from the joint Jacobians (live views of ``data``)
+        feet_views = [(data.oMf[f].translation, support_columns(model, f)) for f in foot_ids]
+        jac = np.zeros((n, 6 * len(foot_ids), model.nv))
+        joint_jacobians = data.J
     for k in range(n):
-        q, v, a = traj.q[k], traj.v[k], acc[k]
-        full = pin.rnea(model, data, q, v, a).copy()
-        grav = pin.computeGeneralizedGravity(model, data, q).copy()
-        if robot.floating_base and foot_ids:
+        q = traj.q[k]
+        full[k] = pin.rnea(model, data, q, traj.v[k], acc[k])
+        grav[k] = pin.computeGeneralizedGravity(model, data, q)
+        if split:
             pin.computeJointJacobians(model, data, q)
-            for i, f in enumerate(foot_ids):
-                jac[6 * i : 6 * i + 6] = pin.getFrameJacobian(model, data, f, world)
-            left = contact_split(jac, base, full, grav, wrench)
-            wrenches[k] = wrench.reshape(len(foot_ids), 6)
-            residual = max(residual, left)
-        tau[k] = full[act]
-        static[k] = grav[act]
+            pin.updateFramePlacements(model, data)
+            for i, (p, cols) in enumerate(feet_views):
+                frame_jacobian_into(joint_jacobians, cols, p, jac[k, 6 * i : 6 * i + 6])
+    if split:
+        flat = np.zeros((n, 6 * len(foot_ids)))
+        residual = contact_split(jac, base, full, grav, flat)
+        wrenches = flat.reshape(n, len(foot_ids), 6)
+    tau, static = full[:, act], grav[:, act]
     return TorqueProfile(traj.t.copy(), tau, robot.actuated_dof_names, static, wrenches, residual)

@@ -16,6 +16,22 @@ _jit = numba.njit(cache=True, nogil=True)
 
 
 @_jit
+def _frame_columns(joint_jacobians, cols, p, out, scatter):
+    m = cols.shape[0]
+    px, py, pz = p[0], p[1], p[2]
+    for c in range(m):
+        j = cols[c]
+        o = j if scatter else c
+        wx, wy, wz = joint_jacobians[3, j], joint_jacobians[4, j], joint_jacobians[5, j]
+        out[0, o] = joint_jacobians[0, j] + wy * pz - wz * py
+        out[1, o] = joint_jacobians[1, j] + wz * px - wx * pz
+        out[2, o] = joint_jacobians[2, j] + wx * py - wy * px
+        out[3, o] = wx
+        out[4, o] = wy
+        out[5, o] = wz
+
+
+@_jit
 def frame_jacobian(joint_jacobians, cols, p):
     """A frame's world-aligned Jacobian (``LOCAL_WORLD_ALIGNED``) over the columns ``cols``.
 
@@ -23,19 +39,15 @@ def frame_jacobian(joint_jacobians, cols, p):
     origin, world axes); a frame at ``p`` moves with ``v_p = v_O + w x p``. Returns (6, m) for the
     m columns ``cols`` (the joints supporting the frame: elsewhere the Jacobian is zero).
     """
-    m = cols.shape[0]
-    out = np.empty((6, m))
-    px, py, pz = p[0], p[1], p[2]
-    for c in range(m):
-        j = cols[c]
-        wx, wy, wz = joint_jacobians[3, j], joint_jacobians[4, j], joint_jacobians[5, j]
-        out[0, c] = joint_jacobians[0, j] + wy * pz - wz * py
-        out[1, c] = joint_jacobians[1, j] + wz * px - wx * pz
-        out[2, c] = joint_jacobians[2, j] + wx * py - wy * px
-        out[3, c] = wx
-        out[4, c] = wy
-        out[5, c] = wz
+    out = np.empty((6, cols.shape[0]))
+    _frame_columns(joint_jacobians, cols, p, out, False)
     return out
+
+
+@_jit
+def frame_jacobian_into(joint_jacobians, cols, p, out):
+    """:func:`frame_jacobian` written into the columns ``cols`` of ``out`` (6, nv) (others kept)."""
+    _frame_columns(joint_jacobians, cols, p, out, True)
 
 
 @_jit
@@ -304,33 +316,35 @@ def implicit_solve(stiff, compliance, tau, dt, lhs):
 def contact_split(jac, base, full, grav, wrench):
     """Minimum-norm contact wrenches for the base rows of ``full`` and ``grav`` (in place).
 
-    ``jac`` (m, nv) stacks the feet's world-aligned Jacobians; with ``J_b = jac[:, base]`` the
-    wrenches ``w = J_b (J_b^T J_b)^-1 tau_b`` are subtracted as ``tau -= jac^T w`` from both torque
-    vectors; ``wrench`` receives the one of ``full``. Returns the largest base residual left.
+    For each sample ``k``, ``jac[k]`` (m, nv) stacks the feet's world-aligned Jacobians; with
+    ``J_b = jac[k][:, base]`` the wrenches ``w = J_b (J_b^T J_b)^-1 tau_b`` are subtracted as
+    ``tau -= jac^T w`` from both torque vectors ``full[k]`` and ``grav[k]`` (nv,); ``wrench[k]`` (m,)
+    receives the one of ``full``. Returns the largest base residual left.
     """
-    m, nv = jac.shape
+    n, m, nv = jac.shape
     nb = base.shape[0]
     jb = np.empty((m, nb))
-    for i in range(m):
-        for j in range(nb):
-            jb[i, j] = jac[i, base[j]]
     rhs = np.empty((nb, 2))
-    for j in range(nb):
-        rhs[j, 0] = full[base[j]]
-        rhs[j, 1] = grav[base[j]]
-    sol = np.linalg.solve(jb.T @ jb, rhs)
-    w = jb @ sol
-    for a in range(nv):
-        acc0 = 0.0
-        acc1 = 0.0
-        for i in range(m):
-            acc0 += jac[i, a] * w[i, 0]
-            acc1 += jac[i, a] * w[i, 1]
-        full[a] -= acc0
-        grav[a] -= acc1
-    for i in range(m):
-        wrench[i] = w[i, 0]
     largest = 0.0
-    for j in range(nb):
-        largest = max(largest, abs(full[base[j]]))
+    for k in range(n):
+        for i in range(m):
+            for j in range(nb):
+                jb[i, j] = jac[k, i, base[j]]
+        for j in range(nb):
+            rhs[j, 0] = full[k, base[j]]
+            rhs[j, 1] = grav[k, base[j]]
+        sol = np.linalg.solve(jb.T @ jb, rhs)
+        w = jb @ sol
+        for a in range(nv):
+            acc0 = 0.0
+            acc1 = 0.0
+            for i in range(m):
+                acc0 += jac[k, i, a] * w[i, 0]
+                acc1 += jac[k, i, a] * w[i, 1]
+            full[k, a] -= acc0
+            grav[k, a] -= acc1
+        for i in range(m):
+            wrench[k, i] = w[i, 0]
+        for j in range(nb):
+            largest = max(largest, abs(full[k, base[j]]))
     return largest

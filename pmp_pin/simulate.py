@@ -26,7 +26,8 @@ from .errors import TaskError
 from .fields.com import ComField
 from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
-from .integrator import MAX_STEP_RAD, Integrator, check_step, implicit_step
+from .integrator import MAX_STEP_RAD, Integrator, check_step
+from .kernels import implicit_solve
 from .moving_target import rho
 
 RELAX_DT = 1.0e-3
@@ -290,16 +291,28 @@ def relax(
     q_start = q.copy()
     state = composer.state.update(q)
     ee0 = state.p_world_ee.copy()
-    speed = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
+
+    def speed_of(tau: np.ndarray) -> float:
+        return float(np.max(np.abs(composer.compliance * tau), initial=0.0))
+
+    def advance(q: np.ndarray, tau: np.ndarray, stiffness: np.ndarray, h: float) -> np.ndarray:
+        """One linearly-implicit step of the frozen-time flow from the current state."""
+        dq, largest = implicit_solve(stiffness, composer.compliance, tau, h, composer.work)
+        if not largest <= MAX_STEP_RAD:  # also NaN
+            check_step(composer, dq, t0, Integrator("implicit", h))
+        q = pin.integrate(model, q, dq)
+        state.update(q)
+        return q
+
+    tau, stiffness = composer.linearize(t0)
+    speed = speed_of(tau)
     report = Relaxation(speed_before=speed, speed_after=speed)
     steps, elapsed, h = 0, 0.0, dt
     while speed > tolerance and elapsed < max_time - 1e-12:
         h = min(h, max_time - elapsed)
-        dq = implicit_step(composer, t0, h)
-        check_step(composer, dq, t0, Integrator("implicit", h))
-        q = pin.integrate(model, q, dq)
-        composer.state.update(q)
-        speed = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
+        q = advance(q, tau, stiffness, h)
+        tau, stiffness = composer.linearize(t0)
+        speed = speed_of(tau)
         steps += 1
         elapsed += h
         h *= RELAX_GROWTH
@@ -309,22 +322,18 @@ def relax(
         # constant), so the motion does not start with a transient of the large steps.
         h = min(h / RELAX_GROWTH, max_time)
         while h > integrator.dt:
-            dq = implicit_step(composer, t0, h)
-            check_step(composer, dq, t0, Integrator("implicit", h))
-            q = pin.integrate(model, q, dq)
-            composer.state.update(q)
+            q = advance(q, *composer.linearize(t0), h)
             steps += 1
             elapsed += h
             h /= RELAX_GROWTH
         # Then a few steps of the run's own method settle the fast modes (hand lag, walls).
         for _ in range(max(5, math.ceil(SETTLE_TIME / integrator.dt))):
-            composer.state.update(q)
             dq = integrator.step(composer, q, t0 - integrator.dt, integrator.dt)
             check_step(composer, dq, t0, integrator)
             q = pin.integrate(model, q, dq)
+            state.update(q)
             steps += 1
             elapsed += integrator.dt
-        composer.state.update(q)
         speed = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
     state = composer.state
     act = composer.robot.actuated_v_idx

@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from .kernels import frame_jacobian as _frame_jacobian
+from .kernels import frame_jacobian_into
 from .robot import Robot
 
 WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -119,9 +119,7 @@ class RobotState:
         if jac is None:
             view = self.frame(frame_id)
             jac = np.zeros((6, self.model.nv))
-            jac[:, view.columns] = _frame_jacobian(
-                self.joint_jacobians, view.columns, view.translation
-            )
+            frame_jacobian_into(self.joint_jacobians, view.columns, view.translation, jac)
             self._jacobians[frame_id] = jac
         return jac
 
