@@ -40,6 +40,8 @@ class Composer:
         self.state = RobotState(robot, with_com=any(f.needs_com for f in fields))
         self._tau = np.zeros(robot.nv)
         self._stiffness = np.zeros((robot.nv, robot.nv))
+        self.symmetric = all(f.symmetric_stiffness for f in self.fields)
+        """Whether every field's stiffness is symmetric (the implicit step then uses Cholesky)."""
         self.work = np.zeros((robot.nv, robot.nv))
         """Scratch (nv, nv) for the implicit solve (overwritten by each step)."""
 

@@ -114,7 +114,9 @@ def implicit_step(composer: Composer, t_end: float, dt: float) -> np.ndarray:
 def implicit_step_checked(composer: Composer, t_end: float, dt: float) -> tuple[np.ndarray, float]:
     """:func:`implicit_step` and the step's largest coordinate change (NaN when not finite)."""
     tau, stiffness = composer.linearize(t_end)
-    return implicit_solve(stiffness, composer.compliance, tau, dt, composer.work)
+    return implicit_solve(
+        stiffness, composer.compliance, tau, dt, composer.work, composer.symmetric
+    )
 
 
 def rk4_step(composer: Composer, q: np.ndarray, t: float, dt: float) -> np.ndarray:

@@ -13,6 +13,8 @@ import numba
 import numpy as np
 
 _jit = numba.njit(cache=True, nogil=True)
+_jit_reassoc = numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+"""For dot-product loops: reassociation lets them vectorise (NaN and inf semantics are kept)."""
 
 
 @_jit
@@ -142,18 +144,29 @@ def log3(rot):
 
 
 @_jit
-def frame_anchor(joint_jacobians, cols, p, rot, p0, rot0, k_lin, k_rot, tau, stiff, with_stiffness):
-    """A 6D spring holding a frame at ``(p0, rot0)``: ``J^T [K_p (p0 - p); -K_r R0 log3(R0^T R)]``.
+def frame_anchors(
+    joint_jacobians, cols, p, rot, p0, rot0, k_lin, k_rot, tau, stiff, with_stiffness
+):
+    """6D springs holding frames at ``(p0[i], rot0[i])``: ``J^T [K_p (p0 - p); -K_r R0 log3(R0^T R)]``.
 
-    The frame is at ``(p, rot)``; its Jacobian is formed from the joint Jacobians over ``cols``
-    (:func:`frame_jacobian`). Adds the Gauss-Newton stiffness ``J^T diag(K_p, K_r) J`` when asked.
+    Frame ``i`` is at ``(p[i], rot[i])`` (tuples of live views) and its Jacobian is formed from the
+    joint Jacobians over ``cols[i]`` (:func:`frame_jacobian`). Adds the Gauss-Newton stiffness
+    ``J^T diag(K_p, K_r) J`` when asked.
     """
-    jac = frame_jacobian(joint_jacobians, cols, p)
-    rel = rot0.T @ rot
-    err = rot0 @ log3(rel)
     zero = np.zeros(3)
-    attractor(jac[:3], cols, p0, p, k_lin, np.inf, 0.0, tau, stiff, with_stiffness)
-    attractor(jac[3:], cols, zero, err, k_rot, np.inf, 0.0, tau, stiff, with_stiffness)
+    rel = np.empty((3, 3))
+    err = np.empty(3)
+    for f in range(len(p)):
+        pf, rf, r0 = p[f], rot[f], rot0[f]
+        jac = frame_jacobian(joint_jacobians, cols[f], pf)
+        for i in range(3):  # R0^T R (3x3 loops: a BLAS call costs more than the product)
+            for j in range(3):
+                rel[i, j] = r0[0, i] * rf[0, j] + r0[1, i] * rf[1, j] + r0[2, i] * rf[2, j]
+        log = log3(rel)
+        for i in range(3):
+            err[i] = r0[i, 0] * log[0] + r0[i, 1] * log[1] + r0[i, 2] * log[2]
+        attractor(jac[:3], cols[f], p0[f], pf, k_lin, np.inf, 0.0, tau, stiff, with_stiffness)
+        attractor(jac[3:], cols[f], zero, err, k_rot, np.inf, 0.0, tau, stiff, with_stiffness)
 
 
 @_jit
@@ -264,49 +277,114 @@ def frame_support_walls(
     )
 
 
-@_jit
-def implicit_solve(stiff, compliance, tau, dt, lhs):
-    """Solve ``(I + dt C K) dq = dt C tau``; returns ``dq`` and ``max |dq|`` (NaN if not finite).
+@_jit_reassoc
+def _cholesky_solve(lhs, rhs):
+    """Solve ``lhs x = rhs`` in place (``rhs`` becomes ``x``) by Cholesky on the lower triangle.
 
-    Gaussian elimination with partial pivoting in the work buffer ``lhs`` (n, n), overwritten (for
-    the few tens of unknowns of a robot this beats a LAPACK call, whose overhead dominates). A
-    singular system gives NaN.
+    Returns False (``lhs`` spoilt, ``rhs`` kept) when ``lhs`` is not positive definite.
     """
-    n = tau.shape[0]
-    dq = np.empty(n)
-    for a in range(n):
-        dtc = dt * compliance[a]
-        for b in range(n):
-            lhs[a, b] = dtc * stiff[a, b]
-        lhs[a, a] += 1.0
-        dq[a] = dtc * tau[a]
+    n = rhs.shape[0]
+    for j in range(n):
+        d = lhs[j, j]
+        for k in range(j):
+            d -= lhs[j, k] * lhs[j, k]
+        if not d > 0.0:
+            return False
+        d = math.sqrt(d)
+        lhs[j, j] = d
+        inv = 1.0 / d
+        for i in range(j + 1, n):
+            acc = lhs[i, j]
+            for k in range(j):
+                acc -= lhs[i, k] * lhs[j, k]
+            lhs[i, j] = acc * inv
+    for i in range(n):  # L y = rhs
+        acc = rhs[i]
+        for k in range(i):
+            acc -= lhs[i, k] * rhs[k]
+        rhs[i] = acc / lhs[i, i]
+    for i in range(n - 1, -1, -1):  # L^T x = y
+        acc = rhs[i]
+        for k in range(i + 1, n):
+            acc -= lhs[k, i] * rhs[k]
+        rhs[i] = acc / lhs[i, i]
+    return True
+
+
+@_jit
+def _lu_solve(lhs, rhs):
+    """Solve ``lhs x = rhs`` in place by Gaussian elimination with partial pivoting.
+
+    Returns False when ``lhs`` is singular (or not finite).
+    """
+    n = rhs.shape[0]
     for k in range(n):
         pivot, best = k, abs(lhs[k, k])
         for i in range(k + 1, n):
             v = abs(lhs[i, k])
             if v > best:
                 pivot, best = i, v
-        if not best > 0.0:  # singular (or NaN)
-            dq[:] = math.nan
-            return dq, math.nan
+        if not best > 0.0:
+            return False
         if pivot != k:
             for j in range(n):
                 lhs[k, j], lhs[pivot, j] = lhs[pivot, j], lhs[k, j]
-            dq[k], dq[pivot] = dq[pivot], dq[k]
+            rhs[k], rhs[pivot] = rhs[pivot], rhs[k]
         inv = 1.0 / lhs[k, k]
         for i in range(k + 1, n):
             f = lhs[i, k] * inv
             if f != 0.0:
                 for j in range(k + 1, n):
                     lhs[i, j] -= f * lhs[k, j]
-                dq[i] -= f * dq[k]
-    largest = 0.0
+                rhs[i] -= f * rhs[k]
     for k in range(n - 1, -1, -1):
-        acc = dq[k]
+        acc = rhs[k]
         for j in range(k + 1, n):
-            acc -= lhs[k, j] * dq[j]
-        dq[k] = acc / lhs[k, k]
-        v = abs(dq[k])
+            acc -= lhs[k, j] * rhs[j]
+        rhs[k] = acc / lhs[k, k]
+    return True
+
+
+@_jit
+def implicit_solve(stiff, compliance, tau, dt, lhs, symmetric):
+    """Solve ``(I + dt C K) dq = dt C tau``; returns ``dq`` and ``max |dq|`` (NaN if not finite).
+
+    ``lhs`` (n, n) is a work buffer, overwritten. With a ``symmetric`` positive semi-definite ``K``
+    (every built-in field's, unless the balance force acts at a frame) the system is solved as
+    ``(I + S K S) y = S tau``, ``dq = S y`` with ``S = sqrt(dt C)``: symmetric positive definite, so
+    a Cholesky factorisation (half the work of LU); otherwise (or should Cholesky fail) by LU with
+    partial pivoting. For the few tens of unknowns of a robot these loops beat a LAPACK call, whose
+    overhead dominates. A singular system gives NaN.
+    """
+    n = tau.shape[0]
+    dq = np.empty(n)
+    solved = False
+    if symmetric:
+        scale = np.empty(n)
+        for a in range(n):
+            scale[a] = math.sqrt(dt * compliance[a])
+        for a in range(n):
+            for b in range(a + 1):
+                lhs[a, b] = scale[a] * stiff[a, b] * scale[b]
+            lhs[a, a] += 1.0
+            dq[a] = scale[a] * tau[a]
+        solved = _cholesky_solve(lhs, dq)
+        if solved:
+            for a in range(n):
+                dq[a] *= scale[a]
+    if not solved:
+        for a in range(n):
+            dtc = dt * compliance[a]
+            for b in range(n):
+                lhs[a, b] = dtc * stiff[a, b]
+            lhs[a, a] += 1.0
+            dq[a] = dtc * tau[a]
+        if not _lu_solve(lhs, dq):
+            dq[:] = math.nan
+            return dq, math.nan
+    largest = 0.0
+    for a in range(n):
+        v = abs(dq[a])
         if not v <= largest:  # also propagates NaN
             largest = v
     return dq, largest

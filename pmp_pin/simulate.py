@@ -297,7 +297,9 @@ def relax(
 
     def advance(q: np.ndarray, tau: np.ndarray, stiffness: np.ndarray, h: float) -> np.ndarray:
         """One linearly-implicit step of the frozen-time flow from the current state."""
-        dq, largest = implicit_solve(stiffness, composer.compliance, tau, h, composer.work)
+        dq, largest = implicit_solve(
+            stiffness, composer.compliance, tau, h, composer.work, composer.symmetric
+        )
         if not largest <= MAX_STEP_RAD:  # also NaN
             check_step(composer, dq, t0, Integrator("implicit", h))
         q = pin.integrate(model, q, dq)

@@ -68,6 +68,7 @@ class RobotState:
         self.q = robot.q0.copy()
         self._jacobians: dict[int, np.ndarray] = {}
         self._frames: dict[int, FrameView] = {}
+        self._groups: dict[tuple[int, ...], tuple] = {}
         self.joint_jacobians = self.data.J
         """Joint Jacobians in the world frame at the world origin, shape (6, nv), a live view."""
         self._com = self.data.com[0]
@@ -75,6 +76,14 @@ class RobotState:
         self.all_columns = np.arange(robot.nv, dtype=np.int64)
         """Every velocity index, int64 (the CoM Jacobian's columns)."""
         self.update(self.q)
+
+    # Views point into this state's ``data``: a copy (pickle, deepcopy) rebuilds them on its own.
+    def __getstate__(self) -> dict:
+        return {"robot": self.robot, "with_com": self.with_com, "q": np.array(self.q)}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["robot"], state["with_com"])
+        self.update(state["q"])
 
     def update(self, q: np.ndarray) -> RobotState:
         """Recompute kinematics at configuration ``q`` (shape (nq,)); returns ``self``."""
@@ -96,6 +105,15 @@ class RobotState:
             view = FrameView(oMf.translation, oMf.rotation, support_columns(self.model, frame_id))
             self._frames[frame_id] = view
         return view
+
+    def frames(self, frame_ids: tuple[int, ...]) -> tuple[tuple, tuple, tuple]:
+        """Live views of several frames, as tuples for a kernel: (translations, rotations, columns)."""
+        group = self._groups.get(frame_ids)
+        if group is None:
+            views = [self.frame(f) for f in frame_ids]
+            group = tuple(tuple(v[k] for v in views) for k in range(3))
+            self._groups[frame_ids] = group
+        return group
 
     def view_translation(self, frame_id: int) -> np.ndarray:
         """World position of a frame, a live view into ``data`` [m]."""

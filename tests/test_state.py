@@ -58,3 +58,17 @@ def test_views_are_live_and_reads_are_copies(talos):
     np.testing.assert_allclose(view.rotation, data.oMf[talos.ee_frame_id].rotation)
     np.testing.assert_allclose(com_view, pin.centerOfMass(talos.model, data, q), atol=1e-12)
     assert not np.allclose(copy, view.translation)  # the copy kept the old position
+
+
+def test_a_copied_state_has_views_of_its_own_data(talos):
+    import copy
+
+    state = pp.RobotState(talos)
+    state.frame(talos.ee_frame_id)
+    twin = copy.deepcopy(state)
+    q = random_q(talos, np.random.default_rng(11))
+    twin.update(q)
+    fresh = pp.RobotState(talos).update(q)
+    np.testing.assert_allclose(twin.frame(talos.ee_frame_id).translation, fresh.p_world_ee)
+    np.testing.assert_allclose(twin.view_com(), fresh.com)
+    assert not np.allclose(state.p_world_ee, fresh.p_world_ee)  # the original did not move

@@ -35,6 +35,10 @@ class Field(ABC):
     name: str = "field"
     needs_com: bool = False
     """Whether the field reads the centre of mass (the state then computes it)."""
+    symmetric_stiffness: bool = False
+    """Whether the stiffness the field adds is symmetric positive semi-definite (a Gauss-Newton
+    ``J^T G J`` with ``G >= 0``, or a positive diagonal): when every field's is, the implicit step
+    is solved by Cholesky. Leave False when unsure (the solve is then LU: correct for any K)."""
 
     def start(self, state: RobotState, t0: float) -> None:  # noqa: B027 - optional hook
         """Capture what the field needs from the start state (default: nothing).

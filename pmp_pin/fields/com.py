@@ -67,6 +67,8 @@ class ComField(Field):
         self.sharpness = float(sharpness)
         self.frame = frame
         self.frame_id = None if frame is None else robot.frame_id(frame)
+        # At the CoM the stiffness is J_com^T H J_com (symmetric); at a frame J_c^T H J_com is not.
+        self.symmetric_stiffness = frame is None
         self._support_source = support
         self.support: Support | None = support if isinstance(support, Support) else None
         if self.support is not None:

@@ -42,6 +42,8 @@ class FootAnchorField(Field):
         name: Field name.
     """
 
+    symmetric_stiffness = True
+
     def __init__(
         self,
         robot: Robot,
@@ -63,14 +65,14 @@ class FootAnchorField(Field):
         self.stiffness = float(stiffness)
         self.rotational_stiffness = float(rotational_stiffness)
         self.anchors: list[pin.SE3] = []
+        self._frame_key = tuple(self.frame_ids)
 
     def start(self, state: RobotState, t0: float) -> None:
         """Anchor each frame at its current placement (only the first time)."""
         if not self.anchors:
             self.anchors = [state.frame_placement(f).copy() for f in self.frame_ids]
-            self._anchor_arrays = [
-                (np.array(a.translation), np.ascontiguousarray(a.rotation)) for a in self.anchors
-            ]
+            self._p0 = np.array([a.translation for a in self.anchors])
+            self._rot0 = np.array([a.rotation for a in self.anchors])
 
     def _errors(self, state: RobotState, i: int) -> tuple[np.ndarray, np.ndarray]:
         oMf = state.data.oMf[self.frame_ids[i]]
@@ -81,24 +83,20 @@ class FootAnchorField(Field):
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
         """Add ``sum J_i^T w_i`` and the Gauss-Newton stiffness ``sum J_i^T diag(K_p, K_r) J_i``."""
-        stiff = _NO_STIFFNESS if stiffness is None else stiffness
-        with_stiffness = stiffness is not None
-        jacobians = state.joint_jacobians
-        for fid, (p0, rot0) in zip(self.frame_ids, self._anchor_arrays, strict=True):
-            view = state.frame(fid)
-            kernels.frame_anchor(
-                jacobians,
-                view.columns,
-                view.translation,
-                view.rotation,
-                p0,
-                rot0,
-                self.stiffness,
-                self.rotational_stiffness,
-                tau,
-                stiff,
-                with_stiffness,
-            )
+        translations, rotations, columns = state.frames(self._frame_key)
+        kernels.frame_anchors(
+            state.joint_jacobians,
+            columns,
+            translations,
+            rotations,
+            self._p0,
+            self._rot0,
+            self.stiffness,
+            self.rotational_stiffness,
+            tau,
+            _NO_STIFFNESS if stiffness is None else stiffness,
+            stiffness is not None,
+        )
 
     def potential(self, state: RobotState, t: float) -> float:
         """Spring energy [J]."""

@@ -45,6 +45,8 @@ class FocalField(Field):
         name: Field name.
     """
 
+    symmetric_stiffness = True
+
     def __init__(
         self,
         robot: Robot,

@@ -37,6 +37,8 @@ class OrientationField(Field):
         name: Field name.
     """
 
+    symmetric_stiffness = True
+
     def __init__(
         self,
         robot: Robot,
