@@ -52,6 +52,23 @@ def support_columns(model: pin.Model, frame_id: int) -> np.ndarray:
     return np.array(sorted(cols), dtype=np.int64)
 
 
+def _com_pass_fills_joint_jacobians(robot: Robot) -> bool:
+    """Whether ``jacobianCenterOfMass(q)`` also leaves the joint Jacobians in ``data.J``.
+
+    Pinocchio's CoM-Jacobian pass computes every joint's motion subspace in the world frame on
+    its way (one pass instead of two); this is checked once per state, at a configuration away
+    from the reference posture, against ``computeJointJacobians``, so a Pinocchio without this
+    property falls back to the two passes.
+    """
+    model = robot.model
+    step = np.linspace(0.1, 0.4, model.nv)
+    q = pin.integrate(model, robot.q0, step)
+    expected, data = model.createData(), model.createData()
+    pin.computeJointJacobians(model, expected, q)
+    pin.jacobianCenterOfMass(model, data, q, False)
+    return bool(np.array_equal(data.J, expected.J))
+
+
 class RobotState:
     """Kinematics of one configuration, computed once and shared by all fields.
 
@@ -75,6 +92,7 @@ class RobotState:
         self._com_jacobian = self.data.Jcom
         self.all_columns = np.arange(robot.nv, dtype=np.int64)
         """Every velocity index, int64 (the CoM Jacobian's columns)."""
+        self._one_pass = with_com and _com_pass_fills_joint_jacobians(robot)
         self.update(self.q)
 
     # Views point into this state's ``data``: a copy (pickle, deepcopy) rebuilds them on its own.
@@ -88,10 +106,14 @@ class RobotState:
     def update(self, q: np.ndarray) -> RobotState:
         """Recompute kinematics at configuration ``q`` (shape (nq,)); returns ``self``."""
         self.q = q
-        pin.computeJointJacobians(self.model, self.data, q)
-        pin.updateFramePlacements(self.model, self.data)
-        if self.with_com:
-            pin.jacobianCenterOfMass(self.model, self.data, False)
+        model, data = self.model, self.data
+        if self._one_pass:  # forward kinematics, joint Jacobians and the CoM Jacobian at once
+            pin.jacobianCenterOfMass(model, data, q, False)
+        else:
+            pin.computeJointJacobians(model, data, q)
+            if self.with_com:
+                pin.jacobianCenterOfMass(model, data, False)
+        pin.updateFramePlacements(model, data)
         if self._jacobians:
             self._jacobians.clear()
         return self

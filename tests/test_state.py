@@ -11,11 +11,13 @@ from pmp_pin.state import support_columns
 WORLD = pin.LOCAL_WORLD_ALIGNED
 
 
+@pytest.mark.parametrize("with_com", [True, False])
 @pytest.mark.parametrize("name", ["planar", "humanoid", "talos"])
-def test_every_frame_jacobian_matches_pinocchio(name, request):
+def test_every_frame_jacobian_matches_pinocchio(name, with_com, request):
     robot = request.getfixturevalue(name)
     model, data = robot.model, robot.model.createData()
-    state = pp.RobotState(robot)
+    state = pp.RobotState(robot, with_com=with_com)
+    assert state._one_pass == with_com  # Pinocchio's CoM pass fills data.J: one pass, not two
     rng = np.random.default_rng(3)
     for _ in range(3):
         q = random_q(robot, rng)
@@ -28,6 +30,10 @@ def test_every_frame_jacobian_matches_pinocchio(name, request):
             # Outside the supporting joints' columns the Jacobian is exactly zero.
             outside = np.setdiff1d(np.arange(model.nv), support_columns(model, fid))
             assert np.all(expected[:, outside] == 0.0)
+        if with_com:
+            np.testing.assert_allclose(state.view_com(), pin.centerOfMass(model, data, q))
+            pin.jacobianCenterOfMass(model, data, q)
+            np.testing.assert_allclose(state.view_com_jacobian(), data.Jcom, atol=1e-12)
 
 
 def test_frame_jacobian_is_the_derivative_of_the_frame_position(talos):
