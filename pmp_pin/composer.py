@@ -13,6 +13,8 @@ import numpy as np
 
 from .errors import ModelError
 from .fields.base import Field
+from .kernels import implicit_solve
+from .program import Program
 from .robot import Robot
 from .state import RobotState
 
@@ -38,6 +40,9 @@ class Composer:
         self.fields = list(fields)
         self.compliance = compliance
         self.state = RobotState(robot, with_com=any(f.needs_com for f in fields))
+        self.program: Program | None = None
+        """The compiled fields (packed at :meth:`start`), or None."""
+        self._python_fields = list(self.fields)
         self._tau = np.zeros(robot.nv)
         self._stiffness = np.zeros((robot.nv, robot.nv))
         self.symmetric = all(f.symmetric_stiffness for f in self.fields)
@@ -61,10 +66,29 @@ class Composer:
         return self
 
     def start(self, q: np.ndarray, t0: float = 0.0) -> None:
-        """Let every field capture the start state at ``q``."""
+        """Let every field capture the start state at ``q``, then pack the compilable ones."""
         self.state.update(q)
         for f in self.fields:
             f.start(self.state, t0)
+        self.compile()
+
+    def compile(self) -> None:
+        """Pack the fields that have :meth:`~Field.terms` into one :class:`Program`.
+
+        Called by :meth:`start`; call it again after changing a started field's parameters.
+        Until then (or without such fields) every field is evaluated in Python.
+        """
+        terms = {id(f): f.terms() for f in self.fields}
+        compiled = [f for f in self.fields if terms[id(f)] is not None]
+        self.program = Program(self.state, compiled) if compiled else None
+        self._python_fields = [f for f in self.fields if terms[id(f)] is None]
+
+    def _program(self) -> Program | None:
+        program = self.program
+        if program is not None and program.stale():  # a field restarted behind our back
+            self.compile()
+            program = self.program
+        return program
 
     # ------------------------------------------------------------------ evaluation (state updated)
     def torques(self, t: float) -> dict[str, np.ndarray]:
@@ -74,7 +98,10 @@ class Composer:
     def torque(self, t: float) -> np.ndarray:
         """Total torque at the current state, shape (nv,) (a new array)."""
         tau = np.zeros(self.robot.nv)
-        for f in self.fields:
+        program = self._program()
+        if program is not None:
+            program.accumulate(t, tau, None)
+        for f in self._python_fields:
             f.accumulate(self.state, t, tau)
         return tau
 
@@ -90,9 +117,35 @@ class Composer:
         tau, stiffness = self._tau, self._stiffness
         tau.fill(0.0)
         stiffness.fill(0.0)
-        for f in self.fields:
+        program = self._program()
+        if program is not None:
+            program.accumulate(t, tau, stiffness)
+        for f in self._python_fields:
             f.accumulate(self.state, t, tau, stiffness)
         return tau, stiffness
+
+    def implicit_step(self, t: float, dt: float) -> tuple[np.ndarray, float]:
+        """Solve ``(I + dt C K) dq = dt C tau`` with torque and stiffness at the current state.
+
+        The fields are evaluated at time ``t`` (the end of the step). Returns the step ``dq``
+        (a new array, shape (nv,)) and ``max |dq|`` (NaN when not finite); afterwards
+        :attr:`tau` holds the torque it used. With only compiled fields this is one kernel call.
+        """
+        dq = np.empty(self.robot.nv)
+        program = self._program()
+        if program is not None and not self._python_fields:
+            largest = program.step(
+                t, dt, self.compliance, self._tau, self._stiffness, self.work, self.symmetric, dq
+            )
+            return dq, largest
+        tau, stiffness = self.linearize(t)
+        largest = implicit_solve(stiffness, self.compliance, tau, dt, self.work, self.symmetric, dq)
+        return dq, largest
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Total torque of the last :meth:`linearize` or :meth:`implicit_step` (a buffer)."""
+        return self._tau
 
     def potential(self, t: float) -> float:
         """Sum of the field potentials at the current state [J]."""

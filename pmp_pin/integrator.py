@@ -31,7 +31,6 @@ import pinocchio as pin
 
 from .composer import Composer
 from .errors import DivergenceError, PmpError
-from .kernels import implicit_solve
 
 METHODS = ("implicit", "euler", "rk4")
 """Available methods; the first is the default."""
@@ -113,10 +112,7 @@ def implicit_step(composer: Composer, t_end: float, dt: float) -> np.ndarray:
 
 def implicit_step_checked(composer: Composer, t_end: float, dt: float) -> tuple[np.ndarray, float]:
     """:func:`implicit_step` and the step's largest coordinate change (NaN when not finite)."""
-    tau, stiffness = composer.linearize(t_end)
-    return implicit_solve(
-        stiffness, composer.compliance, tau, dt, composer.work, composer.symmetric
-    )
+    return composer.implicit_step(t_end, dt)
 
 
 def rk4_step(composer: Composer, q: np.ndarray, t: float, dt: float) -> np.ndarray:

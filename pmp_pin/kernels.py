@@ -18,6 +18,19 @@ _jit_reassoc = numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract
 
 
 @_jit
+def rho_at(d):
+    """Minimum-jerk time scaling ``6 d^5 - 15 d^4 + 10 d^3`` of one float, 0 before 0, 1 after 1.
+
+    (:func:`pmp_pin.moving_target.rho` is the vectorised form.)
+    """
+    if d <= 0.0:
+        return 0.0
+    if d >= 1.0:
+        return 1.0
+    return d * d * d * (10.0 + d * (-15.0 + 6.0 * d))
+
+
+@_jit
 def _frame_columns(joint_jacobians, cols, p, out, scatter):
     m = cols.shape[0]
     px, py, pz = p[0], p[1], p[2]
@@ -144,29 +157,61 @@ def log3(rot):
 
 
 @_jit
+def frame_anchor(joint_jacobians, cols, p, rot, p0, rot0, k_lin, k_rot, tau, stiff, with_stiffness):
+    """A 6D spring holding a frame at ``(p0, rot0)``: ``J^T [K_p (p0 - p); -K_r R0 log3(R0^T R)]``.
+
+    The frame is at ``(p, rot)`` and its Jacobian is formed from the joint Jacobians over ``cols``
+    (:func:`frame_jacobian`). Adds the Gauss-Newton stiffness ``J^T diag(K_p, K_r) J`` when asked.
+    """
+    jac = frame_jacobian(joint_jacobians, cols, p)
+    rel = np.empty((3, 3))  # R0^T R (3x3 loops: a BLAS call costs more than the product)
+    for i in range(3):
+        for j in range(3):
+            rel[i, j] = rot0[0, i] * rot[0, j] + rot0[1, i] * rot[1, j] + rot0[2, i] * rot[2, j]
+    log = log3(rel)
+    err = np.empty(3)
+    for i in range(3):
+        err[i] = rot0[i, 0] * log[0] + rot0[i, 1] * log[1] + rot0[i, 2] * log[2]
+    attractor(jac[:3], cols, p0, p, k_lin, np.inf, 0.0, tau, stiff, with_stiffness)
+    attractor(jac[3:], cols, np.zeros(3), err, k_rot, np.inf, 0.0, tau, stiff, with_stiffness)
+
+
+@_jit
 def frame_anchors(
     joint_jacobians, cols, p, rot, p0, rot0, k_lin, k_rot, tau, stiff, with_stiffness
 ):
-    """6D springs holding frames at ``(p0[i], rot0[i])``: ``J^T [K_p (p0 - p); -K_r R0 log3(R0^T R)]``.
+    """:func:`frame_anchor` for several frames.
 
-    Frame ``i`` is at ``(p[i], rot[i])`` (tuples of live views) and its Jacobian is formed from the
-    joint Jacobians over ``cols[i]`` (:func:`frame_jacobian`). Adds the Gauss-Newton stiffness
-    ``J^T diag(K_p, K_r) J`` when asked.
+    Frame ``i`` is at ``(p[i], rot[i])`` (tuples of live views), held at ``(p0[i], rot0[i])``, its
+    Jacobian over ``cols[i]``.
     """
-    zero = np.zeros(3)
-    rel = np.empty((3, 3))
-    err = np.empty(3)
     for f in range(len(p)):
-        pf, rf, r0 = p[f], rot[f], rot0[f]
-        jac = frame_jacobian(joint_jacobians, cols[f], pf)
-        for i in range(3):  # R0^T R (3x3 loops: a BLAS call costs more than the product)
-            for j in range(3):
-                rel[i, j] = r0[0, i] * rf[0, j] + r0[1, i] * rf[1, j] + r0[2, i] * rf[2, j]
-        log = log3(rel)
-        for i in range(3):
-            err[i] = r0[i, 0] * log[0] + r0[i, 1] * log[1] + r0[i, 2] * log[2]
-        attractor(jac[:3], cols[f], p0[f], pf, k_lin, np.inf, 0.0, tau, stiff, with_stiffness)
-        attractor(jac[3:], cols[f], zero, err, k_rot, np.inf, 0.0, tau, stiff, with_stiffness)
+        frame_anchor(
+            joint_jacobians,
+            cols[f],
+            p[f],
+            rot[f],
+            p0[f],
+            rot0[f],
+            k_lin,
+            k_rot,
+            tau,
+            stiff,
+            with_stiffness,
+        )
+
+
+@_jit
+def joint_wall(q, iq, iv, mid, inv_delta, gain_scale, stiffness_scale, tau, stiff, with_stiffness):
+    """The range-of-motion walls of one joint (coordinate ``iq``, velocity ``iv``).
+
+    See :func:`joint_walls`.
+    """
+    e = math.exp((q[iq] - mid) * inv_delta)
+    inv = 1.0 / e
+    tau[iv] -= gain_scale * (e - inv)
+    if with_stiffness:
+        stiff[iv, iv] += stiffness_scale * (e + inv)
 
 
 @_jit
@@ -179,12 +224,18 @@ def joint_walls(
     ``gain_scale = K e^{-k/2}`` and ``stiffness_scale = K e^{-k/2} / D``.
     """
     for m in range(idx_q.shape[0]):
-        e = math.exp((q[idx_q[m]] - mid[m]) * inv_delta[m])
-        inv = 1.0 / e
-        v = idx_v[m]
-        tau[v] -= gain_scale * (e - inv)
-        if with_stiffness:
-            stiff[v, v] += stiffness_scale[m] * (e + inv)
+        joint_wall(
+            q,
+            idx_q[m],
+            idx_v[m],
+            mid[m],
+            inv_delta[m],
+            gain_scale,
+            stiffness_scale[m],
+            tau,
+            stiff,
+            with_stiffness,
+        )
 
 
 @_jit
@@ -346,8 +397,8 @@ def _lu_solve(lhs, rhs):
 
 
 @_jit
-def implicit_solve(stiff, compliance, tau, dt, lhs, symmetric):
-    """Solve ``(I + dt C K) dq = dt C tau``; returns ``dq`` and ``max |dq|`` (NaN if not finite).
+def implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, dq):
+    """Solve ``(I + dt C K) dq = dt C tau`` into ``dq`` (n,); returns ``max |dq|`` (NaN if not finite).
 
     ``lhs`` (n, n) is a work buffer, overwritten. With a ``symmetric`` positive semi-definite ``K``
     (every built-in field's, unless the balance force acts at a frame) the system is solved as
@@ -357,7 +408,6 @@ def implicit_solve(stiff, compliance, tau, dt, lhs, symmetric):
     overhead dominates. A singular system gives NaN.
     """
     n = tau.shape[0]
-    dq = np.empty(n)
     solved = False
     if symmetric:
         scale = np.empty(n)
@@ -381,13 +431,13 @@ def implicit_solve(stiff, compliance, tau, dt, lhs, symmetric):
             dq[a] = dtc * tau[a]
         if not _lu_solve(lhs, dq):
             dq[:] = math.nan
-            return dq, math.nan
+            return math.nan
     largest = 0.0
     for a in range(n):
         v = abs(dq[a])
         if not v <= largest:  # also propagates NaN
             largest = v
-    return dq, largest
+    return largest
 
 
 @_jit
@@ -426,3 +476,191 @@ def contact_split(jac, base, full, grav, wrench):
         for j in range(nb):
             largest = max(largest, abs(full[k, base[j]]))
     return largest
+
+
+# ---------------------------------------------------------------------- field programs
+# The built-in fields packed as rows of one int and one float table (see pmp_pin/program.py), so a
+# step evaluates them all, and solves, in one call: the per-call cost of a kernel (~0.1 us per array
+# argument) and of the Python around it, paid once per step instead of once per field.
+ATTRACT = 0
+"""ints: kind, frame slot, k, axis 0..2; floats: start (3), delta (3), stiffness, saturation |e|^2,
+max force, t0, T (the moving target ``start + rho((t - t0) / T) delta``)."""
+WALL = 1
+"""ints: kind, q index, v index; floats: mid, 1 / D, gain scale, stiffness scale."""
+SUPPORT = 2
+"""ints: kind, frame slot (-1: at the CoM), dim, axis 0..1, edges; floats: 1 / D, gain. The next
+``edges`` rows are EDGE rows."""
+EDGE = 3
+"""floats: normal (dim values in columns 0..1), offset (column 2)."""
+ANCHOR = 4
+"""ints: kind, frame slot; floats: p0 (3), R0 (9, row-major), K_p, K_r."""
+INT_WIDTH = 7
+FLOAT_WIDTH = 14
+
+
+@_jit
+def program_accumulate(
+    ints,
+    floats,
+    t,
+    cols,
+    col_ptr,
+    joint_jacobians,
+    q,
+    com,
+    jac_com,
+    all_cols,
+    translations,
+    rotations,
+    tau,
+    stiff,
+    with_stiffness,
+):
+    """Add the torque (and stiffness) of every packed term, with the fields' own kernels.
+
+    ``translations`` / ``rotations`` are tuples of live views of the program's frames (slot order),
+    ``cols[col_ptr[s]:col_ptr[s + 1]]`` the Jacobian columns of slot ``s``; ``t`` the time [s].
+    """
+    rot0 = np.empty((3, 3))
+    r = 0
+    while r < ints.shape[0]:
+        kind = ints[r, 0]
+        if kind == ATTRACT:
+            slot, k = ints[r, 1], ints[r, 2]
+            frame_attractor(
+                joint_jacobians,
+                cols[col_ptr[slot] : col_ptr[slot + 1]],
+                translations[slot],
+                ints[r, 3 : 3 + k],
+                floats[r, 0:k],
+                floats[r, 3 : 3 + k],
+                rho_at((t - floats[r, 9]) / floats[r, 10]),
+                floats[r, 6],
+                floats[r, 7],
+                floats[r, 8],
+                tau,
+                stiff,
+                with_stiffness,
+            )
+            r += 1
+        elif kind == WALL:
+            joint_wall(
+                q,
+                ints[r, 1],
+                ints[r, 2],
+                floats[r, 0],
+                floats[r, 1],
+                floats[r, 2],
+                floats[r, 3],
+                tau,
+                stiff,
+                with_stiffness,
+            )
+            r += 1
+        elif kind == SUPPORT:
+            slot, dim, edges = ints[r, 1], ints[r, 2], ints[r, 5]
+            axes = ints[r, 3 : 3 + dim]
+            normals = floats[r + 1 : r + 1 + edges, 0:dim]
+            offsets = floats[r + 1 : r + 1 + edges, 2]
+            if slot < 0:
+                support_walls(
+                    com,
+                    axes,
+                    normals,
+                    offsets,
+                    floats[r, 0],
+                    floats[r, 1],
+                    jac_com,
+                    all_cols,
+                    jac_com,
+                    tau,
+                    stiff,
+                    with_stiffness,
+                )
+            else:
+                frame_support_walls(
+                    joint_jacobians,
+                    cols[col_ptr[slot] : col_ptr[slot + 1]],
+                    translations[slot],
+                    com,
+                    axes,
+                    normals,
+                    offsets,
+                    floats[r, 0],
+                    floats[r, 1],
+                    jac_com,
+                    tau,
+                    stiff,
+                    with_stiffness,
+                )
+            r += 1 + edges
+        elif kind == ANCHOR:
+            slot = ints[r, 1]
+            for i in range(3):
+                for j in range(3):
+                    rot0[i, j] = floats[r, 3 + 3 * i + j]
+            frame_anchor(
+                joint_jacobians,
+                cols[col_ptr[slot] : col_ptr[slot + 1]],
+                translations[slot],
+                rotations[slot],
+                floats[r, 0:3],
+                rot0,
+                floats[r, 12],
+                floats[r, 13],
+                tau,
+                stiff,
+                with_stiffness,
+            )
+            r += 1
+        else:  # EDGE rows are consumed by their SUPPORT row
+            r += 1
+
+
+@_jit
+def program_step(
+    ints,
+    floats,
+    t,
+    cols,
+    col_ptr,
+    joint_jacobians,
+    q,
+    com,
+    jac_com,
+    all_cols,
+    translations,
+    rotations,
+    tau,
+    stiff,
+    compliance,
+    dt,
+    lhs,
+    symmetric,
+    dq,
+):
+    """One linearly-implicit step of a program.
+
+    ``tau`` and ``stiff`` are zeroed and filled with the terms' torque and stiffness at the current
+    state, then :func:`implicit_solve` writes ``dq``. Returns ``max |dq|`` (NaN if not finite).
+    """
+    tau[:] = 0.0
+    stiff[:, :] = 0.0
+    program_accumulate(
+        ints,
+        floats,
+        t,
+        cols,
+        col_ptr,
+        joint_jacobians,
+        q,
+        com,
+        jac_com,
+        all_cols,
+        translations,
+        rotations,
+        tau,
+        stiff,
+        True,
+    )
+    return implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, dq)

@@ -19,23 +19,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kernels import rho_at
+
 PEAK_SPEED_FACTOR = 1.875
 """``max rho_dot = rho_dot(1/2) = 15/8``: the peak speed is ``1.875 d / T``."""
 
 
 def rho(d: float | np.ndarray) -> float | np.ndarray:
-    """Minimum-jerk time scaling ``6 d^5 - 15 d^4 + 10 d^3``, clipped to [0, 1] outside [0, 1]."""
+    """Minimum-jerk time scaling ``6 d^5 - 15 d^4 + 10 d^3``, clipped to [0, 1] outside [0, 1].
+
+    Vectorised; :func:`rho_at` is the same for one float (compiled: the focal field's hot path).
+    """
     d = np.clip(d, 0.0, 1.0)
     return d**3 * (10.0 + d * (-15.0 + 6.0 * d))
-
-
-def rho_at(d: float) -> float:
-    """:func:`rho` for one float, without numpy (the focal field's hot path)."""
-    if d <= 0.0:
-        return 0.0
-    if d >= 1.0:
-        return 1.0
-    return d * d * d * (10.0 + d * (-15.0 + 6.0 * d))
 
 
 def rho_dot(d: float | np.ndarray) -> float | np.ndarray:

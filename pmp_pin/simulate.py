@@ -27,7 +27,6 @@ from .fields.com import ComField
 from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
 from .integrator import MAX_STEP_RAD, Integrator, check_step
-from .kernels import implicit_solve
 from .moving_target import rho
 
 RELAX_DT = 1.0e-3
@@ -292,39 +291,41 @@ def relax(
     state = composer.state.update(q)
     ee0 = state.p_world_ee.copy()
 
-    def speed_of(tau: np.ndarray) -> float:
-        return float(np.max(np.abs(composer.compliance * tau), initial=0.0))
+    def speed() -> float:  # at the state the last implicit step was evaluated at
+        return float(np.max(np.abs(composer.compliance * composer.tau), initial=0.0))
 
-    def advance(q: np.ndarray, tau: np.ndarray, stiffness: np.ndarray, h: float) -> np.ndarray:
-        """One linearly-implicit step of the frozen-time flow from the current state."""
-        dq, largest = implicit_solve(
-            stiffness, composer.compliance, tau, h, composer.work, composer.symmetric
-        )
+    def advance(h: float) -> np.ndarray:
+        """One linearly-implicit step of the frozen-time flow, evaluated at the current state."""
+        dq, largest = composer.implicit_step(t0, h)
         if not largest <= MAX_STEP_RAD:  # also NaN
             check_step(composer, dq, t0, Integrator("implicit", h))
+        return dq
+
+    h = dt
+    dq = advance(min(h, max_time))  # the first step; its evaluation gives the start's speed
+    speed_now = speed()
+    report = Relaxation(speed_before=speed_now, speed_after=speed_now)
+    steps, elapsed = 0, 0.0
+    while speed_now > tolerance and elapsed < max_time - 1e-12:
+        h = min(h, max_time - elapsed)  # the step dq was solved for
         q = pin.integrate(model, q, dq)
         state.update(q)
-        return q
-
-    tau, stiffness = composer.linearize(t0)
-    speed = speed_of(tau)
-    report = Relaxation(speed_before=speed, speed_after=speed)
-    steps, elapsed, h = 0, 0.0, dt
-    while speed > tolerance and elapsed < max_time - 1e-12:
-        h = min(h, max_time - elapsed)
-        q = advance(q, tau, stiffness, h)
-        tau, stiffness = composer.linearize(t0)
-        speed = speed_of(tau)
         steps += 1
         elapsed += h
         h *= RELAX_GROWTH
+        if elapsed < max_time - 1e-12:
+            dq = advance(min(h, max_time - elapsed))
+            speed_now = speed()
+        else:
+            speed_now = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
     if integrator is not None:
         # Come back down to the run's own step: modes of every time scale between the largest
         # relaxation step and dt settle in turn (a mode settles once the step is near its time
         # constant), so the motion does not start with a transient of the large steps.
         h = min(h / RELAX_GROWTH, max_time)
         while h > integrator.dt:
-            q = advance(q, *composer.linearize(t0), h)
+            q = pin.integrate(model, q, advance(h))
+            state.update(q)
             steps += 1
             elapsed += h
             h /= RELAX_GROWTH
@@ -336,14 +337,14 @@ def relax(
             state.update(q)
             steps += 1
             elapsed += integrator.dt
-        speed = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
+        speed_now = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
     state = composer.state
     act = composer.robot.actuated_v_idx
     change = pin.difference(model, q_start, q)[act]
     report.steps = steps
     report.time_s = elapsed
-    report.converged = speed <= tolerance
-    report.speed_after = speed
+    report.converged = speed_now <= tolerance
+    report.speed_after = speed_now
     report.max_joint_change_deg = float(np.degrees(np.max(np.abs(change), initial=0.0)))
     report.ee_displacement_m = float(np.linalg.norm(state.p_world_ee - ee0))
     report.q = q.copy()

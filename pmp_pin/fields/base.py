@@ -78,6 +78,14 @@ class Field(ABC):
         self.accumulate(state, t, tau, stiffness)
         return tau, stiffness
 
+    def terms(self) -> list | None:
+        """The field as compiled terms (:mod:`pmp_pin.program`), or None to be evaluated in Python.
+
+        Built-in fields return their terms once started; the composer then evaluates them, and the
+        implicit solve, in one kernel call per step. A user field keeps the default (None).
+        """
+        return None
+
     def margin(self, state: RobotState) -> float | None:
         """Signed distance to the field's constraint (negative = violated), or None."""
         return None

@@ -18,7 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .. import kernels
+from .. import kernels, program
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
@@ -142,6 +142,19 @@ class ComField(Field):
             stiff,
             stiffness is not None,
         )
+
+    def terms(self) -> list:
+        """The support's walls, at the frame or at the CoM (the support must be known)."""
+        return [
+            program.SupportWalls(
+                self.frame_id,
+                self._axes,
+                self._normals,
+                self._offsets,
+                self._inv_delta,
+                self.gain,
+            )
+        ]
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_com D sum_i exp(-d_i / D)`` [J]."""

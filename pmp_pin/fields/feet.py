@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .. import kernels
+from .. import kernels, program
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
@@ -97,6 +97,13 @@ class FootAnchorField(Field):
             _NO_STIFFNESS if stiffness is None else stiffness,
             stiffness is not None,
         )
+
+    def terms(self) -> list:
+        """One 6D anchor per held frame (anchored at the first start)."""
+        return [
+            program.Anchor(fid, p0, rot0, self.stiffness, self.rotational_stiffness)
+            for fid, p0, rot0 in zip(self.frame_ids, self._p0, self._rot0, strict=True)
+        ]
 
     def potential(self, state: RobotState, t: float) -> float:
         """Spring energy [J]."""

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import kernels
+from .. import kernels, program
 from ..errors import ModelError
 from ..moving_target import MovingTarget
 from ..robot import Robot
@@ -141,6 +141,19 @@ class FocalField(Field):
             _NO_STIFFNESS if stiffness is None else stiffness,
             stiffness is not None,
         )
+
+    def terms(self) -> list:
+        """One frame attractor toward the moving target (the field must have started)."""
+        return [
+            program.Attract(
+                self.frame_id,
+                self._axes,
+                self.target,
+                self.stiffness,
+                self._e_sat2,
+                self._max_force,
+            )
+        ]
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_e |e|^2 / 2`` [J], continued linearly beyond the saturation."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import kernels
+from .. import kernels, program
 from ..errors import ModelError
 from ..limits import joint_ranges
 from ..robot import Robot
@@ -86,6 +86,19 @@ class RomField(Field):
             _NO_STIFFNESS if stiffness is None else stiffness,
             stiffness is not None,
         )
+
+    def terms(self) -> list:
+        """The walls of every limited joint."""
+        return [
+            program.Walls(
+                self._iq,
+                self._iv,
+                self._mid,
+                self._inv_delta,
+                self._gain_scale,
+                self._stiffness_scale,
+            )
+        ]
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_rom sum D_i (e_upper + e_lower)`` [J]."""

@@ -1,0 +1,96 @@
+"""The compiled program of the built-in fields against the fields evaluated one by one."""
+
+import numpy as np
+import pytest
+from conftest import random_q
+from test_fields import fields_for
+
+import pmp_pin as pp
+from pmp_pin.fields.orientation import OrientationField
+
+
+class Spring(pp.Field):
+    """A user field (no terms): a joint-space spring toward the start posture."""
+
+    name = "spring"
+
+    def __init__(self, robot, gain=5.0):
+        self.gain, self.q0, self.robot = gain, robot.q0.copy(), robot
+
+    def accumulate(self, state, t, tau, stiffness=None):
+        import pinocchio as pin
+
+        tau -= self.gain * pin.difference(self.robot.model, self.q0, state.q)
+        if stiffness is not None:
+            stiffness += self.gain * np.eye(len(tau))
+
+    def potential(self, state, t):
+        return 0.0
+
+
+def one_by_one(composer, t):
+    """Torque and stiffness summed field by field through Field.accumulate."""
+    nv = composer.robot.nv
+    tau, stiffness = np.zeros(nv), np.zeros((nv, nv))
+    for f in composer.fields:
+        f.accumulate(composer.state, t, tau, stiffness)
+    return tau, stiffness
+
+
+@pytest.fixture(params=["planar", "humanoid", "talos"])
+def robot(request):
+    return request.getfixturevalue(request.param)
+
+
+@pytest.mark.parametrize("with_user_field", [False, True])
+def test_program_gives_the_fields_torque_stiffness_and_step(robot, with_user_field):
+    fields = [f for f in fields_for(robot) if not isinstance(f, OrientationField)]
+    if robot.floating_base is False:  # the paper's balance force at the pelvis (a frame term)
+        fields[-1] = pp.ComField(robot, fields[-1].support, frame="pelvis_center")
+    if with_user_field:
+        fields.append(Spring(robot))
+    composer = pp.Composer(robot, fields, pp.compliance_vector(robot))
+    composer.start(robot.q0)
+    assert composer.program is not None
+    assert len(composer.program.fields) == len(fields) - with_user_field
+    rng = np.random.default_rng(17)
+    for _ in range(4):
+        q, t = random_q(robot, rng), rng.uniform(-0.1, 1.2)  # before, during and after the motion
+        composer.state.update(q)
+        tau_ref, stiff_ref = one_by_one(composer, t)
+        scale = np.abs(tau_ref).max()
+        tau, stiff = composer.linearize(t)
+        np.testing.assert_allclose(tau, tau_ref, rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(stiff, stiff_ref, rtol=0, atol=1e-12 * np.abs(stiff_ref).max())
+        np.testing.assert_allclose(composer.torque(t), tau_ref, rtol=0, atol=1e-12 * scale)
+        # The fused step solves (I + dt C K) dq = dt C tau with those very tau and K.
+        dt = 5e-3
+        dq, largest = composer.implicit_step(t, dt)
+        c = composer.compliance
+        lhs = np.eye(robot.nv) + dt * c[:, None] * stiff_ref
+        rhs = dt * c * tau_ref
+        residual = np.abs(lhs @ dq - rhs).max()
+        assert residual <= 1e-12 * (np.abs(lhs).max() * np.abs(dq).max() + np.abs(rhs).max())
+        assert largest == pytest.approx(np.abs(dq).max())
+
+
+def test_a_restarted_target_repacks_the_program(planar):
+    focal = pp.FocalField(planar, 1.0, offset=np.array([0.2, 0.0]))
+    composer = pp.Composer(planar, [focal, pp.RomField(planar)], pp.compliance_vector(planar))
+    composer.start(planar.q0)
+    before = composer.torque(0.5)
+    q = random_q(planar, np.random.default_rng(2))
+    composer.state.update(q)
+    focal.start(composer.state, 0.0)  # behind the composer's back: the target now starts at q
+    tau, _ = composer.linearize(0.0)  # at t0 the target sits at the hand: only the walls push
+    walls, _ = pp.RomField(planar).linearize(composer.state, 0.0)
+    np.testing.assert_allclose(tau, walls, atol=1e-9)
+    assert not np.allclose(before, composer.torque(0.5))
+
+
+def test_singular_step_is_reported_as_nan(planar):
+    composer = pp.Composer(planar, [pp.RomField(planar)], pp.compliance_vector(planar))
+    composer.start(planar.q0)
+    composer.state.update(np.full(planar.nq, np.nan))
+    dq, largest = composer.implicit_step(0.0, 5e-3)
+    assert np.isnan(largest) and np.all(np.isnan(dq))
