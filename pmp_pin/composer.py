@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import pinocchio as pin
 
 from .errors import ModelError
 from .fields.base import Field
@@ -43,6 +44,7 @@ class Composer:
         self.program: Program | None = None
         """The compiled fields (packed at :meth:`start`), or None."""
         self._python_fields = list(self.fields)
+        self._scratch: pin.Data | None = None
         self._tau = np.zeros(robot.nv)
         self._stiffness = np.zeros((robot.nv, robot.nv))
         self.symmetric = all(f.symmetric_stiffness for f in self.fields)
@@ -141,6 +143,13 @@ class Composer:
         tau, stiffness = self.linearize(t)
         largest = implicit_solve(stiffness, self.compliance, tau, dt, self.work, self.symmetric, dq)
         return dq, largest
+
+    @property
+    def scratch_data(self) -> pin.Data:
+        """A Pinocchio ``Data`` of the robot apart from the state's (inverse dynamics, reports)."""
+        if self._scratch is None:
+            self._scratch = self.robot.model.createData()
+        return self._scratch
 
     @property
     def tau(self) -> np.ndarray:

@@ -118,7 +118,7 @@ def torque_profile(
     """
     robot = composer.robot
     model = robot.model
-    data = model.createData()
+    data = composer.scratch_data
     acc = traj.a if acceleration is None else acceleration
     act = robot.actuated_v_idx
     n = len(traj.t)

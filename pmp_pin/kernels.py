@@ -329,12 +329,9 @@ def frame_support_walls(
 
 
 @_jit_reassoc
-def _cholesky_solve(lhs, rhs):
-    """Solve ``lhs x = rhs`` in place (``rhs`` becomes ``x``) by Cholesky on the lower triangle.
-
-    Returns False (``lhs`` spoilt, ``rhs`` kept) when ``lhs`` is not positive definite.
-    """
-    n = rhs.shape[0]
+def _cholesky_factor(lhs):
+    """Cholesky factor ``L`` of ``lhs`` in its lower triangle, in place; False if not SPD."""
+    n = lhs.shape[0]
     for j in range(n):
         d = lhs[j, j]
         for k in range(j):
@@ -349,16 +346,34 @@ def _cholesky_solve(lhs, rhs):
             for k in range(j):
                 acc -= lhs[i, k] * lhs[j, k]
             lhs[i, j] = acc * inv
+    return True
+
+
+@_jit_reassoc
+def _cholesky_substitute(factor, rhs):
+    """Solve ``L L^T x = rhs`` in place with the factor of :func:`_cholesky_factor`."""
+    n = rhs.shape[0]
     for i in range(n):  # L y = rhs
         acc = rhs[i]
         for k in range(i):
-            acc -= lhs[i, k] * rhs[k]
-        rhs[i] = acc / lhs[i, i]
+            acc -= factor[i, k] * rhs[k]
+        rhs[i] = acc / factor[i, i]
     for i in range(n - 1, -1, -1):  # L^T x = y
         acc = rhs[i]
         for k in range(i + 1, n):
-            acc -= lhs[k, i] * rhs[k]
-        rhs[i] = acc / lhs[i, i]
+            acc -= factor[k, i] * rhs[k]
+        rhs[i] = acc / factor[i, i]
+
+
+@_jit
+def _cholesky_solve(lhs, rhs):
+    """Solve ``lhs x = rhs`` in place (``rhs`` becomes ``x``) by Cholesky on the lower triangle.
+
+    Returns False (``lhs`` spoilt, ``rhs`` kept) when ``lhs`` is not positive definite.
+    """
+    if not _cholesky_factor(lhs):
+        return False
+    _cholesky_substitute(lhs, rhs)
     return True
 
 
@@ -447,35 +462,70 @@ def contact_split(jac, base, full, grav, wrench):
     For each sample ``k``, ``jac[k]`` (m, nv) stacks the feet's world-aligned Jacobians; with
     ``J_b = jac[k][:, base]`` the wrenches ``w = J_b (J_b^T J_b)^-1 tau_b`` are subtracted as
     ``tau -= jac^T w`` from both torque vectors ``full[k]`` and ``grav[k]`` (nv,); ``wrench[k]`` (m,)
-    receives the one of ``full``. Returns the largest base residual left.
+    receives the one of ``full``. Returns the largest base residual left (NaN if ``J_b`` is
+    rank-deficient).
     """
     n, m, nv = jac.shape
     nb = base.shape[0]
-    jb = np.empty((m, nb))
-    rhs = np.empty((nb, 2))
+    normal = np.empty((nb, nb))
+    x = np.empty(nb)
+    w = np.empty(m)
     largest = 0.0
     for k in range(n):
-        for i in range(m):
-            for j in range(nb):
-                jb[i, j] = jac[k, i, base[j]]
-        for j in range(nb):
-            rhs[j, 0] = full[k, base[j]]
-            rhs[j, 1] = grav[k, base[j]]
-        sol = np.linalg.solve(jb.T @ jb, rhs)
-        w = jb @ sol
-        for a in range(nv):
-            acc0 = 0.0
-            acc1 = 0.0
+        for a in range(nb):  # J_b^T J_b (SPD when the feet hold the base), factored once
+            for b in range(a + 1):
+                acc = 0.0
+                for i in range(m):
+                    acc += jac[k, i, base[a]] * jac[k, i, base[b]]
+                normal[a, b] = acc
+        if not _cholesky_factor(normal):
+            return math.nan
+        for vec in range(2):
+            tau = full[k] if vec == 0 else grav[k]
+            for a in range(nb):
+                x[a] = tau[base[a]]
+            _cholesky_substitute(normal, x)
             for i in range(m):
-                acc0 += jac[k, i, a] * w[i, 0]
-                acc1 += jac[k, i, a] * w[i, 1]
-            full[k, a] -= acc0
-            grav[k, a] -= acc1
-        for i in range(m):
-            wrench[k, i] = w[i, 0]
-        for j in range(nb):
-            largest = max(largest, abs(full[k, base[j]]))
+                acc = 0.0
+                for a in range(nb):
+                    acc += jac[k, i, base[a]] * x[a]
+                w[i] = acc
+            for c in range(nv):
+                acc = 0.0
+                for i in range(m):
+                    acc += jac[k, i, c] * w[i]
+                tau[c] -= acc
+            if vec == 0:
+                for i in range(m):
+                    wrench[k, i] = w[i]
+                for a in range(nb):
+                    largest = max(largest, abs(tau[base[a]]))
     return largest
+
+
+@_jit
+def largest_speed(compliance, tau):
+    """``max_i |C_i tau_i|`` [rad/s or m/s] (NaN if any is NaN): the fastest joint of ``C tau``."""
+    largest = 0.0
+    for a in range(tau.shape[0]):
+        v = abs(compliance[a] * tau[a])
+        if not v <= largest:
+            largest = v
+    return largest
+
+
+@_jit
+def record_sample(i, t, q, com, frames, out_t, out_q, out_com, out_frames):
+    """Copy one sample (time, configuration, CoM and the frames' live translations) into row ``i``."""
+    out_t[i] = t
+    for a in range(q.shape[0]):
+        out_q[i, a] = q[a]
+    for a in range(3):
+        out_com[i, a] = com[a]
+    for f in range(len(frames)):
+        p = frames[f]
+        for a in range(3):
+            out_frames[i, f, a] = p[a]
 
 
 # ---------------------------------------------------------------------- field programs

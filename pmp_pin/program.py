@@ -84,62 +84,56 @@ class Program:
     def __init__(self, state: RobotState, fields: list[Field]):
         self.state = state
         self.fields = list(fields)
-        ints: list[list[int]] = []
-        floats: list[list[float]] = []
+        int_blocks: list[np.ndarray] = []
+        float_blocks: list[np.ndarray] = []
         slots: dict[int, int] = {}
         self._targets: list[tuple[Field, MovingTarget]] = []
 
         def slot(frame_id: int) -> int:
             return slots.setdefault(frame_id, len(slots))
 
-        def row(i: list[int], f: list[float]) -> None:
-            ints.append(i + [0] * (kernels.INT_WIDTH - len(i)))
-            floats.append(f + [0.0] * (kernels.FLOAT_WIDTH - len(f)))
+        def block(rows: int, kind: int) -> tuple[np.ndarray, np.ndarray]:
+            ints = np.zeros((rows, kernels.INT_WIDTH), dtype=np.int64)
+            floats = np.zeros((rows, kernels.FLOAT_WIDTH))
+            ints[:, 0] = kind
+            int_blocks.append(ints)
+            float_blocks.append(floats)
+            return ints, floats
 
         for field in self.fields:
             for term in field.terms():
                 if isinstance(term, Attract):
-                    k = len(term.axes)
-                    axes = [int(a) for a in term.axes] + [0] * (3 - k)
-                    pad = [0.0] * (3 - k)
-                    row(
-                        [kernels.ATTRACT, slot(term.frame_id), k, *axes],
-                        [
-                            *term.target.start,
-                            *pad,
-                            *term.target.delta,
-                            *pad,
-                            term.stiffness,
-                            term.e_sat2,
-                            term.max_force,
-                            term.target.t0,
-                            term.target.duration,
-                        ],
+                    k, target = len(term.axes), term.target
+                    i, f = block(1, kernels.ATTRACT)
+                    i[0, 1:3] = slot(term.frame_id), k
+                    i[0, 3 : 3 + k] = term.axes
+                    f[0, 0:k], f[0, 3 : 3 + k] = target.start, target.delta
+                    f[0, 6:11] = (
+                        term.stiffness,
+                        term.e_sat2,
+                        term.max_force,
+                        target.t0,
+                        target.duration,
                     )
-                    self._targets.append((field, term.target))
+                    self._targets.append((field, target))
                 elif isinstance(term, Walls):
-                    for m in range(len(term.idx_q)):
-                        row(
-                            [kernels.WALL, int(term.idx_q[m]), int(term.idx_v[m])],
-                            [
-                                float(term.mid[m]),
-                                float(term.inv_delta[m]),
-                                term.gain_scale,
-                                float(term.stiffness_scale[m]),
-                            ],
-                        )
+                    i, f = block(len(term.idx_q), kernels.WALL)
+                    i[:, 1], i[:, 2] = term.idx_q, term.idx_v
+                    f[:, 0], f[:, 1] = term.mid, term.inv_delta
+                    f[:, 2], f[:, 3] = term.gain_scale, term.stiffness_scale
                 elif isinstance(term, SupportWalls):
                     dim, edges = len(term.axes), len(term.offsets)
+                    i, f = block(1 + edges, kernels.EDGE)
                     where = -1 if term.frame_id is None else slot(term.frame_id)
-                    axes = [int(a) for a in term.axes] + [0] * (2 - dim)
-                    row([kernels.SUPPORT, where, dim, *axes, edges], [term.inv_delta, term.gain])
-                    for n, b in zip(term.normals, term.offsets, strict=True):
-                        row([kernels.EDGE], [*n, *[0.0] * (2 - dim), float(b)])
+                    i[0, 0:3] = kernels.SUPPORT, where, dim
+                    i[0, 3 : 3 + dim], i[0, 5] = term.axes, edges
+                    f[0, 0:2] = term.inv_delta, term.gain
+                    f[1:, 0:dim], f[1:, 2] = term.normals, term.offsets
                 elif isinstance(term, Anchor):
-                    row(
-                        [kernels.ANCHOR, slot(term.frame_id)],
-                        [*term.p0, *np.asarray(term.rot0).ravel(), term.k_lin, term.k_rot],
-                    )
+                    i, f = block(1, kernels.ANCHOR)
+                    i[0, 1] = slot(term.frame_id)
+                    f[0, 0:3], f[0, 3:12] = term.p0, np.asarray(term.rot0).ravel()
+                    f[0, 12:14] = term.k_lin, term.k_rot
                 else:  # pragma: no cover - a new kind must be taught to the kernel
                     raise TypeError(f"unknown field term {term!r}")
         if not slots:  # the kernel indexes the frame tuples: keep them non-empty
@@ -148,8 +142,9 @@ class Program:
         self.translations, self.rotations, columns = state.frames(frame_ids)
         self.col_ptr = np.cumsum([0, *(len(c) for c in columns)]).astype(np.int64)
         self.cols = np.concatenate(columns).astype(np.int64)
-        self.ints = np.array(ints, dtype=np.int64).reshape(-1, kernels.INT_WIDTH)
-        self.floats = np.array(floats, dtype=float).reshape(-1, kernels.FLOAT_WIDTH)
+        empty = (np.zeros((0, kernels.INT_WIDTH), np.int64), np.zeros((0, kernels.FLOAT_WIDTH)))
+        self.ints = np.concatenate(int_blocks) if int_blocks else empty[0]
+        self.floats = np.concatenate(float_blocks) if float_blocks else empty[1]
 
     def stale(self) -> bool:
         """Whether a field restarted its moving target since the program was packed."""

@@ -27,6 +27,7 @@ from .fields.com import ComField
 from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
 from .integrator import MAX_STEP_RAD, Integrator, check_step
+from .kernels import largest_speed, record_sample
 from .moving_target import rho
 
 RELAX_DT = 1.0e-3
@@ -123,8 +124,23 @@ class Trajectory:
         return float(self.t[-1] - self.t[0])
 
     def hand_speed(self) -> np.ndarray:
-        """End-effector speed [m/s] from the sampled positions (central differences)."""
-        return np.linalg.norm(np.gradient(self.p_ee, self.t, axis=0), axis=1)
+        """End-effector speed [m/s] from the sampled positions (central differences).
+
+        The second-order differences of ``np.gradient`` on the (possibly uneven) sample times,
+        first order at the ends, written out (``np.gradient`` costs more than the plan's metrics).
+        """
+        p, t = self.p_ee, self.t
+        if len(t) < 2:
+            return np.zeros(len(t))
+        vel = np.empty_like(p)
+        vel[0] = (p[1] - p[0]) / (t[1] - t[0])
+        vel[-1] = (p[-1] - p[-2]) / (t[-1] - t[-2])
+        if len(t) > 2:
+            h0, h1 = (t[1:-1] - t[:-2])[:, None], (t[2:] - t[1:-1])[:, None]
+            vel[1:-1] = (h0**2 * p[2:] - h1**2 * p[:-2] + (h1**2 - h0**2) * p[1:-1]) / (
+                h0 * h1 * (h0 + h1)
+            )
+        return np.sqrt(np.einsum("ij,ij->i", vel, vel))
 
 
 class _Recorder:
@@ -143,22 +159,19 @@ class _Recorder:
         self.com_field = next((f for f in composer.fields if isinstance(f, ComField)), None)
         self.feet = next((f for f in composer.fields if isinstance(f, FootAnchorField)), None)
         ee = self.focal.frame_id if self.focal is not None else robot.ee_frame_id
-        self._ee = st.view_translation(ee)
+        held = [] if self.feet is None else list(self.feet.frame_ids)
+        self._frames = st.frames((ee, *held))[0]  # live translations: the end-effector, the feet
         self._ee_rows = self.focal._rows if self.focal is not None else slice(None)
-        self._com = st.view_com() if st.with_com else None
-        self._held = (
-            [] if self.feet is None else [st.view_translation(f) for f in self.feet.frame_ids]
-        )
+        self._com = st.view_com()
         k = len(self.focal.axes) if self.focal is not None else 3
         self.n = 0
         self.t = np.zeros(n)
         self.q = np.zeros((n, robot.nq))
         self.v = np.zeros((n, robot.nv))
         self.a = np.zeros((n, robot.nv))
-        self.p_ee = np.zeros((n, k))
         self.p_mt = np.zeros((n, k))
         self.com = np.zeros((n, 3))
-        self.held = np.zeros((n, len(self._held), 3))
+        self.frames = np.zeros((n, len(self._frames), 3))
         self.torques = (
             {f.name: np.zeros((n, robot.nv)) for f in composer.fields} if record_fields else None
         )
@@ -166,16 +179,10 @@ class _Recorder:
     def record(self, q: np.ndarray, t: float) -> None:
         """Record the composer's current state (at ``q``, time ``t``)."""
         i = self.n
-        self.t[i] = t
-        self.q[i] = q
-        self.p_ee[i] = self._ee[self._ee_rows]
-        if self._com is not None:
-            self.com[i] = self._com
-        else:
-            st = self.composer.state
+        record_sample(i, t, q, self._com, self._frames, self.t, self.q, self.com, self.frames)
+        st = self.composer.state
+        if not st.with_com:  # the state does not compute it
             self.com[i] = pin.centerOfMass(st.model, st.data, q, False)
-        for k, p in enumerate(self._held):
-            self.held[i, k] = p
         if self.torques is not None:
             st = self.composer.state
             for f in self.composer.fields:
@@ -191,31 +198,32 @@ class _Recorder:
         self, integrator: Integrator, steps: int, relaxation: Relaxation, t_end: float, dt: float
     ) -> Trajectory:
         n = self.n
+        p_ee = self.frames[:n, 0][:, self._ee_rows]
         if self.focal is not None:  # the moving target in closed form, all samples at once
             target = self.focal.target
             progress = rho(target.phase(self.t[:n]))
             self.p_mt[:n] = target.start + np.outer(progress, target.delta)
         else:
-            self.p_mt[:n] = self.p_ee[:n]
+            self.p_mt[:n] = p_ee
         margin = None if self.com_field is None else self.com_field.margins(self.com[:n])
-        drift = None if self.feet is None else self.feet.drifts(self.held[:n])
+        drift = None if self.feet is None else self.feet.drifts(self.frames[:n, 1:])
         before, after = self.v[:n], self.a[:n]
         self.v, self.a = (before + after) * (0.5 / dt), (after - before) * (1.0 / dt**2)
         st = self.composer.state
         final = {f.name: f.torque(st, t_end) for f in self.composer.fields}
-        goal = self.focal.goal if self.focal is not None else self.p_ee[n - 1]
+        goal = self.focal.goal if self.focal is not None else p_ee[n - 1]
         return Trajectory(
             t=self.t[:n],
             q=self.q[:n],
             v=self.v,
             a=self.a,
-            p_ee=self.p_ee[:n],
+            p_ee=p_ee,
             p_target=self.p_mt[:n],
             com=self.com[:n],
             com_margin=margin,
             foot_drift=drift,
             goal=np.array(goal, dtype=float),
-            start=self.p_ee[0].copy(),
+            start=p_ee[0].copy(),
             final_torques=final,
             field_torques=None
             if self.torques is None
@@ -292,7 +300,7 @@ def relax(
     ee0 = state.p_world_ee.copy()
 
     def speed() -> float:  # at the state the last implicit step was evaluated at
-        return float(np.max(np.abs(composer.compliance * composer.tau), initial=0.0))
+        return largest_speed(composer.compliance, composer.tau)
 
     def advance(h: float) -> np.ndarray:
         """One linearly-implicit step of the frozen-time flow, evaluated at the current state."""

@@ -119,3 +119,13 @@ def pp_root():
     from conftest import ROOT
 
     return ROOT
+
+
+def test_hand_speed_is_numpys_gradient_on_uneven_samples():
+    from types import SimpleNamespace
+
+    rng = np.random.default_rng(4)
+    for t in (np.linspace(0, 1, 101), np.r_[np.linspace(0, 1, 50), 1.003], np.array([0.0, 0.2])):
+        fake = SimpleNamespace(t=t, p_ee=rng.normal(size=(len(t), 3)))
+        expected = np.linalg.norm(np.gradient(fake.p_ee, t, axis=0), axis=1)
+        np.testing.assert_allclose(pp.Trajectory.hand_speed(fake), expected, rtol=1e-12)
