@@ -45,6 +45,7 @@ class Composer:
         """The compiled fields (packed at :meth:`start`), or None."""
         self._python_fields = list(self.fields)
         self._scratch: pin.Data | None = None
+        self._nv = robot.nv
         self._tau = np.zeros(robot.nv)
         self._stiffness = np.zeros((robot.nv, robot.nv))
         self.symmetric = all(f.symmetric_stiffness for f in self.fields)
@@ -133,11 +134,14 @@ class Composer:
         (a new array, shape (nv,)) and ``max |dq|`` (NaN when not finite); afterwards
         :attr:`tau` holds the torque it used. With only compiled fields this is one kernel call.
         """
-        dq = np.empty(self.robot.nv)
-        program = self._program()
+        dq = np.empty(self._nv)
+        program = self.program
         if program is not None and not self._python_fields:
+            if program.stale():  # a field restarted behind our back
+                self.compile()
+                return self.implicit_step(t, dt)
             largest = program.step(
-                t, dt, self.compliance, self._tau, self._stiffness, self.work, self.symmetric, dq
+                t, dt, self.compliance, self.symmetric, dq, self._tau, self._stiffness, self.work
             )
             return dq, largest
         tau, stiffness = self.linearize(t)

@@ -80,13 +80,13 @@ class Integrator:
             The tangent step ``dq`` (shape (nv,)) such that ``q_next = pin.integrate(q, dq)``.
         """
         dt = self.dt if dt is None else dt
-        if self.method == "euler":
-            return dt * composer.velocity(t)
         if self.method == "implicit":
-            dq, largest = implicit_step_checked(composer, t + dt, dt)
+            dq, largest = composer.implicit_step(t + dt, dt)
             if largest <= MAX_SUBSTEP_RAD:  # False for NaN too
                 return dq
             return self._split(composer, q, t, dt, MAX_SPLITS)
+        if self.method == "euler":
+            return dt * composer.velocity(t)
         return rk4_step(composer, q, t, dt)
 
     def _split(self, composer: Composer, q: np.ndarray, t: float, dt: float, depth: int):

@@ -550,21 +550,21 @@ FLOAT_WIDTH = 14
 
 @_jit
 def program_accumulate(
+    t,
+    q,
+    tau,
+    stiff,
+    with_stiffness,
     ints,
     floats,
-    t,
     cols,
     col_ptr,
     joint_jacobians,
-    q,
     com,
     jac_com,
     all_cols,
     translations,
     rotations,
-    tau,
-    stiff,
-    with_stiffness,
 ):
     """Add the torque (and stiffness) of every packed term, with the fields' own kernels.
 
@@ -669,25 +669,25 @@ def program_accumulate(
 
 @_jit
 def program_step(
+    t,
+    q,
+    dt,
+    compliance,
+    symmetric,
+    dq,
+    tau,
+    stiff,
+    lhs,
     ints,
     floats,
-    t,
     cols,
     col_ptr,
     joint_jacobians,
-    q,
     com,
     jac_com,
     all_cols,
     translations,
     rotations,
-    tau,
-    stiff,
-    compliance,
-    dt,
-    lhs,
-    symmetric,
-    dq,
 ):
     """One linearly-implicit step of a program.
 
@@ -697,20 +697,20 @@ def program_step(
     tau[:] = 0.0
     stiff[:, :] = 0.0
     program_accumulate(
+        t,
+        q,
+        tau,
+        stiff,
+        True,
         ints,
         floats,
-        t,
         cols,
         col_ptr,
         joint_jacobians,
-        q,
         com,
         jac_com,
         all_cols,
         translations,
         rotations,
-        tau,
-        stiff,
-        True,
     )
     return implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, dq)

@@ -145,6 +145,19 @@ class Program:
         empty = (np.zeros((0, kernels.INT_WIDTH), np.int64), np.zeros((0, kernels.FLOAT_WIDTH)))
         self.ints = np.concatenate(int_blocks) if int_blocks else empty[0]
         self.floats = np.concatenate(float_blocks) if float_blocks else empty[1]
+        # What every call passes, fixed for the state's life (its views are live).
+        self._bound = (
+            self.ints,
+            self.floats,
+            self.cols,
+            self.col_ptr,
+            state.joint_jacobians,
+            state.view_com(),
+            state.view_com_jacobian(),
+            state.all_columns,
+            self.translations,
+            self.rotations,
+        )
 
     def stale(self) -> bool:
         """Whether a field restarted its moving target since the program was packed."""
@@ -155,48 +168,19 @@ class Program:
 
     def accumulate(self, t: float, tau: np.ndarray, stiffness: np.ndarray | None) -> None:
         """Add the terms' torque (and stiffness, when given) at the state's configuration."""
-        st = self.state
         kernels.program_accumulate(
-            self.ints,
-            self.floats,
             t,
-            self.cols,
-            self.col_ptr,
-            st.joint_jacobians,
-            st.q,
-            st.view_com(),
-            st.view_com_jacobian(),
-            st.all_columns,
-            self.translations,
-            self.rotations,
+            self.state.q,
             tau,
             _NO_STIFFNESS if stiffness is None else stiffness,
             stiffness is not None,
+            *self._bound,
         )
 
-    def step(self, t_end, dt, compliance, tau, stiffness, work, symmetric, dq) -> float:
-        """:func:`~pmp_pin.kernels.program_step` at the state's configuration."""
-        st = self.state
+    def step(self, t, dt, compliance, symmetric, dq, tau, stiffness, work) -> float:
+        """:func:`~pmp_pin.kernels.program_step` at the state's configuration (``dq`` written)."""
         return kernels.program_step(
-            self.ints,
-            self.floats,
-            t_end,
-            self.cols,
-            self.col_ptr,
-            st.joint_jacobians,
-            st.q,
-            st.view_com(),
-            st.view_com_jacobian(),
-            st.all_columns,
-            self.translations,
-            self.rotations,
-            tau,
-            stiffness,
-            compliance,
-            dt,
-            work,
-            symmetric,
-            dq,
+            t, self.state.q, dt, compliance, symmetric, dq, tau, stiffness, work, *self._bound
         )
 
 
