@@ -14,7 +14,7 @@ import pinocchio as pin
 
 from .errors import ModelError
 from .fields.base import Field
-from .kernels import implicit_solve
+from .kernels import implicit_solve, largest_abs
 from .program import Program
 from .robot import Robot
 from .state import RobotState
@@ -109,8 +109,22 @@ class Composer:
         return tau
 
     def velocity(self, t: float) -> np.ndarray:
-        """``q_dot = C tau`` at the current state, shape (nv,)."""
-        return self.compliance * self.torque(t)
+        """``q_dot = C tau`` at the current state, shape (nv,) (a new array)."""
+        return self.euler_step(t, 1.0)[0]
+
+    def euler_step(self, t: float, dt: float) -> tuple[np.ndarray, float]:
+        """The explicit step ``dq = dt C tau(t)`` at the current state and ``max |dq|``.
+
+        Afterwards :attr:`tau` holds the torque. With only compiled fields this is one kernel call.
+        """
+        dq = np.empty(self._nv)
+        program = self._program()
+        if program is not None and not self._python_fields:
+            return dq, program.velocity(t, dt, self.compliance, dq, self._tau)
+        tau = self._tau
+        tau[:] = self.torque(t)
+        np.multiply(dt * self.compliance, tau, out=dq)
+        return dq, largest_abs(dq)
 
     def linearize(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Total torque and stiffness ``K ~ -d tau / dq`` at the current state.

@@ -86,7 +86,7 @@ class Integrator:
                 return dq
             return self._split(composer, q, t, dt, MAX_SPLITS)
         if self.method == "euler":
-            return dt * composer.velocity(t)
+            return composer.euler_step(t, dt)[0]
         return rk4_step(composer, q, t, dt)
 
     def _split(self, composer: Composer, q: np.ndarray, t: float, dt: float, depth: int):

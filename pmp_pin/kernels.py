@@ -515,6 +515,17 @@ def largest_speed(compliance, tau):
 
 
 @_jit
+def largest_abs(x):
+    """``max_i |x_i|`` (NaN if any is NaN, 0 for an empty array)."""
+    largest = 0.0
+    for a in range(x.shape[0]):
+        v = abs(x[a])
+        if not v <= largest:
+            largest = v
+    return largest
+
+
+@_jit
 def record_sample(i, t, q, com, frames, out_t, out_q, out_com, out_frames):
     """Copy one sample (time, configuration, CoM and the frames' live translations) into row ``i``."""
     out_t[i] = t
@@ -714,3 +725,49 @@ def program_step(
         rotations,
     )
     return implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, dq)
+
+
+@_jit
+def program_velocity(
+    t,
+    q,
+    scale,
+    compliance,
+    out,
+    tau,
+    ints,
+    floats,
+    cols,
+    col_ptr,
+    joint_jacobians,
+    com,
+    jac_com,
+    all_cols,
+    translations,
+    rotations,
+):
+    """``out = scale C tau`` of a program (``tau`` zeroed and filled); returns ``max |out|``.
+
+    With ``scale = dt`` this is an explicit Euler step, with 1 the velocity ``q_dot = C tau``.
+    """
+    tau[:] = 0.0
+    program_accumulate(
+        t,
+        q,
+        tau,
+        np.zeros((1, 1)),
+        False,
+        ints,
+        floats,
+        cols,
+        col_ptr,
+        joint_jacobians,
+        com,
+        jac_com,
+        all_cols,
+        translations,
+        rotations,
+    )
+    for a in range(tau.shape[0]):
+        out[a] = scale * compliance[a] * tau[a]
+    return largest_abs(out)

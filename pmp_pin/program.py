@@ -177,6 +177,10 @@ class Program:
             *self._bound,
         )
 
+    def velocity(self, t, scale, compliance, out, tau) -> float:
+        """:func:`~pmp_pin.kernels.program_velocity` at the state's configuration."""
+        return kernels.program_velocity(t, self.state.q, scale, compliance, out, tau, *self._bound)
+
     def step(self, t, dt, compliance, symmetric, dq, tau, stiffness, work) -> float:
         """:func:`~pmp_pin.kernels.program_step` at the state's configuration (``dq`` written)."""
         return kernels.program_step(

@@ -27,7 +27,7 @@ from .fields.com import ComField
 from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
 from .integrator import MAX_STEP_RAD, Integrator, check_step
-from .kernels import largest_speed, record_sample
+from .kernels import largest_abs, largest_speed, record_sample
 from .moving_target import rho
 
 RELAX_DT = 1.0e-3
@@ -444,7 +444,7 @@ def simulate(
         if sample:
             rec.record(q, t)
         dq = step(composer, q, t, dt)
-        if explicit and not np.abs(dq).max() <= MAX_STEP_RAD:  # also catches NaN
+        if explicit and not largest_abs(dq) <= MAX_STEP_RAD:  # also catches NaN
             check_step(composer, dq, t, integrator)
         if sample:
             rec.motion(previous, dq)

@@ -63,10 +63,15 @@ def test_program_gives_the_fields_torque_stiffness_and_step(robot, with_user_fie
         np.testing.assert_allclose(tau, tau_ref, rtol=0, atol=1e-12 * scale)
         np.testing.assert_allclose(stiff, stiff_ref, rtol=0, atol=1e-12 * np.abs(stiff_ref).max())
         np.testing.assert_allclose(composer.torque(t), tau_ref, rtol=0, atol=1e-12 * scale)
+        c = composer.compliance
+        vel_scale = np.abs(c * tau_ref).max()
+        np.testing.assert_allclose(composer.velocity(t), c * tau_ref, atol=1e-12 * vel_scale)
+        dq, largest = composer.euler_step(t, 1e-4)
+        np.testing.assert_allclose(dq, 1e-4 * c * tau_ref, rtol=0, atol=1e-16 * vel_scale)
+        assert largest == np.abs(dq).max()
         # The fused step solves (I + dt C K) dq = dt C tau with those very tau and K.
         dt = 5e-3
         dq, largest = composer.implicit_step(t, dt)
-        c = composer.compliance
         lhs = np.eye(robot.nv) + dt * c[:, None] * stiff_ref
         rhs = dt * c * tau_ref
         residual = np.abs(lhs @ dq - rhs).max()
