@@ -50,8 +50,12 @@ REFERENCE = ["integrator.method=euler", "integrator.dt=1e-4"]
 
 
 def best_time(fn, repeat: int) -> tuple[float, object]:
-    """Smallest wall-clock time of ``repeat`` calls [s] and the last result."""
-    best, out = np.inf, None
+    """Smallest wall-clock time of ``repeat`` calls [s] and the last result.
+
+    One untimed call first: what is paid once per process (loading the compiled kernels from
+    numba's cache, first touches of the data) is not what a repeated plan costs.
+    """
+    best, out = np.inf, fn()
     for _ in range(repeat):
         t = time.perf_counter()
         out = fn()
@@ -142,6 +146,7 @@ def bench_planar(repeat: int) -> dict:
     ref = plan_case(FIG3, ["adaptation=null", *REFERENCE], max(1, repeat // 3))
     fast = plan_case(FIG3, ["adaptation=null"], repeat)
     return {
+        "_fast_case": fast,
         "reference": summary(ref),
         "fast": summary(fast),
         "speedup_vs_reference": ref["seconds"] / fast["seconds"],
@@ -149,7 +154,24 @@ def bench_planar(repeat: int) -> dict:
     }
 
 
-def bench_adaptation(repeat: int) -> dict:
+def adaptation_floor(planar_fast: dict, evaluations: int, repeat: int) -> float:
+    """Kernel floor of the Fig. 3 adaptation [s]: its inner plans (2 x dt, relaxation reused) and
+    the two full plans (the first and the adapted one)."""
+    from dataclasses import replace
+
+    from pmp_pin.integrator import Integrator
+    from pmp_pin.runner import ADAPTATION_DT_FACTOR
+
+    scenario = planar_fast["scenario"]
+    inner = replace(
+        scenario, integrator=Integrator("implicit", ADAPTATION_DT_FACTOR * scenario.integrator.dt)
+    )
+    p = plan(inner, relaxed=planar_fast["plan"].trajectory.relaxation)
+    floor_inner = kernel_floor(inner, p.trajectory.steps + 1, len(p.trajectory.t), repeat)
+    return evaluations * floor_inner + 2 * planar_fast["floor_s"]
+
+
+def bench_adaptation(repeat: int, planar_fast: dict) -> dict:
     out = {}
     for label, workers in (("all_cores", None), ("one_core", 1)):
         sets = [] if workers is None else [f"adaptation.workers={workers}"]
@@ -166,6 +188,10 @@ def bench_adaptation(repeat: int) -> dict:
     from pmp_pin.adaptation import default_workers
 
     out["workers"] = default_workers()
+    floor = adaptation_floor(planar_fast, out["one_core"]["evaluations"], repeat=3)
+    out["kernel_floor_s"] = floor
+    out["one_core"]["ratio_to_floor"] = out["one_core"]["seconds"] / floor
+    out["all_cores"]["ratio_to_floor"] = out["all_cores"]["seconds"] / (floor / out["workers"])
     return out
 
 
@@ -302,9 +328,14 @@ def report(results: dict) -> str:
         f"{', '.join(f'{x:.1f}' for x in mach['load_average'])}, {mach['date']}.",
         "",
         "Method: best of several wall-clock runs of one plan (relaxation, integration, inverse",
-        "dynamics and metrics). The *kernel floor* is the time of the Pinocchio calls the same plan",
-        "makes (per step: joint Jacobians, frame placements, CoM Jacobian, frame Jacobians,",
-        "integrate; per sample: RNEA and gravity), timed alone for the same number of steps.",
+        "dynamics and metrics), after one untimed run. The *kernel floor* is the time of the",
+        "Pinocchio calls a PMP plan needs, timed alone for the same number of steps and samples:",
+        "per step `computeJointJacobians`, `updateFramePlacements`, `jacobianCenterOfMass`, one",
+        "`getFrameJacobian` per frame the fields read, `integrate`; per sample `rnea`,",
+        "`computeGeneralizedGravity` (and, for a floating base, the feet Jacobians). pmp_pin itself",
+        "makes fewer of these calls (one CoM-Jacobian pass also gives the joint Jacobians, and its",
+        "kernels form the frame Jacobians from them), so the ratio is the whole plan against a",
+        "plain loop of Pinocchio's kinematics.",
         "",
         "## Planar 1 s reach (configs/paper/fig3.yaml, Cvec = 1)",
         "",
@@ -323,13 +354,17 @@ def report(results: dict) -> str:
         "",
         "## Fig. 3 adaptation (15 steps, finite-difference gradient)",
         "",
-        "| processes | time [s] | plans | ms per plan | Q_peak [N m] |",
-        "|---|---|---|---|---|",
+        "The floor: the inner plans' Pinocchio calls (each plan at 2 x dt, the relaxation reused)",
+        "and the two full plans', on one core; with several processes, divided by their number.",
+        "",
+        "| processes | time [s] | plans | ms per plan | x kernel floor | Q_peak [N m] |",
+        "|---|---|---|---|---|---|",
     ]
     for label, title in (("all_cores", f"{a['workers']} (default)"), ("one_core", "1")):
         r = a[label]
         lines.append(
             f"| {title} | {r['seconds']:.2f} | {r['evaluations']} | {r['ms_per_plan']:.1f} | "
+            f"{r['ratio_to_floor']:.1f} | "
             f"{r['q_peak_initial_nm']:.1f} -> {r['q_peak_adapted_nm']:.1f} |"
         )
     lines += [
@@ -395,9 +430,11 @@ def main(argv=None) -> int:
     repeat = 2 if args.quick else 5
     results = {"machine": machine()}
     print("planar reach ...", flush=True)
-    results["planar"] = bench_planar(repeat)
+    planar = bench_planar(repeat)
+    planar_fast = planar.pop("_fast_case")
+    results["planar"] = planar
     print("fig3 adaptation ...", flush=True)
-    results["adaptation"] = bench_adaptation(1 if args.quick else 2)
+    results["adaptation"] = bench_adaptation(1 if args.quick else 2, planar_fast)
     print("talos reach ...", flush=True)
     talos = bench_talos(repeat)
     fast_case = talos.pop("_fast_case")

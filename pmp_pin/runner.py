@@ -120,6 +120,22 @@ def plan(
     already computed (``plan.trajectory.relaxation``). ``record_fields`` keeps every field's torque
     at every sample (the plans a run writes out do; the adaptation's do not).
     """
+    traj, torques = _motion(scenario, compliance, progress, relaxed, record_fields)
+    comp = scenario.composer
+    metrics = reach_metrics(
+        traj, scenario.ranges, tolerance=scenario.tolerance, duration=scenario.duration
+    )
+    metrics["joint_travel_deg"] = joint_travel(scenario.robot, traj)
+    for f in comp.fields:  # the state is at the last sample after simulate()
+        if isinstance(f, OrientationField):
+            metrics["orientation_error_deg"] = float(np.degrees(f.error(comp.state, traj.t[-1])))
+    metrics.update(torque_metrics(torques))
+    metrics["limiting"] = limiting(scenario, traj, metrics)
+    return Plan(traj, torques, metrics, comp.compliance.copy())
+
+
+def _motion(scenario, compliance, progress, relaxed, record_fields):
+    """The planned trajectory and its torques (what :func:`plan` and the adaptation share)."""
     comp = scenario.composer
     if compliance is not None:
         comp.with_compliance(compliance)
@@ -134,17 +150,7 @@ def plan(
         relaxed=relaxed,
         record_fields=record_fields,
     )
-    metrics = reach_metrics(
-        traj, scenario.ranges, tolerance=scenario.tolerance, duration=scenario.duration
-    )
-    metrics["joint_travel_deg"] = joint_travel(scenario.robot, traj)
-    for f in comp.fields:  # the state is at the last sample after simulate()
-        if isinstance(f, OrientationField):
-            metrics["orientation_error_deg"] = float(np.degrees(f.error(comp.state, traj.t[-1])))
-    torques = torque_profile(comp, traj, feet=scenario.feet or None)
-    metrics.update(torque_metrics(torques))
-    metrics["limiting"] = limiting(scenario, traj, metrics)
-    return Plan(traj, torques, metrics, comp.compliance.copy())
+    return traj, torque_profile(comp, traj, feet=scenario.feet or None)
 
 
 def torque_metrics(torques: TorqueProfile) -> dict:
@@ -326,18 +332,18 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
     quick = replace(scenario, integrator=inner)
 
     def evaluate(c: np.ndarray) -> Outcome:
-        p = _quick_plan(quick, c, relaxed)
-        if p is None:
+        # Only what the descent reads: a plan's full metrics cost as much as a tenth of it.
+        try:
+            traj, torques = _motion(quick, c, None, relaxed, False)
+        except DivergenceError:
             return Outcome.failed()
-        m = p.metrics
-        com = m["com_min_margin_m"]
-        rom = m["rom_min_margin_rad"]
+        rom, _ = quick.ranges.min_margin(traj.q)
         return Outcome(
-            q_peak=p.torques.q_peak,
-            surrogate=soft_peak(p.torques.tau, scale, spec.temperature),
-            final_error=m["final_error_m"],
-            com_margin=np.inf if com is None else com,
-            rom_margin=np.inf if rom is None else rom,
+            q_peak=torques.q_peak,
+            surrogate=soft_peak(torques.tau, scale, spec.temperature),
+            final_error=float(np.linalg.norm(traj.p_ee[-1] - traj.goal)),
+            com_margin=np.inf if traj.com_margin is None else float(traj.com_margin.min()),
+            rom_margin=float(rom) if np.isfinite(rom) else np.inf,
         )
 
     from .adaptation import default_workers
@@ -367,10 +373,3 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
     )
     scenario.composer.with_compliance(first.compliance)
     return result, adapted
-
-
-def _quick_plan(scenario: Scenario, c: np.ndarray, relaxed) -> Plan | None:
-    try:
-        return plan(scenario, c, relaxed=relaxed, record_fields=False)
-    except DivergenceError:
-        return None
