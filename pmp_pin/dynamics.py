@@ -34,7 +34,8 @@ class TorqueProfile:
         t: Sample times [s], shape (N,).
         tau: Actuated joint torques [N m], shape (N, n_actuated).
         names: Actuated dof names.
-        tau_static: Gravity part ``g(q)`` of ``tau``, shape (N, n_actuated).
+        tau_static: Gravity part ``g(q)`` of ``tau``, shape (N, n_actuated), or None when not
+            computed (``torque_profile(..., static=False)``).
         contact_wrenches: Per held foot, the ground wrench [N, N m], shape (N, n_feet, 6), or None.
         base_residual: Largest base-row residual after the contact wrenches [N or N m] (floating base).
     """
@@ -42,7 +43,7 @@ class TorqueProfile:
     t: np.ndarray
     tau: np.ndarray
     names: tuple[str, ...]
-    tau_static: np.ndarray
+    tau_static: np.ndarray | None
     contact_wrenches: np.ndarray | None = None
     base_residual: float = 0.0
 
@@ -103,6 +104,7 @@ def torque_profile(
     *,
     feet: list[str] | None = None,
     acceleration: np.ndarray | None = None,
+    static: bool = True,
 ) -> TorqueProfile:
     """Inverse dynamics of a planned motion.
 
@@ -112,6 +114,8 @@ def torque_profile(
         feet: Floating base: frames in contact with the ground (default: the composer's foot
             anchors). Their wrenches absorb the base rows (see :func:`contact_wrenches`).
         acceleration: ``q_ddot`` per sample (default: the trajectory's own).
+        static: Also compute the gravity torques ``tau_static`` (the adaptation's plans, which
+            read only ``tau``, skip them).
 
     Returns:
         The actuated joint torques.
@@ -143,7 +147,8 @@ def torque_profile(
     for k in range(n):
         q = traj.q[k]
         full[k] = pin.rnea(model, data, q, traj.v[k], acc[k])
-        grav[k] = pin.computeGeneralizedGravity(model, data, q)
+        if static:
+            grav[k] = pin.computeGeneralizedGravity(model, data, q)
         if split:
             pin.computeJointJacobians(model, data, q)
             pin.updateFramePlacements(model, data)
@@ -153,5 +158,7 @@ def torque_profile(
         flat = np.zeros((n, 6 * len(foot_ids)))
         residual = contact_split(jac, base, full, grav, flat)
         wrenches = flat.reshape(n, len(foot_ids), 6)
-    tau, static = full[:, act], grav[:, act]
-    return TorqueProfile(traj.t.copy(), tau, robot.actuated_dof_names, static, wrenches, residual)
+    tau_static = grav[:, act] if static else None
+    return TorqueProfile(
+        traj.t.copy(), full[:, act], robot.actuated_dof_names, tau_static, wrenches, residual
+    )

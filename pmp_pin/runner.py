@@ -134,7 +134,7 @@ def plan(
     return Plan(traj, torques, metrics, comp.compliance.copy())
 
 
-def _motion(scenario, compliance, progress, relaxed, record_fields):
+def _motion(scenario, compliance, progress, relaxed, record_fields, static=True):
     """The planned trajectory and its torques (what :func:`plan` and the adaptation share)."""
     comp = scenario.composer
     if compliance is not None:
@@ -150,7 +150,7 @@ def _motion(scenario, compliance, progress, relaxed, record_fields):
         relaxed=relaxed,
         record_fields=record_fields,
     )
-    return traj, torque_profile(comp, traj, feet=scenario.feet or None)
+    return traj, torque_profile(comp, traj, feet=scenario.feet or None, static=static)
 
 
 def torque_metrics(torques: TorqueProfile) -> dict:
@@ -334,7 +334,7 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
     def evaluate(c: np.ndarray) -> Outcome:
         # Only what the descent reads: a plan's full metrics cost as much as a tenth of it.
         try:
-            traj, torques = _motion(quick, c, None, relaxed, False)
+            traj, torques = _motion(quick, c, None, relaxed, False, static=False)
         except DivergenceError:
             return Outcome.failed()
         rom, _ = quick.ranges.min_margin(traj.q)

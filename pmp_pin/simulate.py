@@ -405,7 +405,8 @@ def simulate(
     model = composer.robot.model
     q = (composer.robot.q0 if q0 is None else np.asarray(q0, float)).copy()
     composer.start(q, t0)
-    check_start(composer, q)
+    if relaxed is None:  # a reused relaxation started from a posture already checked
+        check_start(composer, q)
     relaxation = Relaxation()
     if relaxed is not None:
         relaxation = relaxed
