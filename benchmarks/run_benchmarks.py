@@ -191,7 +191,8 @@ def bench_adaptation(repeat: int, planar_fast: dict) -> dict:
     floor = adaptation_floor(planar_fast, out["one_core"]["evaluations"], repeat=3)
     out["kernel_floor_s"] = floor
     out["one_core"]["ratio_to_floor"] = out["one_core"]["seconds"] / floor
-    out["all_cores"]["ratio_to_floor"] = out["all_cores"]["seconds"] / (floor / out["workers"])
+    out["all_cores"]["ratio_to_floor"] = out["all_cores"]["seconds"] / floor
+    out["parallel_speedup"] = out["one_core"]["seconds"] / out["all_cores"]["seconds"]
     return out
 
 
@@ -354,8 +355,8 @@ def report(results: dict) -> str:
         "",
         "## Fig. 3 adaptation (15 steps, finite-difference gradient)",
         "",
-        "The floor: the inner plans' Pinocchio calls (each plan at 2 x dt, the relaxation reused)",
-        "and the two full plans', on one core; with several processes, divided by their number.",
+        "The floor: the Pinocchio calls of the descent's plans (each at 2 x dt, the relaxation",
+        "reused) and of the two full plans (the first and the adapted one), on one core.",
         "",
         "| processes | time [s] | plans | ms per plan | x kernel floor | Q_peak [N m] |",
         "|---|---|---|---|---|---|",
@@ -368,6 +369,10 @@ def report(results: dict) -> str:
             f"{r['q_peak_initial_nm']:.1f} -> {r['q_peak_adapted_nm']:.1f} |"
         )
     lines += [
+        "",
+        f"{a['workers']} processes are {a['parallel_speedup']:.2f}x faster than one: the line "
+        "search between two gradients is sequential, and a process pool's round trip costs about",
+        "a millisecond against plans of 3 ms (the gradient's plans themselves run in parallel).",
         "",
         "## Talos 1 s reach (right hand +0.3 m forward, both soles held)",
         "",
