@@ -96,23 +96,13 @@ class Integrator:
         for k in range(2):
             tk, h = t + k * 0.5 * dt, 0.5 * dt
             composer.state.update(q_mid)
-            dq, largest = implicit_step_checked(composer, tk + h, h)
+            dq, largest = composer.implicit_step(tk + h, h)
             if not largest <= MAX_SUBSTEP_RAD and depth > 1:  # also when NaN
                 dq = self._split(composer, q_mid, tk, h, depth - 1)
             check_step(composer, dq, tk, self)
             q_mid = pin.integrate(model, q_mid, dq)
         composer.state.update(q_mid)
         return pin.difference(model, q, q_mid)
-
-
-def implicit_step(composer: Composer, t_end: float, dt: float) -> np.ndarray:
-    """Solve ``(I + dt C K) dq = dt C tau`` with torque and stiffness at the current state."""
-    return implicit_step_checked(composer, t_end, dt)[0]
-
-
-def implicit_step_checked(composer: Composer, t_end: float, dt: float) -> tuple[np.ndarray, float]:
-    """:func:`implicit_step` and the step's largest coordinate change (NaN when not finite)."""
-    return composer.implicit_step(t_end, dt)
 
 
 def rk4_step(composer: Composer, q: np.ndarray, t: float, dt: float) -> np.ndarray:

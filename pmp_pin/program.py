@@ -72,6 +72,8 @@ class Anchor(NamedTuple):
 
 Term = Attract | Walls | SupportWalls | Anchor
 
+_NO_STIFFNESS = np.zeros((1, 1))
+
 
 class Program:
     """The packed terms of the compilable fields, bound to one state.
@@ -186,6 +188,3 @@ class Program:
         return kernels.program_step(
             t, self.state.q, dt, compliance, symmetric, dq, tau, stiffness, work, *self._bound
         )
-
-
-_NO_STIFFNESS = np.zeros((1, 1))
