@@ -17,6 +17,16 @@ _jit_reassoc = numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract
 """For dot-product loops: reassociation lets them vectorise (NaN and inf semantics are kept)."""
 
 
+@numba.njit(cache=True, nogil=True, inline="never")
+def _runtime(flag):
+    """``flag`` as a run-time bool.
+
+    A literal ``True``/``False`` passed to a kernel compiles a specialisation of it (and of all it
+    calls) per value, multiplying the first-run compile time.
+    """
+    return flag if flag else False
+
+
 @_jit
 def rho_at(d):
     """Minimum-jerk time scaling ``6 d^5 - 15 d^4 + 10 d^3`` of one float, 0 before 0, 1 after 1.
@@ -55,14 +65,14 @@ def frame_jacobian(joint_jacobians, cols, p):
     m columns ``cols`` (the joints supporting the frame: elsewhere the Jacobian is zero).
     """
     out = np.empty((6, cols.shape[0]))
-    _frame_columns(joint_jacobians, cols, p, out, False)
+    _frame_columns(joint_jacobians, cols, p, out, _runtime(False))
     return out
 
 
 @_jit
 def frame_jacobian_into(joint_jacobians, cols, p, out):
     """:func:`frame_jacobian` written into the columns ``cols`` of ``out`` (6, nv) (others kept)."""
-    _frame_columns(joint_jacobians, cols, p, out, True)
+    _frame_columns(joint_jacobians, cols, p, out, _runtime(True))
 
 
 @_jit
@@ -621,8 +631,12 @@ def program_accumulate(
         elif kind == SUPPORT:
             slot, dim, edges = ints[r, 1], ints[r, 2], ints[r, 5]
             axes = ints[r, 3 : 3 + dim]
-            normals = floats[r + 1 : r + 1 + edges, 0:dim]
-            offsets = floats[r + 1 : r + 1 + edges, 2]
+            normals = np.empty((edges, dim))  # contiguous copies: the fields' own specialisation
+            offsets = np.empty(edges)
+            for e in range(edges):
+                for c in range(dim):
+                    normals[e, c] = floats[r + 1 + e, c]
+                offsets[e] = floats[r + 1 + e, 2]
             if slot < 0:
                 support_walls(
                     com,
@@ -678,14 +692,20 @@ def program_accumulate(
             r += 1
 
 
+ADD, STEP, VELOCITY = 0, 1, 2
+"""What :func:`program_run` does (one compiled entry point: each entry that calls the program costs
+seconds of compilation on the first run)."""
+
+
 @_jit
-def program_step(
+def program_run(
+    stage,
     t,
     q,
     dt,
     compliance,
     symmetric,
-    dq,
+    out,
     tau,
     stiff,
     lhs,
@@ -700,19 +720,30 @@ def program_step(
     translations,
     rotations,
 ):
-    """One linearly-implicit step of a program.
+    """Run a program at time ``t`` [s] and configuration ``q``.
 
-    ``tau`` and ``stiff`` are zeroed and filled with the terms' torque and stiffness at the current
-    state, then :func:`implicit_solve` writes ``dq``. Returns ``max |dq|`` (NaN if not finite).
+    ``ADD``
+        Add the terms' torque to ``tau`` and, when ``stiff`` is (nv, nv), their stiffness to it.
+        Returns 0.
+    ``STEP``
+        One linearly-implicit step: ``tau`` and ``stiff`` are zeroed and filled, then
+        :func:`implicit_solve` writes ``out`` (``lhs`` is its work buffer).
+    ``VELOCITY``
+        ``out = dt C tau`` (``tau`` zeroed and filled; ``dt = 1`` gives ``q_dot``).
+
+    ``STEP`` and ``VELOCITY`` return ``max |out|`` (NaN if not finite).
     """
-    tau[:] = 0.0
-    stiff[:, :] = 0.0
+    if stage != ADD:
+        tau[:] = 0.0
+    if stage == STEP:
+        stiff[:, :] = 0.0
+    with_stiffness = stage == STEP or (stage == ADD and stiff.shape[0] == tau.shape[0])
     program_accumulate(
         t,
         q,
         tau,
         stiff,
-        True,
+        with_stiffness,
         ints,
         floats,
         cols,
@@ -724,50 +755,10 @@ def program_step(
         translations,
         rotations,
     )
-    return implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, dq)
-
-
-@_jit
-def program_velocity(
-    t,
-    q,
-    scale,
-    compliance,
-    out,
-    tau,
-    ints,
-    floats,
-    cols,
-    col_ptr,
-    joint_jacobians,
-    com,
-    jac_com,
-    all_cols,
-    translations,
-    rotations,
-):
-    """``out = scale C tau`` of a program (``tau`` zeroed and filled); returns ``max |out|``.
-
-    With ``scale = dt`` this is an explicit Euler step, with 1 the velocity ``q_dot = C tau``.
-    """
-    tau[:] = 0.0
-    program_accumulate(
-        t,
-        q,
-        tau,
-        np.zeros((1, 1)),
-        False,
-        ints,
-        floats,
-        cols,
-        col_ptr,
-        joint_jacobians,
-        com,
-        jac_com,
-        all_cols,
-        translations,
-        rotations,
-    )
-    for a in range(tau.shape[0]):
-        out[a] = scale * compliance[a] * tau[a]
-    return largest_abs(out)
+    if stage == STEP:
+        return implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, out)
+    if stage == VELOCITY:
+        for i in range(tau.shape[0]):
+            out[i] = dt * compliance[i] * tau[i]
+        return largest_abs(out)
+    return 0.0

@@ -6,7 +6,7 @@ A field that can be compiled describes itself as *terms* (:meth:`Field.terms`): 
 (the focal field), joint walls (range of motion), support walls (balance) or frame anchors (the
 feet). :class:`Program` packs the terms of all such fields, in the fields' order, into one int and
 one float table (layout in :mod:`pmp_pin.kernels`) when the composer starts, and
-:func:`~pmp_pin.kernels.program_step` evaluates them with the same kernels the fields call one by
+:func:`~pmp_pin.kernels.program_run` evaluates them with the same kernels the fields call one by
 one in :meth:`Field.accumulate`, so both paths give the same numbers. What this buys is the call
 overhead: a kernel call costs ~0.1 us per array argument plus the Python around it, paid once per
 step instead of once per field. Fields without terms (user fields, the orientation field) are
@@ -170,21 +170,48 @@ class Program:
 
     def accumulate(self, t: float, tau: np.ndarray, stiffness: np.ndarray | None) -> None:
         """Add the terms' torque (and stiffness, when given) at the state's configuration."""
-        kernels.program_accumulate(
+        kernels.program_run(
+            kernels.ADD,
             t,
             self.state.q,
+            0.0,
+            tau,
+            False,
+            tau,
             tau,
             _NO_STIFFNESS if stiffness is None else stiffness,
-            stiffness is not None,
+            _NO_STIFFNESS,
             *self._bound,
         )
 
     def velocity(self, t, scale, compliance, out, tau) -> float:
-        """:func:`~pmp_pin.kernels.program_velocity` at the state's configuration."""
-        return kernels.program_velocity(t, self.state.q, scale, compliance, out, tau, *self._bound)
+        """``out = scale C tau`` at the state's configuration; returns ``max |out|``."""
+        return kernels.program_run(
+            kernels.VELOCITY,
+            t,
+            self.state.q,
+            scale,
+            compliance,
+            False,
+            out,
+            tau,
+            _NO_STIFFNESS,
+            _NO_STIFFNESS,
+            *self._bound,
+        )
 
     def step(self, t, dt, compliance, symmetric, dq, tau, stiffness, work) -> float:
-        """:func:`~pmp_pin.kernels.program_step` at the state's configuration (``dq`` written)."""
-        return kernels.program_step(
-            t, self.state.q, dt, compliance, symmetric, dq, tau, stiffness, work, *self._bound
+        """One linearly-implicit step at the state's configuration (``dq`` written)."""
+        return kernels.program_run(
+            kernels.STEP,
+            t,
+            self.state.q,
+            dt,
+            compliance,
+            symmetric,
+            dq,
+            tau,
+            stiffness,
+            work,
+            *self._bound,
         )
