@@ -315,6 +315,65 @@ def machine() -> dict:
     }
 
 
+def targets(results: dict) -> list[str]:
+    """The issue's targets beside this run's numbers."""
+    p, a, t = results["planar"], results["adaptation"], results["talos"]
+    k = results.get("pink")
+    floors = [
+        p["fast"]["ratio_to_floor"],
+        a["one_core"]["ratio_to_floor"],
+        t["fast"]["ratio_to_floor"],
+    ]
+    feet = t["fast"]["feet_drift_mm"]
+    rows = [
+        (
+            "planar 1 s reach <= 10 ms",
+            f"{1000 * p['fast']['seconds']:.1f} ms",
+            p["fast"]["seconds"] <= 0.010,
+        ),
+        (
+            "planar reach >= 20x the naive loop",
+            f"{p['speedup_vs_reference']:.0f}x our (compiled) explicit Euler at 0.1 ms",
+            p["speedup_vs_reference"] >= 20,
+        ),
+        (
+            "full Fig. 3 adaptation <= 1 s",
+            f"{a['all_cores']['seconds']:.2f} s",
+            a["all_cores"]["seconds"] <= 1.0,
+        ),
+        (
+            "Talos 1 s reach >= 20x faster than Pink",
+            "not measured (no pink)" if k is None else f"{k['speedup']:.1f}x",
+            k is not None and k["speedup"] >= 20,
+        ),
+        (
+            "every run within 3x of the kernel floor",
+            f"planar {floors[0]:.1f}x, adaptation {floors[1]:.1f}x, Talos {floors[2]:.1f}x",
+            max(floors) <= 3.0,
+        ),
+        (
+            "hand path within 0.5 mm of the reference",
+            f"{p['hand_path_vs_reference_mm']:.3f} mm (planar), "
+            f"{t['hand_path_vs_reference_mm']:.3f} mm (Talos)",
+            max(p["hand_path_vs_reference_mm"], t["hand_path_vs_reference_mm"]) <= 0.5,
+        ),
+        (
+            "Q_peak within 1 % of the reference's",
+            f"{p['q_peak_vs_reference_pct']:+.2f} % (planar), {t['q_peak_vs_reference_pct']:+.2f} % (Talos)",
+            max(abs(p["q_peak_vs_reference_pct"]), abs(t["q_peak_vs_reference_pct"])) <= 1.0,
+        ),
+        (
+            "final error <= 1 mm",
+            f"{p['fast']['final_error_mm']:.3f} mm (planar), {t['fast']['final_error_mm']:.3f} mm (Talos)",
+            max(p["fast"]["final_error_mm"], t["fast"]["final_error_mm"]) <= 1.0,
+        ),
+        ("feet drift <= 0.05 mm", f"{feet:.4f} mm (Talos, default anchors)", feet <= 0.05),
+    ]
+    lines = ["## Targets", "", "| target | this run | |", "|---|---|---|"]
+    lines += [f"| {name} | {value} | {'met' if ok else 'NOT met'} |" for name, value, ok in rows]
+    return [*lines, ""]
+
+
 def report(results: dict) -> str:
     p, a, t = results["planar"], results["adaptation"], results["talos"]
     mach = results["machine"]
@@ -338,6 +397,7 @@ def report(results: dict) -> str:
         "kernels form the frame Jacobians from them), so the ratio is the whole plan against a",
         "plain loop of Pinocchio's kinematics.",
         "",
+        *targets(results),
         "## Planar 1 s reach (configs/paper/fig3.yaml, Cvec = 1)",
         "",
         "| integrator | steps | time [ms] | x kernel floor | final error [mm] |",
