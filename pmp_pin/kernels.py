@@ -187,65 +187,18 @@ def frame_anchor(joint_jacobians, cols, p, rot, p0, rot0, k_lin, k_rot, tau, sti
 
 
 @_jit
-def frame_anchors(
-    joint_jacobians, cols, p, rot, p0, rot0, k_lin, k_rot, tau, stiff, with_stiffness
-):
-    """:func:`frame_anchor` for several frames.
-
-    Frame ``i`` is at ``(p[i], rot[i])`` (tuples of live views), held at ``(p0[i], rot0[i])``, its
-    Jacobian over ``cols[i]``.
-    """
-    for f in range(len(p)):
-        frame_anchor(
-            joint_jacobians,
-            cols[f],
-            p[f],
-            rot[f],
-            p0[f],
-            rot0[f],
-            k_lin,
-            k_rot,
-            tau,
-            stiff,
-            with_stiffness,
-        )
-
-
-@_jit
 def joint_wall(q, iq, iv, mid, inv_delta, gain_scale, stiffness_scale, tau, stiff, with_stiffness):
     """The range-of-motion walls of one joint (coordinate ``iq``, velocity ``iv``).
 
-    See :func:`joint_walls`.
+    ``tau_iv -= K (e^{(q-q_max)/D} - e^{(q_min-q)/D})`` and, when asked, its derivative on the
+    diagonal. With ``a = (q - mid) / D`` the two exponentials are ``e^{-k/2} e^a`` and
+    ``e^{-k/2} / e^a``, so ``gain_scale = K e^{-k/2}`` and ``stiffness_scale = K e^{-k/2} / D``.
     """
     e = math.exp((q[iq] - mid) * inv_delta)
     inv = 1.0 / e
     tau[iv] -= gain_scale * (e - inv)
     if with_stiffness:
         stiff[iv, iv] += stiffness_scale * (e + inv)
-
-
-@_jit
-def joint_walls(
-    q, idx_q, idx_v, mid, inv_delta, gain_scale, stiffness_scale, tau, stiff, with_stiffness
-):
-    """Range-of-motion walls: ``tau_i -= K (e^{(q-q_max)/D} - e^{(q_min-q)/D})`` and its derivative.
-
-    With ``a = (q - mid) / D`` the two exponentials are ``e^{-k/2} e^a`` and ``e^{-k/2} / e^a``, so
-    ``gain_scale = K e^{-k/2}`` and ``stiffness_scale = K e^{-k/2} / D``.
-    """
-    for m in range(idx_q.shape[0]):
-        joint_wall(
-            q,
-            idx_q[m],
-            idx_v[m],
-            mid[m],
-            inv_delta[m],
-            gain_scale,
-            stiffness_scale[m],
-            tau,
-            stiff,
-            with_stiffness,
-        )
 
 
 @_jit

@@ -6,11 +6,12 @@ A field that can be compiled describes itself as *terms* (:meth:`Field.terms`): 
 (the focal field), joint walls (range of motion), support walls (balance) or frame anchors (the
 feet). :class:`Program` packs the terms of all such fields, in the fields' order, into one int and
 one float table (layout in :mod:`pmp_pin.kernels`) when the composer starts, and
-:func:`~pmp_pin.kernels.program_run` evaluates them with the same kernels the fields call one by
-one in :meth:`Field.accumulate`, so both paths give the same numbers. What this buys is the call
-overhead: a kernel call costs ~0.1 us per array argument plus the Python around it, paid once per
-step instead of once per field. Fields without terms (user fields, the orientation field) are
-added in Python by the composer.
+:func:`~pmp_pin.kernels.program_run` evaluates them. A field alone
+(:meth:`TermField.accumulate <pmp_pin.fields.base.TermField.accumulate>`) runs a program of its own
+terms, so the terms are the fields' one description and both give the same numbers. What packing
+them together buys is the call overhead: a kernel call costs ~0.1 us per array argument plus the
+Python around it, paid once per step instead of once per field. Fields without terms (user fields,
+the orientation field) are added in Python by the composer.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ class Attract(NamedTuple):
 
 
 class Walls(NamedTuple):
-    """Exponential walls on joint coordinates (see :func:`~pmp_pin.kernels.joint_walls`)."""
+    """Exponential walls on joint coordinates (see :func:`~pmp_pin.kernels.joint_wall`)."""
 
     idx_q: np.ndarray
     idx_v: np.ndarray
@@ -160,6 +161,10 @@ class Program:
             self.translations,
             self.rotations,
         )
+
+    def __reduce__(self):
+        # A copy (deepcopy, pickle) packs again against the copied state: views are not copyable.
+        return (Program, (self.state, self.fields))
 
     def stale(self) -> bool:
         """Whether a field restarted its moving target since the program was packed."""

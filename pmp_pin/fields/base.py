@@ -8,7 +8,9 @@ linearly-implicit integrator uses to take large stable steps through stiff attra
 
 A field implements one method, :meth:`Field.accumulate`, which *adds* its torque (and stiffness)
 into buffers the composer owns: the hot loop allocates nothing per field. :meth:`Field.torque` and
-:meth:`Field.linearize` are derived from it.
+:meth:`Field.linearize` are derived from it. The built-in fields are :class:`TermField`: they
+describe themselves as compiled terms (:mod:`pmp_pin.program`) and their ``accumulate`` evaluates
+those, so one description serves a field alone and the composer's program of all of them.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from ..program import Program
 from ..robot import Robot
 from ..state import RobotState
 
@@ -95,3 +98,25 @@ class Field(ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r})"
+
+
+class TermField(Field):
+    """A field described by compiled terms: :meth:`terms` is its one description.
+
+    :meth:`accumulate` evaluates the field's own one-field :class:`~pmp_pin.program.Program`
+    (packed for the state it is given, again when that changes or the field restarted); the
+    composer packs the terms of all such fields into one program instead.
+    """
+
+    _program: Program | None = None
+
+    @abstractmethod
+    def terms(self) -> list:
+        """The field as compiled terms (the field must have started)."""
+
+    def accumulate(self, state, t, tau, stiffness=None) -> None:
+        """Add the terms' torque (and stiffness, when given) at the state's configuration."""
+        program = self._program
+        if program is None or program.state is not state or program.stale():
+            program = self._program = Program(state, [self])
+        program.accumulate(t, tau, stiffness)

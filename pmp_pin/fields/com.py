@@ -18,14 +18,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .. import kernels, program
+from .. import program
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
 from ..support import Support
-from .base import Field
-
-_NO_STIFFNESS = np.zeros((1, 1))
+from .base import TermField
 
 DEFAULT_GAIN = 400.0
 """``K_com`` [N] (paper)."""
@@ -33,7 +31,7 @@ DEFAULT_SHARPNESS = 50.0
 """``k`` (paper): the wall length is the support's width / k."""
 
 
-class ComField(Field):
+class ComField(TermField):
     """Repel the CoM's ground projection from the edges of the support.
 
     Args:
@@ -106,42 +104,6 @@ class ComField(Field):
     def force(self, state: RobotState) -> np.ndarray:
         """``F_c`` [N] in ground coordinates, pointing into the support."""
         return -self.gain * (self._weights(state) @ self.support.normals)
-
-    def accumulate(self, state, t, tau, stiffness=None) -> None:
-        """Add ``J_c^T F_c`` and ``J_c^T (K_com / D) sum_i w_i n_i n_i^T J_com``."""
-        stiff = _NO_STIFFNESS if stiffness is None else stiffness
-        if self.frame_id is None:
-            kernels.support_walls(
-                state.view_com(),
-                self._axes,
-                self._normals,
-                self._offsets,
-                self._inv_delta,
-                self.gain,
-                state.view_com_jacobian(),
-                state.all_columns,
-                state.view_com_jacobian(),
-                tau,
-                stiff,
-                stiffness is not None,
-            )
-            return
-        view = state.frame(self.frame_id)
-        kernels.frame_support_walls(
-            state.joint_jacobians,
-            view.columns,
-            view.translation,
-            state.view_com(),
-            self._axes,
-            self._normals,
-            self._offsets,
-            self._inv_delta,
-            self.gain,
-            state.view_com_jacobian(),
-            tau,
-            stiff,
-            stiffness is not None,
-        )
 
     def terms(self) -> list:
         """The support's walls, at the frame or at the CoM (the support must be known)."""

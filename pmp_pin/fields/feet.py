@@ -16,13 +16,11 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .. import kernels, program
+from .. import program
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
-from .base import Field
-
-_NO_STIFFNESS = np.zeros((1, 1))
+from .base import TermField
 
 DEFAULT_STIFFNESS = 3.0e5
 """``K_p`` [N/m]: a held foot drifts by ~F / K_p (measured at 1e5: 0.06 mm on Talos, 0.1-0.2 mm
@@ -31,7 +29,7 @@ DEFAULT_ROTATIONAL_STIFFNESS = 3.0e4
 """``K_r`` [N m/rad]."""
 
 
-class FootAnchorField(Field):
+class FootAnchorField(TermField):
     """Hold frames at their start placements with 6D springs.
 
     Args:
@@ -65,7 +63,6 @@ class FootAnchorField(Field):
         self.stiffness = float(stiffness)
         self.rotational_stiffness = float(rotational_stiffness)
         self.anchors: list[pin.SE3] = []
-        self._frame_key = tuple(self.frame_ids)
 
     def start(self, state: RobotState, t0: float) -> None:
         """Anchor each frame at its current placement (only the first time)."""
@@ -80,23 +77,6 @@ class FootAnchorField(Field):
         dp = oMf.translation - anchor.translation
         dr = pin.log3(anchor.rotation.T @ oMf.rotation)
         return dp, anchor.rotation @ dr
-
-    def accumulate(self, state, t, tau, stiffness=None) -> None:
-        """Add ``sum J_i^T w_i`` and the Gauss-Newton stiffness ``sum J_i^T diag(K_p, K_r) J_i``."""
-        translations, rotations, columns = state.frames(self._frame_key)
-        kernels.frame_anchors(
-            state.joint_jacobians,
-            columns,
-            translations,
-            rotations,
-            self._p0,
-            self._rot0,
-            self.stiffness,
-            self.rotational_stiffness,
-            tau,
-            _NO_STIFFNESS if stiffness is None else stiffness,
-            stiffness is not None,
-        )
 
     def terms(self) -> list:
         """One 6D anchor per held frame (anchored at the first start)."""

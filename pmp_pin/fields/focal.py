@@ -16,21 +16,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import kernels, program
+from .. import program
 from ..errors import ModelError
 from ..moving_target import MovingTarget
 from ..robot import Robot
 from ..state import RobotState
-from .base import Field
+from .base import TermField
 
 DEFAULT_STIFFNESS = 2000.0
 """[N/m] tracking lags well under 1 mm on the planar body at C = 1 (``K_e`` is not in the paper)."""
-_NO_STIFFNESS = np.zeros((1, 1))
 DEFAULT_MAX_FORCE = 100.0
 """[N] saturation of the pull (only an unreachable target meets it)."""
 
 
-class FocalField(Field):
+class FocalField(TermField):
     """Attract a frame to a minimum-jerk moving target.
 
     Args:
@@ -122,25 +121,6 @@ class FocalField(Field):
         """``F_e = K_e (p_mt - p_e)`` [N] along the task axes, saturated at ``max_force``."""
         err = self.target.position(t) - state.view_translation(self.frame_id)[self._rows]
         return self._gain(err) * err
-
-    def accumulate(self, state, t, tau, stiffness=None) -> None:
-        """Add ``J_e^T F_e`` and the Gauss-Newton stiffness ``k J_e^T J_e`` (``k = |F| / |e|``)."""
-        target, view = self.target, state.frame(self.frame_id)
-        kernels.frame_attractor(
-            state.joint_jacobians,
-            view.columns,
-            view.translation,
-            self._axes,
-            target.start,
-            target.delta,
-            target.progress(t),
-            self.stiffness,
-            self._e_sat2,
-            self._max_force,
-            tau,
-            _NO_STIFFNESS if stiffness is None else stiffness,
-            stiffness is not None,
-        )
 
     def terms(self) -> list:
         """One frame attractor toward the moving target (the field must have started)."""

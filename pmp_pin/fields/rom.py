@@ -11,14 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import kernels, program
+from .. import program
 from ..errors import ModelError
 from ..limits import joint_ranges
 from ..robot import Robot
 from ..state import RobotState
-from .base import Field
-
-_NO_STIFFNESS = np.zeros((1, 1))
+from .base import TermField
 
 DEFAULT_GAIN = 300.0
 """``K_rom`` [N m] (paper)."""
@@ -26,7 +24,7 @@ DEFAULT_SHARPNESS = 50.0
 """``k`` (paper): ``D_i`` is 1/k of the joint's range."""
 
 
-class RomField(Field):
+class RomField(TermField):
     """Repel every limited actuated joint from its limits.
 
     Args:
@@ -71,21 +69,6 @@ class RomField(Field):
         # exp((q - q_max) / D) = e^-h e^a and exp((q_min - q) / D) = e^-h / e^a.
         e = np.exp((state.q[self._iq] - self._mid) * self._inv_delta)
         return self._scale * e, self._scale / e
-
-    def accumulate(self, state, t, tau, stiffness=None) -> None:
-        """Add the wall torques and their exact diagonal stiffness ``K_rom (e_up + e_low) / D_i``."""
-        kernels.joint_walls(
-            state.q,
-            self._iq,
-            self._iv,
-            self._mid,
-            self._inv_delta,
-            self._gain_scale,
-            self._stiffness_scale,
-            tau,
-            _NO_STIFFNESS if stiffness is None else stiffness,
-            stiffness is not None,
-        )
 
     def terms(self) -> list:
         """The walls of every limited joint."""
