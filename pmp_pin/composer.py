@@ -10,7 +10,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import pinocchio as pin
 
 from .errors import ModelError
 from .fields.base import Field
@@ -44,7 +43,7 @@ class Composer:
         self.program: Program | None = None
         """The compiled fields (packed at :meth:`start`), or None."""
         self._python_fields = list(self.fields)
-        self._scratch: pin.Data | None = None
+        self._scratch: RobotState | None = None
         self._nv = robot.nv
         self._tau = np.zeros(robot.nv)
         self._stiffness = np.zeros((robot.nv, robot.nv))
@@ -149,11 +148,8 @@ class Composer:
         :attr:`tau` holds the torque it used. With only compiled fields this is one kernel call.
         """
         dq = np.empty(self._nv)
-        program = self.program
+        program = self._program()
         if program is not None and not self._python_fields:
-            if program.stale():  # a field restarted behind our back
-                self.compile()
-                return self.implicit_step(t, dt)
             largest = program.step(
                 t, dt, self.compliance, self.symmetric, dq, self._tau, self._stiffness, self.work
             )
@@ -163,15 +159,15 @@ class Composer:
         return dq, largest
 
     @property
-    def scratch_data(self) -> pin.Data:
-        """A Pinocchio ``Data`` of the robot apart from the state's (inverse dynamics, reports)."""
+    def scratch_state(self) -> RobotState:
+        """A second state of the robot (no CoM), apart from the fields' one: inverse dynamics."""
         if self._scratch is None:
-            self._scratch = self.robot.model.createData()
+            self._scratch = RobotState(self.robot, with_com=False)
         return self._scratch
 
     @property
     def tau(self) -> np.ndarray:
-        """Total torque of the last :meth:`linearize` or :meth:`implicit_step` (a buffer)."""
+        """Total torque of the last linearize, implicit or Euler step (a buffer)."""
         return self._tau
 
     def potential(self, t: float) -> float:

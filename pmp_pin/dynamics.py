@@ -23,7 +23,6 @@ from .composer import Composer
 from .kernels import contact_split, frame_jacobian_into
 from .robot import Robot
 from .simulate import Trajectory
-from .state import support_columns
 
 
 @dataclass
@@ -122,7 +121,8 @@ def torque_profile(
     """
     robot = composer.robot
     model = robot.model
-    data = composer.scratch_data
+    state = composer.scratch_state
+    data = state.data
     acc = traj.a if acceleration is None else acceleration
     act = robot.actuated_v_idx
     n = len(traj.t)
@@ -140,20 +140,20 @@ def torque_profile(
     full = np.zeros((n, model.nv))
     grav = np.zeros((n, model.nv))
     split = robot.floating_base and bool(foot_ids)
-    if split:  # the feet Jacobians, formed from the joint Jacobians (live views of ``data``)
-        feet_views = [(data.oMf[f].translation, support_columns(model, f)) for f in foot_ids]
+    if split:  # the feet Jacobians, formed from the joint Jacobians (the state's live views)
+        feet_views = [state.frame(f) for f in foot_ids]
         jac = np.zeros((n, 6 * len(foot_ids), model.nv))
-        joint_jacobians = data.J
     for k in range(n):
         q = traj.q[k]
         full[k] = pin.rnea(model, data, q, traj.v[k], acc[k])
         if static:
             grav[k] = pin.computeGeneralizedGravity(model, data, q)
         if split:
-            pin.computeJointJacobians(model, data, q)
-            pin.updateFramePlacements(model, data)
-            for i, (p, cols) in enumerate(feet_views):
-                frame_jacobian_into(joint_jacobians, cols, p, jac[k, 6 * i : 6 * i + 6])
+            state.update(q)
+            for i, view in enumerate(feet_views):
+                frame_jacobian_into(
+                    state.joint_jacobians, view.columns, view.translation, jac[k, 6 * i : 6 * i + 6]
+                )
     if split:
         flat = np.zeros((n, 6 * len(foot_ids)))
         residual = contact_split(jac, base, full, grav, flat)

@@ -184,7 +184,6 @@ class _Recorder:
         if not st.with_com:  # the state does not compute it
             self.com[i] = pin.centerOfMass(st.model, st.data, q, False)
         if self.torques is not None:
-            st = self.composer.state
             for f in self.composer.fields:
                 self.torques[f.name][i] = f.torque(st, t)
 
@@ -325,7 +324,7 @@ def relax(
             dq = advance(min(h, max_time - elapsed))
             speed_now = speed()
         else:
-            speed_now = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
+            speed_now = composer.euler_step(t0, 1.0)[1]  # max |C tau|
     if integrator is not None:
         # Come back down to the run's own step: modes of every time scale between the largest
         # relaxation step and dt settle in turn (a mode settles once the step is near its time
@@ -345,7 +344,7 @@ def relax(
             state.update(q)
             steps += 1
             elapsed += integrator.dt
-        speed_now = float(np.max(np.abs(composer.velocity(t0)), initial=0.0))
+        speed_now = composer.euler_step(t0, 1.0)[1]  # max |C tau|
     state = composer.state
     act = composer.robot.actuated_v_idx
     change = pin.difference(model, q_start, q)[act]
