@@ -19,7 +19,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..program import Program
+from ..program import Program, Term
 from ..robot import Robot
 from ..state import RobotState
 
@@ -111,7 +111,7 @@ class TermField(Field):
     _program: Program | None = None
 
     @abstractmethod
-    def terms(self) -> list:
+    def terms(self) -> list[Term]:
         """The field as compiled terms (the field must have started)."""
 
     def accumulate(self, state, t, tau, stiffness=None) -> None:
