@@ -54,10 +54,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="override a config value (YAML syntax), repeatable",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
+    _max_steps_option(run)
 
     val = sub.add_parser("validate", help="check a config without running it")
     val.add_argument("config", type=Path)
     val.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    _max_steps_option(val)
 
     sub.add_parser("robots", help="list the example-robot-data models")
 
@@ -65,6 +67,28 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("run_dir", type=Path)
     view.add_argument("--out", type=Path, help="HTML file (default: RUN_DIR/scene.html)")
     return parser
+
+
+def _max_steps_option(parser: argparse.ArgumentParser) -> None:
+    """``--max-steps N``: the integration steps a run may take in all (default: MAX_STEPS)."""
+    from .budget import MAX_STEPS
+
+    def steps(text: str) -> int:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+        if not (value >= 1 and value.is_integer()):  # also refuses nan and inf
+            raise argparse.ArgumentTypeError(f"must be a whole number >= 1, got {text!r}")
+        return int(value)
+
+    parser.add_argument(
+        "--max-steps",
+        type=steps,
+        default=MAX_STEPS,
+        metavar="N",
+        help=f"integration steps the run may take in all (default {MAX_STEPS:.0e}; 1e7 works)",
+    )
 
 
 def _on_signal(signum, frame):  # pragma: no cover - exercised by subprocess tests
@@ -83,7 +107,7 @@ def cmd_run(args) -> int:
     from .output import write_run
     from .runner import run
 
-    config = load_config(args.config, args.set)
+    config = load_config(args.config, args.set, max_steps=args.max_steps)
     out = args.out or Path("runs") / config.name
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out} exists and is not a folder", key="--out", file=config.file_label)
@@ -129,7 +153,7 @@ def cmd_validate(args) -> int:
     from .scenario import build_scenario, load_robot
     from .simulate import check_start
 
-    config = load_config(args.config, args.set)
+    config = load_config(args.config, args.set, max_steps=args.max_steps)
     configs = [config.variant(n) for n in config.variant_names] or [config]
     robot = None
     for sub in configs:

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import ModelError
+from .errors import ModelError, suggestion
 from .fields.base import Field
 from .kernels import implicit_solve, largest_abs
 from .program import Program
@@ -29,13 +29,19 @@ class Composer:
     """
 
     def __init__(self, robot: Robot, fields: Sequence[Field], compliance: np.ndarray):
+        if not isinstance(robot, Robot):
+            raise ModelError(f"robot must be a pmp_pin.Robot, got {type(robot).__name__}")
+        if isinstance(fields, Field) or not isinstance(fields, Sequence | tuple | list):
+            raise ModelError(f"fields must be a list of pmp_pin.Field, got {fields!r}")
+        fields = list(fields)
+        bad = [f for f in fields if not isinstance(f, Field)]
+        if bad:
+            raise ModelError(f"fields must be pmp_pin.Field objects, got {bad[0]!r}")
         names = [f.name for f in fields]
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise ModelError(f"field names must be unique, repeated: {', '.join(dup)}")
-        compliance = np.asarray(compliance, dtype=float)
-        if compliance.shape != (robot.nv,):
-            raise ModelError(f"compliance must have shape ({robot.nv},), got {compliance.shape}")
+        compliance = checked_compliance(robot, compliance)
         self.robot = robot
         self.fields = list(fields)
         self.compliance = compliance
@@ -57,14 +63,12 @@ class Composer:
         for f in self.fields:
             if f.name == name:
                 return f
-        raise KeyError(name)
+        names = [f.name for f in self.fields]
+        raise ModelError(f"no field {name!r}{suggestion(str(name), names)}; fields: {names}")
 
     def with_compliance(self, compliance: np.ndarray) -> Composer:
         """Change the compliance in place and return ``self``."""
-        compliance = np.asarray(compliance, dtype=float)
-        if compliance.shape != (self.robot.nv,):
-            raise ModelError(f"compliance must have shape ({self.robot.nv},)")
-        self.compliance = compliance
+        self.compliance = checked_compliance(self.robot, compliance)
         return self
 
     def start(self, q: np.ndarray, t0: float = 0.0) -> None:
@@ -179,3 +183,22 @@ class Composer:
         """Update the state to ``q`` and return ``C tau(q, t)``."""
         self.state.update(q)
         return self.velocity(t)
+
+
+def checked_compliance(robot: Robot, compliance, name: str = "compliance") -> np.ndarray:
+    """``compliance`` as a float array of shape (nv,), finite and >= 0.
+
+    Raises:
+        ModelError: for another shape, a non-number, a negative or non-finite value.
+    """
+    try:
+        c = np.array(compliance, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{name} must be {robot.nv} numbers (one per dof): {exc}") from None
+    if c.shape != (robot.nv,):
+        raise ModelError(
+            f"{name} must have shape ({robot.nv},) (one value per velocity dof), got {c.shape}"
+        )
+    if not np.all(np.isfinite(c)) or np.any(c < 0):
+        raise ModelError(f"{name} values must be finite and >= 0, got {c}")
+    return c

@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import math
 import re
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -27,7 +28,8 @@ from pydantic import (
     model_validator,
 )
 
-from .errors import ConfigError, suggestion
+from .budget import MAX_STEPS, check_max_steps
+from .errors import ConfigError, LimitError, suggestion
 
 
 class _AtKey(ValueError):
@@ -288,12 +290,15 @@ class Config:
         raw: The content as plain data (overrides applied), as written to ``config.yaml``.
         path: The file it came from (None for a config built in code).
         base_dir: Directory that relative paths are resolved against.
+        max_steps: Integration steps the run may take in all (:data:`pmp_pin.budget.MAX_STEPS`;
+            ``--max-steps`` raises it); not part of the file.
     """
 
     spec: RunSpec
     raw: dict
     path: Path | None = None
     base_dir: Path = field(default_factory=Path.cwd)
+    max_steps: int = MAX_STEPS
 
     @property
     def name(self) -> str:
@@ -333,7 +338,11 @@ class Config:
         merged = deep_merge(base, overrides)
         merged["name"] = f"{self.name}_{name}" if "name" not in overrides else merged["name"]
         return from_dict(
-            merged, path=self.path, base_dir=self.base_dir, prefix=f"variants[{index}]"
+            merged,
+            path=self.path,
+            base_dir=self.base_dir,
+            prefix=f"variants[{index}]",
+            max_steps=self.max_steps,
         )
 
     def resolved(self) -> dict:
@@ -381,12 +390,22 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     parts = [p for p in key.strip().split(".")]
     if not key.strip() or any(not p for p in parts):
         raise ConfigError(f"needs key.path=value, got {text!r}", key="--set")
+    if len(value) > MAX_CONFIG_BYTES:
+        raise LimitError(
+            f"the value is longer than {MAX_CONFIG_BYTES // 1024} KiB", key=key.strip()
+        )
     try:
-        parsed = yaml.safe_load(value) if value.strip() else None
-    except yaml.YAMLError as exc:
-        raise ConfigError(
-            f"value {value!r} is not valid YAML ({_yaml_problem(exc)})", key=key.strip()
-        ) from exc
+        parsed = read_yaml(value, "--set") if value.strip() else None
+    except ConfigError as exc:
+        where = "" if exc.key == TOP else f" at {exc.key}"
+        problem = exc.message
+        for prefix in ("YAML syntax error: ", "YAML error: "):
+            if problem.startswith(prefix):
+                problem = f"is not valid YAML ({problem[len(prefix) :]}{where})"
+                break
+        else:
+            problem = f"is refused{where}: {problem}"
+        raise type(exc)(f"value {_show(value)} {problem}", key=key.strip()) from None
     return parts, parsed
 
 
@@ -409,19 +428,30 @@ def apply_overrides(raw: dict, overrides: list[str]) -> dict:
     return out
 
 
-def load_config(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Config:
+def load_config(
+    path: str | Path,
+    overrides: list[str] | tuple[str, ...] = (),
+    *,
+    max_steps: int = MAX_STEPS,
+) -> Config:
     """Read and validate a config file.
 
     Args:
         path: The YAML file.
         overrides: ``key.path=value`` strings applied before validation.
+        max_steps: Integration steps a run may take in all (``pmp-pin --max-steps``); a config
+            estimated above it is refused (see :mod:`pmp_pin.budget`).
 
     Returns:
         The validated config (each variant is validated too).
 
     Raises:
-        ConfigError: naming the file and key for any problem.
+        ConfigError: naming the file and key for any problem (:class:`LimitError` for a file or
+            a run beyond a limit).
     """
+    max_steps = check_max_steps(max_steps)
+    if isinstance(overrides, str):  # one override given as a string, not a list of them
+        overrides = [overrides]
     path = Path(path)
     label = str(path)
     if not path.is_file():
@@ -429,7 +459,15 @@ def load_config(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
             "config file not found" if not path.exists() else "not a file", file=label
         )
     try:
-        text = path.read_text()
+        with path.open("rb") as stream:
+            data = stream.read(MAX_CONFIG_BYTES + 1)
+        if len(data) > MAX_CONFIG_BYTES:
+            raise LimitError(
+                f"the file is larger than {MAX_CONFIG_BYTES // 1024} KiB: not a task config",
+                key=TOP,
+                file=label,
+            )
+        text = data.decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"cannot read: {exc}", file=label) from exc
     raw = read_yaml(text, label)
@@ -445,14 +483,19 @@ def load_config(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -
         raw = apply_overrides(raw, list(overrides))
     except ConfigError as exc:
         raise exc.at(file=label) from None
-    config = from_dict(raw, path=path, base_dir=path.resolve().parent)
+    config = from_dict(raw, path=path, base_dir=path.resolve().parent, max_steps=max_steps)
     for name in config.variant_names:
         config.variant(name)  # validate every variant up front
     return config
 
 
 def from_dict(
-    raw: dict, *, path: Path | None = None, base_dir: Path | None = None, prefix: str = ""
+    raw: dict,
+    *,
+    path: Path | None = None,
+    base_dir: Path | None = None,
+    prefix: str = "",
+    max_steps: int = MAX_STEPS,
 ) -> Config:
     """Validate config data given as a mapping.
 
@@ -461,18 +504,58 @@ def from_dict(
         path: The file it came from (for messages).
         base_dir: Directory for relative paths (default: the file's folder or the cwd).
         prefix: Key path prefix for messages (a variant's ``variants[i]``).
+        max_steps: Integration steps a run may take in all (see :func:`load_config`).
 
     Raises:
         ConfigError: naming the key for any problem.
     """
+    max_steps = check_max_steps(max_steps)
     label = str(path) if path is not None else "<config>"
+    if not isinstance(raw, dict):
+        raise ConfigError(
+            f"the config must be a mapping of keys (robot:, task:, ...), got {_kind(raw)}",
+            key=_key(prefix, ()),
+            file=label,
+        )
     _check_numbers(raw, label, prefix)
     try:
         spec = RunSpec.model_validate(raw)
     except ValidationError as exc:
         raise _translate(exc, raw, label, prefix) from None
+    if not spec.variants:  # a suite's base is only the template of its variants
+        try:
+            check_length(spec, max_steps)
+        except ConfigError as exc:
+            raise exc.at(file=label) from None
     base = base_dir or (path.resolve().parent if path is not None else Path.cwd())
-    return Config(spec=spec, raw=copy.deepcopy(raw), path=path, base_dir=base)
+    return Config(spec=spec, raw=copy.deepcopy(raw), path=path, base_dir=base, max_steps=max_steps)
+
+
+def check_length(spec: RunSpec, max_steps: int = MAX_STEPS) -> int:
+    """Refuse a config whose plan takes too many steps or samples (see :mod:`pmp_pin.budget`).
+
+    Returns:
+        The estimated integration steps of one plan.
+
+    Raises:
+        LimitError: naming ``task.duration``, ``task.settle``, ``integrator.dt`` or
+            ``integrator.record_dt``.
+    """
+    from .budget import check_plan
+    from .integrator import DEFAULT_DT
+    from .scenario import DEFAULT_RECORD_DT
+
+    task, integ = spec.task, spec.integrator
+    dt = integ.dt or DEFAULT_DT[integ.method]
+    return check_plan(
+        task.duration,
+        task.settle,
+        dt,
+        integ.record_dt or max(dt, DEFAULT_RECORD_DT),
+        default_dt=DEFAULT_DT[integ.method],
+        default_record_dt=DEFAULT_RECORD_DT,
+        max_steps=max_steps,
+    )
 
 
 # ---------------------------------------------------------------------- YAML
@@ -480,32 +563,70 @@ TOP = "<top>"
 """Key path of the whole document in messages (an empty file, a list instead of a mapping...)."""
 
 
+MAX_CONFIG_BYTES = 256 * 1024
+"""[bytes] largest config file read (the repository's largest is under 3 kB)."""
+MAX_YAML_DEPTH = 100
+"""Deepest nesting of mappings and lists, aliases expanded (a config needs 4)."""
+MAX_YAML_NODES = 20_000
+"""Most values (scalars, mappings, lists) a config may hold once its aliases are expanded."""
+MAX_INT_CHARS = 400
+"""Longest integer literal read; an integer must also lie within the float range (~1.8e308)."""
+
+
 def read_yaml(text: str, label: str) -> Any:
-    """Parse YAML safely, refusing duplicate keys, with errors naming the key path.
+    """Parse YAML safely, refusing duplicate keys and bombs, with errors naming the key path.
 
     ``yaml.safe_load`` keeps the last of two equal keys without a word; a config with ``task:``
     twice would silently lose the first. The text is first walked as parser events, which locates
-    a syntax error inside the key path it interrupts and finds duplicate keys, then loaded.
+    a syntax error inside the key path it interrupts, finds duplicate keys, and bounds what loading
+    would build: nesting deeper than :data:`MAX_YAML_DEPTH`, more than :data:`MAX_YAML_NODES`
+    values once aliases are expanded (an alias bomb), a recursive alias, and integer literals
+    longer than :data:`MAX_INT_CHARS` are refused before anything is built. Then it is loaded.
 
     Raises:
-        ConfigError: for a syntax error or a duplicate key, naming the key path and the line.
+        ConfigError: for a syntax error, a duplicate key or a limit, naming the key path and line.
     """
-    _walk_events(text, label)
+    places = _walk_events(text, label)
     try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:  # pragma: no cover - the event walk reports syntax first
-        raise ConfigError(f"YAML error: {_yaml_problem(exc)}", key=TOP, file=label) from exc
+        return yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        key = places.get((mark.line, mark.column), TOP) if mark is not None else TOP
+        raise ConfigError(f"YAML error: {_yaml_problem(exc)}", key=key, file=label) from exc
+
+
+class _Loader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` whose value errors (``2001-13-45`` as a date) are YAML errors."""
+
+    def construct_object(self, node, deep=False):
+        try:
+            return super().construct_object(node, deep)
+        except yaml.YAMLError:
+            raise
+        except (ValueError, TypeError, OverflowError) as exc:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"cannot read {_show(node.value)}: {exc}", node.start_mark
+            ) from exc
+
+
+_RESOLVER = yaml.resolver.Resolver()
+_INT_TAG = "tag:yaml.org,2002:int"
 
 
 class _Node:
     """A mapping or sequence being parsed: its current key or index and the keys seen."""
 
-    def __init__(self, kind: str):
+    def __init__(self, kind: str, anchor: str | None = None, start: int = 0):
         self.kind = kind
         self.key: Any = None
         self.index = -1
         self.expect_key = True
         self.seen: dict[str, int] = {}
+        self.anchor = anchor
+        self.start = start
+        """Values counted before this one (its size is the count at its end minus this)."""
+        self.height = 1
+        """Levels of nesting inside it, itself included (aliases expanded)."""
 
 
 def _path_of(stack: list[_Node], inner: bool = False) -> str:
@@ -517,17 +638,38 @@ def _path_of(stack: list[_Node], inner: bool = False) -> str:
             loc.append(str(node.key))
         elif node.kind == "seq" and node.index >= 0 and keep:
             loc.append(node.index)
-    return _key("", tuple(loc)) if loc else TOP
+    return _key("", tuple(loc[:_PATH_PARTS])) if loc else TOP
 
 
-def _walk_events(text: str, label: str) -> None:
+_PATH_PARTS = 6
+"""A key path in a message names at most this many levels (a 100-deep list is not spelled out)."""
+
+
+def _walk_events(text: str, label: str) -> dict[tuple[int, int], str]:
+    """Check the parser events of ``text`` (see :func:`read_yaml`).
+
+    Returns:
+        The key path of each scalar, by its (line, column): where a value that fails to load is.
+    """
     stack: list[_Node] = []
+    places: dict[tuple[int, int], str] = {}
+    expanded: dict[str, tuple[int, int]] = {}  # anchor -> (values, height) once complete
+    count = 0  # values so far, aliases expanded
     node_events = (
         yaml.ScalarEvent,
         yaml.AliasEvent,
         yaml.MappingStartEvent,
         yaml.SequenceStartEvent,
     )
+
+    def refuse(message: str, event, kind: type[ConfigError] = LimitError) -> ConfigError:
+        mark = event.start_mark
+        return kind(
+            f"{message} (line {mark.line + 1}, column {mark.column + 1})",
+            key=_path_of(stack, inner=True),
+            file=label,
+        )
+
     try:
         for event in yaml.parse(text, Loader=yaml.SafeLoader):
             if isinstance(event, node_events) and stack:
@@ -547,19 +689,75 @@ def _walk_events(text: str, label: str) -> None:
                                 file=label,
                             )
                         top.seen[key] = line
+                        count += 1
                         continue
                 else:
                     top.expect_key = True
-            if isinstance(event, yaml.MappingStartEvent):
-                stack.append(_Node("map"))
-            elif isinstance(event, yaml.SequenceStartEvent):
-                stack.append(_Node("seq"))
+            if isinstance(event, node_events):
+                size, height = 1, 0
+                if isinstance(event, yaml.AliasEvent):
+                    if event.anchor in (n.anchor for n in stack):
+                        raise refuse(
+                            f"alias *{event.anchor} refers to a value that contains it "
+                            "(a recursive structure)",
+                            event,
+                            ConfigError,
+                        )
+                    size, height = expanded.get(event.anchor, (1, 0))
+                    if len(stack) + height > MAX_YAML_DEPTH:
+                        raise refuse(
+                            f"alias *{event.anchor} nests values more than {MAX_YAML_DEPTH} "
+                            "levels deep",
+                            event,
+                        )
+                count += size
+                if count > MAX_YAML_NODES:
+                    raise refuse(
+                        f"the document holds more than {MAX_YAML_NODES} values"
+                        + (" once its aliases are expanded" if expanded else ""),
+                        event,
+                    )
+                if stack and height:
+                    stack[-1].height = max(stack[-1].height, height + 1)
+            if isinstance(event, yaml.ScalarEvent):
+                places[(event.start_mark.line, event.start_mark.column)] = _path_of(
+                    stack, inner=True
+                )
+                if event.anchor is not None:
+                    expanded[event.anchor] = (1, 0)
+                if len(event.value) > MAX_INT_CHARS and _is_int(event):
+                    raise refuse(
+                        f"an integer of {len(event.value)} characters: numbers must lie "
+                        f"within the float range (about {sys.float_info.max:.1e})",
+                        event,
+                    )
+            elif isinstance(event, yaml.MappingStartEvent | yaml.SequenceStartEvent):
+                if len(stack) >= MAX_YAML_DEPTH:
+                    raise refuse(
+                        f"mappings and lists nest more than {MAX_YAML_DEPTH} levels deep", event
+                    )
+                kind = "map" if isinstance(event, yaml.MappingStartEvent) else "seq"
+                stack.append(_Node(kind, event.anchor, count - 1))
             elif isinstance(event, yaml.MappingEndEvent | yaml.SequenceEndEvent):
-                stack.pop()
+                node = stack.pop()
+                if node.anchor is not None:
+                    expanded[node.anchor] = (count - node.start, node.height)
+                if stack:
+                    stack[-1].height = max(stack[-1].height, node.height + 1)
     except yaml.YAMLError as exc:
         raise ConfigError(
             f"YAML syntax error: {_yaml_problem(exc)}", key=_path_of(stack), file=label
         ) from exc
+    return places
+
+
+def _is_int(event: yaml.ScalarEvent) -> bool:
+    """Whether a scalar event would load as an integer (plain and resolved, or tagged ``!!int``)."""
+    if event.tag not in (None, "!"):
+        return event.tag == _INT_TAG
+    return bool(event.implicit[0]) and (
+        _RESOLVER.resolve(yaml.ScalarNode, event.value, (True, False)) == _INT_TAG
+    )
 
 
 # ---------------------------------------------------------------------- messages
@@ -592,17 +790,42 @@ def _yaml_problem(exc: yaml.YAMLError) -> str:
 
 
 def _check_numbers(node: Any, label: str, prefix: str, path: tuple = ()) -> None:
-    """Refuse NaN and infinities anywhere (YAML's ``.nan``/``.inf``), naming the key."""
-    if isinstance(node, float) and not math.isfinite(node):
-        raise ConfigError(
-            f"must be a finite number, got {node}", key=_key(prefix, path), file=label
-        )
-    if isinstance(node, dict):
-        for k, v in node.items():
-            _check_numbers(v, label, prefix, (*path, k))
-    elif isinstance(node, list | tuple):
-        for i, v in enumerate(node):
-            _check_numbers(v, label, prefix, (*path, i))
+    """Refuse NaN, infinities (YAML's ``.nan``/``.inf``) and integers beyond the float range.
+
+    The walk uses its own stack (no recursion), so any nesting :func:`read_yaml` admits is fine.
+    """
+    todo: list[tuple[Any, tuple]] = [(node, path)]
+    seen: set[int] = set()  # containers checked (aliases share them; data built in code may loop)
+    while todo:
+        value, loc = todo.pop()
+        if isinstance(value, dict | list | tuple):
+            if id(value) in seen:
+                continue
+            seen.add(id(value))
+            if len(loc) - len(path) >= MAX_YAML_DEPTH:
+                raise LimitError(
+                    f"mappings and lists nest more than {MAX_YAML_DEPTH} levels deep",
+                    key=_key(prefix, loc[: len(path) + _PATH_PARTS]),
+                    file=label,
+                )
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ConfigError(
+                f"must be a finite number, got {value}", key=_key(prefix, loc), file=label
+            )
+        if isinstance(value, int) and not isinstance(value, bool) and abs(value) > _FLOAT_MAX:
+            raise LimitError(
+                f"the integer {_show(value)} ({len(str(abs(value)))} digits) lies beyond the "
+                f"float range (about {_FLOAT_MAX:.1e})",
+                key=_key(prefix, loc),
+                file=label,
+            )
+        if isinstance(value, dict):
+            todo.extend((v, (*loc, k)) for k, v in reversed(value.items()))
+        elif isinstance(value, list | tuple):
+            todo.extend((v, (*loc, i)) for i, v in reversed(list(enumerate(value))))
+
+
+_FLOAT_MAX = sys.float_info.max
 
 
 def _key(prefix: str, loc: tuple) -> str:

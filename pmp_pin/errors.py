@@ -38,6 +38,14 @@ class ConfigError(PmpError):
     """A config file or value is malformed: syntax, unknown key, wrong type or value."""
 
 
+class LimitError(ConfigError):
+    """A well-formed input beyond a documented limit.
+
+    A run too long (:mod:`pmp_pin.budget`), a YAML document too large, too deep or with too many
+    values (:func:`pmp_pin.config.read_yaml`).
+    """
+
+
 class ModelError(PmpError):
     """A robot model cannot be loaded or used: missing file, bad URDF, unknown frame or joint."""
 
@@ -47,7 +55,37 @@ class TaskError(PmpError):
 
 
 class DivergenceError(PmpError):
-    """The integration produced a non-finite or runaway state."""
+    """The integration produced a non-finite or runaway state.
+
+    Attributes:
+        details: What the message says, as data (time, method, ``dt``, step, field...; see
+            :func:`pmp_pin.integrator.check_step`), or empty.
+    """
+
+    def __init__(self, message: str, *, key: str | None = None, file: str | None = None):
+        super().__init__(message, key=key, file=file)
+        self.details: dict = {}
+
+    def with_details(self, details: dict) -> DivergenceError:
+        """Keep ``details`` and return ``self``."""
+        self.details = dict(details)
+        return self
+
+    def located(self, **where) -> DivergenceError:
+        """Add where it happened (``step=(n, steps)``, ``phase="relaxation"``) where not known yet.
+
+        The message is rebuilt from the details; an error without details is returned as it is.
+        """
+        if not self.details:
+            return self
+        from .integrator import divergence_message
+
+        for name, value in where.items():
+            if self.details.get(name) is None:
+                self.details[name] = value
+        self.message = divergence_message(self.details)
+        self.args = (self.message,)
+        return self
 
 
 def close_matches(name: str, candidates: Iterable[str], n: int = 3) -> list[str]:

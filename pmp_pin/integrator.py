@@ -30,7 +30,8 @@ import numpy as np
 import pinocchio as pin
 
 from .composer import Composer
-from .errors import DivergenceError, PmpError
+from .errors import ConfigError, DivergenceError
+from .kernels import largest_abs
 
 METHODS = ("implicit", "euler", "rk4")
 """Available methods; the first is the default."""
@@ -59,17 +60,24 @@ class Integrator:
     dt: float | None = None
 
     def __post_init__(self):
-        if self.method not in METHODS:
+        if not isinstance(self.method, str) or self.method not in METHODS:
             from .errors import suggestion
 
-            raise PmpError(
-                f"unknown integrator {self.method!r}{suggestion(self.method, METHODS)}; "
-                f"use one of {', '.join(METHODS)}"
+            hint = suggestion(self.method, METHODS) if isinstance(self.method, str) else ""
+            raise ConfigError(
+                f"unknown integrator {self.method!r}{hint}; use one of {', '.join(METHODS)}",
+                key="integrator.method",
             )
         if self.dt is None:
             object.__setattr__(self, "dt", DEFAULT_DT[self.method])
-        if not (np.isfinite(self.dt) and self.dt > 0):
-            raise PmpError(f"integrator dt must be > 0 s, got {self.dt}")
+        dt = self.dt
+        if isinstance(dt, bool) or not isinstance(dt, int | float | np.floating | np.integer):
+            raise ConfigError(
+                f"integrator dt must be a number [s], got {dt!r}", key="integrator.dt"
+            )
+        if not (np.isfinite(dt) and dt > 0):
+            raise ConfigError(f"integrator dt must be > 0 s, got {dt}", key="integrator.dt")
+        object.__setattr__(self, "dt", float(dt))
 
     def step(
         self, composer: Composer, q: np.ndarray, t: float, dt: float | None = None
@@ -87,7 +95,7 @@ class Integrator:
             return self._split(composer, q, t, dt, MAX_SPLITS)
         if self.method == "euler":
             return composer.euler_step(t, dt)[0]
-        return rk4_step(composer, q, t, dt)
+        return rk4_step(composer, q, t, dt, self)
 
     def _split(self, composer: Composer, q: np.ndarray, t: float, dt: float, depth: int):
         """Two implicit half steps (each split again if still too large)."""
@@ -105,37 +113,123 @@ class Integrator:
         return pin.difference(model, q, q_mid)
 
 
-def rk4_step(composer: Composer, q: np.ndarray, t: float, dt: float) -> np.ndarray:
-    """Runge-Kutta 4 tangent step; leaves the composer's state at the last stage."""
+def rk4_step(
+    composer: Composer, q: np.ndarray, t: float, dt: float, integrator: Integrator | None = None
+) -> np.ndarray:
+    """Runge-Kutta 4 tangent step; leaves the composer's state at the last stage.
+
+    Every stage is checked like a whole step (:func:`check_step`): a stage that runs away stops the
+    step before its state is evaluated, so a blow-up is reported as a divergence naming ``dt``.
+    """
     model = composer.robot.model
-    k1 = composer.velocity(t)
-    k2 = composer.velocity_at(pin.integrate(model, q, 0.5 * dt * k1), t + 0.5 * dt)
-    k3 = composer.velocity_at(pin.integrate(model, q, 0.5 * dt * k2), t + 0.5 * dt)
-    k4 = composer.velocity_at(pin.integrate(model, q, dt * k3), t + dt)
-    return (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    integrator = integrator or Integrator("rk4", dt)
+    stages = ((0.5, t + 0.5 * dt), (0.5, t + 0.5 * dt), (1.0, t + dt))
+    k = composer.velocity(t)
+    total = k.copy()
+    for i, (share, ts) in enumerate(stages):
+        stage = share * dt * k
+        if not largest_abs(stage) <= MAX_STEP_RAD:  # also NaN
+            check_step(composer, stage, ts - share * dt, integrator, stage=i + 1)
+        k = composer.velocity_at(pin.integrate(model, q, stage), ts)
+        total += (2.0 if i < 2 else 1.0) * k
+    return (dt / 6.0) * total
 
 
-def check_step(composer: Composer, dq: np.ndarray, t: float, integrator: Integrator) -> None:
+def check_step(
+    composer: Composer,
+    dq: np.ndarray,
+    t: float,
+    integrator: Integrator,
+    *,
+    step: tuple[int, int] | None = None,
+    stage: int | None = None,
+    step_dt: float | None = None,
+    phase: str | None = None,
+) -> None:
     """Raise :class:`DivergenceError` when a step is non-finite or a runaway.
 
-    The message names the method, ``dt``, the time and the field whose ``C tau`` is largest at the
-    current state (the field that blew up), and suggests a smaller ``dt``.
+    Args:
+        composer: The composer, its state where the step was evaluated.
+        dq: The step (tangent vector).
+        t: Time of the step [s].
+        integrator: The run's method and step (named by the message).
+        step: The step's number and the plan's steps, when known.
+        stage: The Runge-Kutta stage (1-4), for ``rk4``.
+        step_dt: The step actually taken, when it is not ``integrator.dt`` (the relaxation's).
+        phase: ``"relaxation"`` while relaxing the start posture.
     """
-    if np.abs(dq).max() <= MAX_STEP_RAD:  # False for NaN too
+    if largest_abs(dq) <= MAX_STEP_RAD:  # False for NaN too
         return
+    what = "a non-finite state" if not np.all(np.isfinite(dq)) else "a runaway step"
+    culprit, reason = _culprit(composer, t)
+    details = {
+        "t": float(t),
+        "method": integrator.method,
+        "dt": float(integrator.dt),
+        "what": what,
+        "culprit": culprit,
+        "reason": reason,
+        "step": step,
+        "stage": stage,
+        "step_dt": step_dt,
+        "phase": phase,
+    }
+    raise DivergenceError(divergence_message(details), key="integrator.dt").with_details(details)
+
+
+def _culprit(composer: Composer, t: float) -> tuple[str, str]:
+    """The field responsible for a blow-up at the composer's state, and why.
+
+    A field whose torque or stiffness is not finite there (an overflowing gain) is responsible;
+    otherwise the one whose ``C tau`` is largest (the one that blew up). Returns ``("?", ...)``
+    when the state itself is not finite (the posture it started from was not).
+    """
+    if not np.all(np.isfinite(composer.state.q)):
+        return "?", "the configuration is not finite"
     culprit, size = "?", -1.0
     with np.errstate(all="ignore"):
         for f in composer.fields:
-            v = composer.compliance * f.torque(composer.state, t)
-            norm = float(np.max(np.abs(v))) if np.all(np.isfinite(v)) else np.inf
+            try:
+                tau, stiffness = f.linearize(composer.state, t)
+            except (ZeroDivisionError, FloatingPointError, OverflowError):
+                return f.name, "its torque cannot be evaluated there"
+            if not np.all(np.isfinite(tau)):
+                return f.name, "its torque is not finite"
+            if not np.all(np.isfinite(stiffness)):
+                return f.name, "its stiffness is not finite"
+            norm = float(np.max(np.abs(composer.compliance * tau), initial=0.0))
             if norm > size:
                 culprit, size = f.name, norm
-    what = "a non-finite state" if not np.all(np.isfinite(dq)) else "a runaway step"
-    hint = f"use a smaller integrator.dt (e.g. {integrator.dt / 10:g} s)"
-    if integrator.method != "implicit":
+    return culprit, ""
+
+
+def divergence_message(details: dict) -> str:
+    """The message of a :class:`DivergenceError` from its details (see :func:`check_step`)."""
+    d = details
+    run = f"{d['method']}, dt = {d['dt']:g} s"
+    if d.get("phase") == "relaxation":
+        inner = d.get("step_dt")
+        where = "while relaxing the start posture"
+        if inner is not None and inner != d["dt"]:
+            where += f", at a relaxation step of {inner:g} s"
+        where += f" (the run's integrator: {run})"
+    else:
+        where = f"at t = {d['t']:.4f} s"
+        if d.get("step") is not None:
+            where += f", step {d['step'][0]} of {d['step'][1]}"
+        if d.get("stage") is not None and d["method"] == "rk4":
+            where += f", stage {d['stage']} of 4"
+        where += f" ({run})"
+    text = f"integration diverged {where}: {d['what']}"
+    if d["culprit"] != "?":
+        text += f", driven by field {d['culprit']!r}"
+    if d["reason"]:
+        text += f" ({d['reason']})"
+    if d["reason"].startswith("its"):  # an overflowing field: a smaller step cannot help
+        return text + "; lower that field's gains"
+    if d["reason"]:
+        return text + "; check the start posture"
+    hint = f"use a smaller integrator.dt (e.g. {d['dt'] / 10:g} s)"
+    if d["method"] != "implicit":
         hint += " or integrator.method: implicit"
-    raise DivergenceError(
-        f"integration diverged at t = {t:.4f} s ({integrator.method}, dt = {integrator.dt:g} s): "
-        f"{what}, driven by field {culprit!r}; {hint}",
-        key="integrator.dt",
-    )
+    return f"{text}; {hint}"

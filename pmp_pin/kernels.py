@@ -195,7 +195,7 @@ def joint_wall(q, iq, iv, mid, inv_delta, gain_scale, stiffness_scale, tau, stif
     ``e^{-k/2} / e^a``, so ``gain_scale = K e^{-k/2}`` and ``stiffness_scale = K e^{-k/2} / D``.
     """
     e = math.exp((q[iq] - mid) * inv_delta)
-    inv = 1.0 / e
+    inv = 1.0 / e if e > 0.0 else math.inf  # far below the lower limit: exp underflows
     tau[iv] -= gain_scale * (e - inv)
     if with_stiffness:
         stiff[iv, iv] += stiffness_scale * (e + inv)
@@ -483,8 +483,10 @@ def largest_abs(x):
     largest = 0.0
     for a in range(x.shape[0]):
         v = abs(x[a])
-        if not v <= largest:
+        if v > largest:
             largest = v
+        elif v != v:  # NaN: a later finite value must not hide it
+            return v
     return largest
 
 

@@ -37,7 +37,11 @@ SUMMARY_KEYS = (
 
 
 def to_jsonable(value):
-    """Numbers, arrays and containers as plain JSON values (non-finite floats as strings)."""
+    """Numbers, arrays and containers as plain JSON values.
+
+    A non-finite float (a margin without a constraint is infinite) becomes ``null``: JSON has no
+    NaN or infinity, and ``metrics.json`` must parse everywhere.
+    """
     if isinstance(value, dict):
         return {str(k): to_jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -50,13 +54,13 @@ def to_jsonable(value):
         return int(value)
     if isinstance(value, float | np.floating):
         value = float(value)
-        return value if math.isfinite(value) else str(value)
+        return value if math.isfinite(value) else None
     return value
 
 
 def write_json(path: Path, data) -> None:
-    """Write ``data`` as indented JSON."""
-    path.write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
+    """Write ``data`` as indented, strict JSON (no NaN or infinity, see :func:`to_jsonable`)."""
+    path.write_text(json.dumps(to_jsonable(data), indent=2, allow_nan=False) + "\n")
 
 
 def trajectory_arrays(result: RunResult) -> dict[str, np.ndarray]:

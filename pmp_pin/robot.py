@@ -104,6 +104,12 @@ class Robot:
         for label, q in (("start posture", self.q0), ("reference posture", self.q_reference)):
             if q.shape != (self.model.nq,):
                 raise ModelError(f"{label} has shape {q.shape}, the model has nq = {self.model.nq}")
+            bad = np.flatnonzero(~np.isfinite(q))
+            if len(bad):
+                joint = joint_of_coordinate(self.model, int(bad[0]))
+                raise ModelError(
+                    f"{label} is not finite at joint {joint!r} (q[{int(bad[0])}] = {q[bad[0]]})"
+                )
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -135,10 +141,19 @@ class Robot:
         Returns:
             The robot.
         """
+        if not isinstance(model, pin.Model):
+            raise ModelError(f"model must be a pinocchio.Model, got {type(model).__name__}")
         full = pin.Model(model)
-        q_ref = pin.neutral(full) if q_reference is None else np.asarray(q_reference, float)
+        try:
+            q_ref = pin.neutral(full) if q_reference is None else np.array(q_reference, float)
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"reference posture must be {full.nq} numbers: {exc}") from None
         if q_ref.shape != (full.nq,):
             raise ModelError(f"reference posture has shape {q_ref.shape}, expected ({full.nq},)")
+        if not isinstance(posture, Mapping | None):
+            raise ModelError(f"posture must map joint names to values, got {posture!r}")
+        if isinstance(locked_joints, str):
+            raise ModelError(f"locked_joints must be a list of joint names, got {locked_joints!r}")
         q_start = apply_posture(full, q_ref, posture or {})
         notes: list[str] = []
         locked = list(dict.fromkeys(locked_joints))
@@ -153,6 +168,17 @@ class Robot:
             notes.append(f"locked joints: {', '.join(locked)}")
         else:
             reduced, q0, q_ref_reduced = full, q_start, q_ref
+        what = str(source.urdf) if source is not None and source.urdf is not None else name
+        first = 2 if has_free_flyer(reduced) else 1
+        if reduced.nv - sum(reduced.joints[j].nv for j in range(1, first)) == 0:
+            if locked:
+                because = f"locking {', '.join(locked)} leaves none"
+            elif first == 2:
+                because = "only the floating base moves"
+            else:
+                because = "every joint is fixed"
+            raise ModelError(f"{what}: the model has no actuated joints: {because}")
+        check_mass(reduced, q0, what)
         if source is None:
             source = ModelSource(None, (), has_free_flyer(full), full, q_start, tuple(locked_ids))
         else:
@@ -467,6 +493,32 @@ def joint_id(model: pin.Model, name: str, what: str = "joint") -> int:
     return model.getJointId(name)
 
 
+def joint_of_coordinate(model: pin.Model, i: int) -> str:
+    """Name of the joint whose configuration coordinates include index ``i`` (``?`` if none)."""
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.idx_q <= i < joint.idx_q + joint.nq:
+            return model.names[j]
+    return "?"
+
+
+def check_mass(model: pin.Model, q: np.ndarray, what: str = "the model") -> None:
+    """Refuse a model without mass or whose centre of mass is not finite at ``q``.
+
+    Raises:
+        ModelError: naming ``what`` (the URDF file, when there is one).
+    """
+    mass = float(pin.computeTotalMass(model))  # of the links that move (not the fixed root's)
+    if not (math.isfinite(mass) and mass > 0):
+        raise ModelError(
+            f"{what}: the links that move weigh {mass:g} kg in all (massless links): PMP needs a "
+            "centre of mass and inverse dynamics needs masses; give the links <inertial> masses"
+        )
+    com = pin.centerOfMass(model, model.createData(), q, False)
+    if not np.all(np.isfinite(com)):
+        raise ModelError(f"{what}: the centre of mass is not finite ({com}) at the start posture")
+
+
 def apply_posture(model: pin.Model, q: np.ndarray, posture: Mapping[str, float]) -> np.ndarray:
     """Return ``q`` with joints set from ``posture``.
 
@@ -487,6 +539,8 @@ def apply_posture(model: pin.Model, q: np.ndarray, posture: Mapping[str, float])
         jid = joint_id(model, name, "posture joint")
         joint = model.joints[jid]
         kind = joint.shortname()
+        if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+            raise ModelError(f"posture of joint {name!r} must be a number, got {value!r}")
         value = float(value)
         if not math.isfinite(value):
             raise ModelError(f"posture of joint {name!r} is not finite: {value}")

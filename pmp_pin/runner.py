@@ -149,6 +149,7 @@ def _motion(scenario, compliance, progress, relaxed, record_fields, static=True)
         relax_compliance=scenario.compliance,
         relaxed=relaxed,
         record_fields=record_fields,
+        max_steps=scenario.config.max_steps,
     )
     return traj, torque_profile(comp, traj, feet=scenario.feet or None, static=static)
 

@@ -134,6 +134,8 @@ def _named(message: str) -> str | None:
 def _robot_key(message: str, spec) -> str:
     """The ``robot.*`` key an engine error while loading the robot comes from."""
     from_urdf = spec.urdf is not None
+    if "no actuated joints" in message and spec.locked_joints:
+        return "robot.locked_joints"
     if "unknown frame" in message:
         return "robot.end_effector"
     if "posture joint" in message or "posture of joint" in message:
@@ -254,6 +256,8 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
     with _context(config, "integrator"):
         integrator = Integrator(spec.integrator.method, spec.integrator.dt)
     record_dt = spec.integrator.record_dt or max(integrator.dt, DEFAULT_RECORD_DT)
+    if spec.adaptation is not None:
+        _check_adaptation_length(config, robot, integrator)
     with _context(config, "robot"):
         ranges = joint_ranges(robot)
     composer = Composer(robot, fields, comp)
@@ -272,6 +276,29 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         feet=feet,
         notes=notes,
     )
+
+
+def _check_adaptation_length(config: Config, robot: Robot, integrator: Integrator) -> None:
+    """Refuse an adaptation whose plans add up to more than ``config.max_steps`` steps."""
+    from .budget import check_run, plan_steps
+    from .runner import ADAPTATION_DT_FACTOR
+
+    spec = config.spec
+    ada = spec.adaptation
+    inner_dt = ada.dt or (
+        ADAPTATION_DT_FACTOR * integrator.dt if integrator.method == "implicit" else integrator.dt
+    )
+    task = spec.task
+    groups = len(ada.groups) if ada.groups else len(robot.actuated_joint_ids)
+    with _context(config, "adaptation.steps"):
+        check_run(
+            plan_steps(task.duration, task.settle, integrator.dt),
+            plan_steps(task.duration, task.settle, inner_dt, relax=False),
+            ada.steps,
+            groups,
+            ada.gradient,
+            max_steps=config.max_steps,
+        )
 
 
 def _check_compliance(config: Config, robot: Robot) -> None:

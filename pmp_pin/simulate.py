@@ -21,14 +21,16 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from .composer import Composer
-from .errors import TaskError
+from .budget import MAX_STEPS, check_max_steps
+from .composer import Composer, checked_compliance
+from .errors import DivergenceError, TaskError
 from .fields.com import ComField
 from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
-from .integrator import MAX_STEP_RAD, Integrator, check_step
+from .integrator import DEFAULT_DT, MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
 from .moving_target import rho
+from .robot import joint_of_coordinate
 
 RELAX_DT = 1.0e-3
 """[s] first step of the (linearly-implicit) relaxation; each next step is 1.5 times longer."""
@@ -233,6 +235,80 @@ class _Recorder:
         )
 
 
+def _number(name: str, value, unit: str, *, positive: bool = False, minimum=None) -> float:
+    """``value`` as a finite float, refusing booleans, non-numbers and values out of range."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise TaskError(f"{name} must be a number [{unit}], got {value!r}", key=name)
+    value = float(value)
+    if not math.isfinite(value):
+        raise TaskError(f"{name} must be a finite number [{unit}], got {value}", key=name)
+    if positive and not value > 0:
+        raise TaskError(f"{name} must be > 0 {unit}, got {value:g}", key=name)
+    if minimum is not None and value < minimum:
+        raise TaskError(f"{name} must be >= {minimum:g} {unit}, got {value:g}", key=name)
+    return value
+
+
+def check_configuration(robot, q, name: str = "q0") -> np.ndarray:
+    """``q`` as a float array of shape (nq,) with finite coordinates and unit quaternions.
+
+    Raises:
+        TaskError: naming the joint of the first coordinate that is not finite.
+    """
+    try:
+        q = np.array(q, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"{name} must be an array of {robot.nq} numbers: {exc}", key=name) from None
+    if q.shape != (robot.nq,):
+        raise TaskError(f"{name} must have shape ({robot.nq},), got {q.shape}", key=name)
+    bad = np.flatnonzero(~np.isfinite(q))
+    if len(bad):
+        i = int(bad[0])
+        raise TaskError(
+            f"{name} is not finite at joint {joint_of_coordinate(robot.model, i)!r} "
+            f"({name}[{i}] = {q[i]})",
+            key=name,
+        )
+    if not pin.isNormalized(robot.model, q, 1e-6):
+        raise TaskError(
+            f"{name} is not a valid configuration: a quaternion of the floating base or of a "
+            "continuous joint is not normalised (pin.normalize)",
+            key=name,
+        )
+    return q
+
+
+def _check_arguments(
+    composer, duration, integrator, q0, t0, settle, record_dt, relaxed, relax_compliance
+) -> np.ndarray:
+    """The checks of :func:`simulate`'s arguments; returns the start configuration."""
+    if not isinstance(composer, Composer):
+        raise TaskError(f"composer must be a pmp_pin.Composer, got {type(composer).__name__}")
+    if not isinstance(integrator, Integrator):
+        raise TaskError(
+            "integrator must be a pmp_pin.Integrator (e.g. Integrator('rk4', 1e-4)), "
+            f"got {integrator!r}",
+            key="integrator",
+        )
+    _number("duration", duration, "s", positive=True)
+    _number("settle", settle, "s", minimum=0.0)
+    _number("t0", t0, "s")
+    _number("record_dt", record_dt, "s", positive=True)
+    robot = composer.robot
+    q = check_configuration(robot, robot.q0 if q0 is None else q0)
+    if relaxed is not None and not (
+        isinstance(relaxed, Relaxation) and relaxed.q is not None and relaxed.q.shape == q.shape
+    ):
+        raise TaskError(
+            "relaxed must be the relaxation of an earlier plan of this robot "
+            "(trajectory.relaxation)",
+            key="relaxed",
+        )
+    if relax_compliance is not None:
+        checked_compliance(robot, relax_compliance, "relax_compliance")
+    return q
+
+
 def check_start(composer: Composer, q: np.ndarray) -> None:
     """Refuse a start posture the fields cannot recover from.
 
@@ -301,11 +377,13 @@ def relax(
     def speed() -> float:  # at the state the last implicit step was evaluated at
         return largest_speed(composer.compliance, composer.tau)
 
+    run = integrator or Integrator("implicit", dt)  # what a divergence message names
+
     def advance(h: float) -> np.ndarray:
         """One linearly-implicit step of the frozen-time flow, evaluated at the current state."""
         dq, largest = composer.implicit_step(t0, h)
         if not largest <= MAX_STEP_RAD:  # also NaN
-            check_step(composer, dq, t0, Integrator("implicit", h))
+            check_step(composer, dq, t0, run, step_dt=h, phase="relaxation")
         return dq
 
     h = dt
@@ -338,8 +416,11 @@ def relax(
             h /= RELAX_GROWTH
         # Then a few steps of the run's own method settle the fast modes (hand lag, walls).
         for _ in range(max(5, math.ceil(SETTLE_TIME / integrator.dt))):
-            dq = integrator.step(composer, q, t0 - integrator.dt, integrator.dt)
-            check_step(composer, dq, t0, integrator)
+            try:
+                dq = integrator.step(composer, q, t0 - integrator.dt, integrator.dt)
+            except DivergenceError as exc:  # an rk4 stage or an implicit substep
+                raise exc.located(phase="relaxation") from None
+            check_step(composer, dq, t0, integrator, phase="relaxation")
             q = pin.integrate(model, q, dq)
             state.update(q)
             steps += 1
@@ -372,6 +453,7 @@ def simulate(
     record_dt: float = 1.0e-3,
     record_fields: bool = True,
     progress: Callable[[int], None] | None = None,
+    max_steps: int = MAX_STEPS,
 ) -> Trajectory:
     """Plan a motion with the composer's fields.
 
@@ -392,17 +474,42 @@ def simulate(
             per sample; the adaptation's inner plans turn it off, the last sample's are always
             kept).
         progress: Called with the number of steps done, every few percent of the run.
+        max_steps: The most integration steps the plan may take, relaxation included (a plan
+            estimated above it, or above :data:`~pmp_pin.budget.MAX_SAMPLES` samples, is refused
+            before it starts; see :mod:`pmp_pin.budget`).
 
     Returns:
         The sampled trajectory (the last sample is the final state).
 
     Raises:
-        TaskError: for a start posture the fields cannot recover from.
-        DivergenceError: when the integration blows up.
+        TaskError: for a bad argument (a duration <= 0, a start posture that is not finite...) or
+            a start posture the fields cannot recover from.
+        LimitError: for a plan above the limits.
+        DivergenceError: when the integration blows up (naming the step and the field).
     """
     integrator = integrator or Integrator()
+    q = _check_arguments(
+        composer, duration, integrator, q0, t0, settle, record_dt, relaxed, relax_compliance
+    )
+    from .budget import check_plan
+
+    check_plan(
+        float(duration),
+        float(settle),
+        integrator.dt,
+        float(record_dt),
+        default_dt=DEFAULT_DT[integrator.method],
+        default_record_dt=1.0e-3,
+        max_steps=check_max_steps(max_steps),
+        relax=relax_start and relaxed is None,
+        keys={
+            "duration": "duration",
+            "settle": "settle",
+            "dt": "integrator.dt",
+            "record_dt": "record_dt",
+        },
+    )
     model = composer.robot.model
-    q = (composer.robot.q0 if q0 is None else np.asarray(q0, float)).copy()
     composer.start(q, t0)
     if relaxed is None:  # a reused relaxation started from a posture already checked
         check_start(composer, q)
@@ -432,28 +539,32 @@ def simulate(
     state.update(q)
     # The step before the Go signal: the relaxed drift, taken by the same integrator (time frozen at
     # t0, as during relaxation) so that q_ddot at t0 is consistent with the steps that follow.
-    previous = integrator.step(composer, q, t0 - dt, dt)
-    state.update(q)
-    step = integrator.step
-    explicit = integrator.method != "implicit"  # implicit steps are checked (and split) inside
-    for n in range(n_steps + 1):  # one step past the end gives the last sample's derivatives
-        t = t0 + n * dt
-        if n:
-            state.update(q)
-        sample = n % every == 0 or n == n_steps
-        if sample:
-            rec.record(q, t)
-        dq = step(composer, q, t, dt)
-        if explicit and not largest_abs(dq) <= MAX_STEP_RAD:  # also catches NaN
-            check_step(composer, dq, t, integrator)
-        if sample:
-            rec.motion(previous, dq)
-        if n == n_steps:
-            break
-        q = pin.integrate(model, q, dq)
-        previous = dq
-        if progress is not None and (n + 1) % report_every == 0:
-            progress(n + 1)
+    n = 0
+    try:
+        previous = integrator.step(composer, q, t0 - dt, dt)
+        state.update(q)
+        step = integrator.step
+        explicit = integrator.method != "implicit"  # implicit steps are checked (and split) inside
+        for n in range(n_steps + 1):  # one step past the end gives the last sample's derivatives
+            t = t0 + n * dt
+            if n:
+                state.update(q)
+            sample = n % every == 0 or n == n_steps
+            if sample:
+                rec.record(q, t)
+            dq = step(composer, q, t, dt)
+            if explicit and not largest_abs(dq) <= MAX_STEP_RAD:  # also catches NaN
+                check_step(composer, dq, t, integrator)
+            if sample:
+                rec.motion(previous, dq)
+            if n == n_steps:
+                break
+            q = pin.integrate(model, q, dq)
+            previous = dq
+            if progress is not None and (n + 1) % report_every == 0:
+                progress(n + 1)
+    except DivergenceError as exc:  # say which step of the plan it was
+        raise exc.located(step=(n + 1, n_steps)) from None
     if progress is not None:
         progress(n_steps)
     state.update(rec.q[rec.n - 1])
