@@ -11,6 +11,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from .checks import number
 from .errors import ModelError, suggestion
 from .robot import Robot
 
@@ -39,6 +40,7 @@ def compliance_vector(
     """
     c = np.zeros(robot.nv)
     act = robot.actuated_v_idx
+    default = number("compliance default", default, minimum=0.0)
     if cvec is None:
         c[act] = default
     elif isinstance(cvec, Mapping):
@@ -47,12 +49,19 @@ def compliance_vector(
         for name, value in cvec.items():
             if name not in names:
                 raise ModelError(
-                    f"compliance: unknown actuated joint {name!r}{suggestion(name, names)}"
+                    f"compliance: unknown actuated joint {name!r}{suggestion(str(name), names)}"
                 )
             joint = robot.model.joints[robot.joint_id(name)]
-            c[joint.idx_v : joint.idx_v + joint.nv] = value
+            c[joint.idx_v : joint.idx_v + joint.nv] = number(f"compliance of {name!r}", value)
     else:
-        values = np.asarray(cvec, dtype=float).ravel()
+        if isinstance(cvec, str):
+            raise ModelError(
+                f"compliance must be numbers or a mapping joint -> number, got {cvec!r}"
+            )
+        try:
+            values = np.array(cvec, dtype=float).ravel()
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"compliance must be numbers: {exc}") from None
         if values.shape != (len(act),):
             raise ModelError(
                 f"compliance needs {len(act)} values (one per actuated dof: "
@@ -60,9 +69,16 @@ def compliance_vector(
                 f"got {values.size}"
             )
         c[act] = values
+    try:
+        b = np.array(base, dtype=float).ravel()
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"base compliance must be numbers: {exc}") from None
+    if b.shape not in ((1,), (6,)):
+        raise ModelError(
+            f"base compliance needs one value or 6 (translation x y z, rotation x y z), got {b.size}"
+        )
     if robot.floating_base:
-        b = np.broadcast_to(np.asarray(base, dtype=float), (6,))
-        c[robot.base_v_idx] = b
+        c[robot.base_v_idx] = np.broadcast_to(b, (6,))
     if not np.all(np.isfinite(c)) or np.any(c < 0):
         raise ModelError(f"compliance values must be finite and >= 0, got {c[act]}")
     if not np.any(c[act] > 0):

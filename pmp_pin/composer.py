@@ -11,11 +11,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import ModelError, suggestion
+from .errors import ModelError, TaskError, suggestion
 from .fields.base import Field
 from .kernels import implicit_solve, largest_abs
 from .program import Program
-from .robot import Robot
+from .robot import Robot, checked_configuration
 from .state import RobotState
 
 
@@ -72,7 +72,14 @@ class Composer:
         return self
 
     def start(self, q: np.ndarray, t0: float = 0.0) -> None:
-        """Let every field capture the start state at ``q``, then pack the compilable ones."""
+        """Let every field capture the start state at ``q``, then pack the compilable ones.
+
+        Raises:
+            TaskError: for a ``q`` of another shape or with a coordinate that is not finite.
+        """
+        q = checked_configuration(self.robot, q)
+        if isinstance(t0, bool) or not isinstance(t0, int | float | np.integer | np.floating):
+            raise TaskError(f"t0 must be a number [s], got {t0!r}")
         self.state.update(q)
         for f in self.fields:
             f.start(self.state, t0)

@@ -14,6 +14,7 @@ import math
 import re
 import sys
 from dataclasses import dataclass, field
+from os import PathLike
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -327,7 +328,7 @@ class Config:
         names = self.variant_names
         if name not in names:
             raise ConfigError(
-                f"no variant {name!r}{suggestion(name, names)}",
+                f"no variant {name!r}{suggestion(str(name), names)}",
                 key="variants",
                 file=self.file_label,
             )
@@ -452,6 +453,12 @@ def load_config(
     max_steps = check_max_steps(max_steps)
     if isinstance(overrides, str):  # one override given as a string, not a list of them
         overrides = [overrides]
+    if not isinstance(overrides, list | tuple) or not all(isinstance(o, str) for o in overrides):
+        raise ConfigError(
+            f"overrides must be a list of 'key.path=value' strings, got {overrides!r}"
+        )
+    if not isinstance(path, str | PathLike):
+        raise ConfigError(f"the config path must be a file path, got {path!r}")
     path = Path(path)
     label = str(path)
     if not path.is_file():

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .checks import number
+from .errors import ModelError, TaskError
 from .limits import JointRanges
 from .moving_target import PEAK_SPEED_FACTOR
 from .simulate import Trajectory
@@ -70,6 +72,13 @@ def reach_metrics(
     Returns:
         A JSON-ready dict.
     """
+    if not isinstance(traj, Trajectory):
+        raise TaskError(f"reach_metrics needs a Trajectory (simulate()), got {type(traj).__name__}")
+    if not isinstance(ranges, JointRanges):
+        raise ModelError(f"ranges must be JointRanges (joint_ranges(robot)), got {ranges!r}")
+    tolerance = number("tolerance", tolerance, "m", positive=True, error=TaskError)
+    if duration is not None:
+        duration = number("duration", duration, "s", positive=True, error=TaskError)
     final_error = float(np.linalg.norm(traj.p_ee[-1] - traj.goal))
     deviation = segment_distance(traj.p_ee, traj.start, traj.goal)
     rom_margin, rom_joint = ranges.min_margin(traj.q)

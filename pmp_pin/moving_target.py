@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import number, vector
+from .errors import TaskError
 from .kernels import rho_at
 
 PEAK_SPEED_FACTOR = 1.875
@@ -73,11 +75,14 @@ class MovingTarget:
     duration: float
 
     def __post_init__(self):
-        if not self.duration > 0:
-            raise ValueError(f"duration must be > 0 s, got {self.duration}")
-        object.__setattr__(
-            self, "delta", np.asarray(self.goal, float) - np.asarray(self.start, float)
-        )
+        start = vector("moving target start", self.start, error=TaskError)
+        goal = vector("moving target goal", self.goal, len(start), error=TaskError)
+        object.__setattr__(self, "start", start)
+        object.__setattr__(self, "goal", goal)
+        object.__setattr__(self, "t0", number("t0", self.t0, "s", error=TaskError))
+        duration = number("duration", self.duration, "s", positive=True, error=TaskError)
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "delta", goal - start)
 
     def progress(self, t: float) -> float:
         """``rho`` of the normalised time: 0 before the Go signal, 1 from ``t0 + T`` on."""

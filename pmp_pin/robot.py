@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import ModelError, suggestion
+from .errors import ModelError, TaskError, suggestion
 
 AXES = {"x": 0, "y": 1, "z": 2}
 """World axis letters and their indices."""
@@ -34,15 +34,36 @@ def parse_axes(axes: str | Sequence[str]) -> tuple[int, ...]:
     Raises:
         ModelError: on an unknown or repeated axis letter.
     """
+    if not isinstance(axes, str | Sequence):
+        raise ModelError(f"task axes must be letters of x, y, z (e.g. 'yz'), got {axes!r}")
     letters = list(axes)
     if not letters:
         raise ModelError("task axes must name at least one of x, y, z")
-    bad = [a for a in letters if a not in AXES]
+    bad = [a for a in letters if not isinstance(a, str) or a not in AXES]
     if bad:
         raise ModelError(f"unknown task axis {bad[0]!r}: use x, y or z")
     if len(set(letters)) != len(letters):
         raise ModelError(f"repeated task axis in {letters}")
     return tuple(AXES[a] for a in letters)
+
+
+def task_axes(axes: str | Sequence[str] | Sequence[int]) -> tuple[int, ...]:
+    """Task axes given as letters (``"yz"``, ``["y", "z"]``) or as world indices (``(1, 2)``).
+
+    Raises:
+        ModelError: for an unknown or repeated axis.
+    """
+    if (
+        isinstance(axes, Sequence | np.ndarray)
+        and not isinstance(axes, str)
+        and len(axes)
+        and all(isinstance(a, int | np.integer) and not isinstance(a, bool) for a in axes)
+    ):
+        idx = tuple(int(a) for a in axes)
+        if any(a not in (0, 1, 2) for a in idx) or len(set(idx)) != len(idx):
+            raise ModelError(f"task axes must be distinct world axes 0, 1, 2 (x, y, z), got {idx}")
+        return idx
+    return parse_axes(axes)
 
 
 def has_free_flyer(model: pin.Model) -> bool:
@@ -99,8 +120,11 @@ class Robot:
 
     def __post_init__(self):
         self.ee_frame_id = self.frame_id(self.end_effector)
-        self.q0 = np.asarray(self.q0, dtype=float).copy()
-        self.q_reference = np.asarray(self.q_reference, dtype=float).copy()
+        try:
+            self.q0 = np.array(self.q0, dtype=float)
+            self.q_reference = np.array(self.q_reference, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"postures must be arrays of {self.model.nq} numbers: {exc}") from None
         for label, q in (("start posture", self.q0), ("reference posture", self.q_reference)):
             if q.shape != (self.model.nq,):
                 raise ModelError(f"{label} has shape {q.shape}, the model has nq = {self.model.nq}")
@@ -150,6 +174,10 @@ class Robot:
             raise ModelError(f"reference posture must be {full.nq} numbers: {exc}") from None
         if q_ref.shape != (full.nq,):
             raise ModelError(f"reference posture has shape {q_ref.shape}, expected ({full.nq},)")
+        bad = np.flatnonzero(~np.isfinite(q_ref))
+        if len(bad):
+            joint = joint_of_coordinate(full, int(bad[0]))
+            raise ModelError(f"reference posture is not finite at joint {joint!r}: {q_ref}")
         if not isinstance(posture, Mapping | None):
             raise ModelError(f"posture must map joint names to values, got {posture!r}")
         if isinstance(locked_joints, str):
@@ -233,6 +261,10 @@ class Robot:
         """
         from .urdf_checks import check_urdf
 
+        if not isinstance(urdf, str | os.PathLike):
+            raise ModelError(f"urdf must be a file path, got {urdf!r}")
+        if isinstance(package_dirs, str | os.PathLike) or not isinstance(package_dirs, Iterable):
+            raise ModelError(f"package_dirs must be a list of folders, got {package_dirs!r}")
         path = Path(urdf).expanduser().resolve()
         check_urdf(path)
         try:
@@ -285,6 +317,8 @@ class Robot:
         Raises:
             ModelError: for an unknown robot name, frame or joint.
         """
+        if not isinstance(robot_name, str):
+            raise ModelError(f"example-robot-data model name must be a string, got {robot_name!r}")
         loader = example_robot_data_loader(robot_name)
         from example_robot_data.utils import getModelPath
 
@@ -321,8 +355,13 @@ class Robot:
         The mass is added to the inertia of the joint that carries the end-effector frame, at the
         frame's origin, with no rotational inertia. The load replaces any earlier load.
         """
-        if not math.isfinite(mass) or mass < 0:
-            raise ModelError(f"load must be a finite mass >= 0 kg, got {mass}")
+        if (
+            isinstance(mass, bool)
+            or not isinstance(mass, int | float | np.integer | np.floating)
+            or not math.isfinite(mass)
+            or mass < 0
+        ):
+            raise ModelError(f"load must be a finite mass >= 0 kg, got {mass!r}")
         base = self.unloaded()
         if mass == 0:
             return base
@@ -341,7 +380,11 @@ class Robot:
 
     def with_start(self, q0: np.ndarray) -> Robot:
         """Return a copy with another start posture (same model)."""
-        other = replace(self, q0=np.asarray(q0, float).copy(), notes=list(self.notes))
+        try:
+            q0 = np.array(q0, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"start posture must be {self.nq} numbers: {exc}") from None
+        other = replace(self, q0=q0, notes=list(self.notes))
         if hasattr(self, "_unloaded"):
             other._unloaded = self._unloaded.with_start(q0)
         other._share_geometry(self)
@@ -438,6 +481,8 @@ class Robot:
         Returns:
             The geometry model, or None when the robot was not loaded from a URDF.
         """
+        if kind not in ("visual", "collision"):
+            raise ModelError(f"geometry kind must be 'visual' or 'collision', got {kind!r}")
         cache = self.__dict__.setdefault("_geometry", {})
         if kind in cache:
             return cache[kind]
@@ -500,6 +545,33 @@ def joint_of_coordinate(model: pin.Model, i: int) -> str:
         if joint.idx_q <= i < joint.idx_q + joint.nq:
             return model.names[j]
     return "?"
+
+
+def checked_configuration(robot: Robot, q, name: str = "q") -> np.ndarray:
+    """``q`` as a float array of shape (nq,) with finite coordinates and unit quaternions.
+
+    Raises:
+        TaskError: naming the joint of the first coordinate that is not finite.
+    """
+    try:
+        q = np.array(q, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TaskError(f"{name} must be an array of {robot.nq} numbers: {exc}") from None
+    if q.shape != (robot.nq,):
+        raise TaskError(f"{name} must have shape ({robot.nq},), got {q.shape}")
+    bad = np.flatnonzero(~np.isfinite(q))
+    if len(bad):
+        i = int(bad[0])
+        raise TaskError(
+            f"{name} is not finite at joint {joint_of_coordinate(robot.model, i)!r} "
+            f"({name}[{i}] = {q[i]})",
+        )
+    if not pin.isNormalized(robot.model, q, 1e-6):
+        raise TaskError(
+            f"{name} is not a valid configuration: a quaternion of the floating base or of a "
+            "continuous joint is not normalised (pin.normalize)",
+        )
+    return q
 
 
 def check_mass(model: pin.Model, q: np.ndarray, what: str = "the model") -> None:

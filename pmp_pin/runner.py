@@ -88,6 +88,10 @@ def run(config: Config, *, progress: bool = True) -> RunResult:
         The result; for a suite, ``result.variants`` maps names to results and ``result.metrics``
         maps names to their metrics.
     """
+    if not isinstance(config, Config):
+        raise ConfigError(
+            f"run needs a Config (pmp_pin.load_config(path)), got {type(config).__name__}"
+        )
     if not config.variant_names:
         return run_scenario(build_scenario(config), progress=progress)
     results: dict[str, RunResult] = {}
@@ -365,7 +369,15 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
             group_names=names,
             progress=lambda step, q: bar(step),
         )
-        result = adapter.run()
+        try:
+            result = adapter.run()
+        except DivergenceError as exc:  # the first plan of the descent, at its own step
+            raise DivergenceError(
+                f"{exc.message} (the descent's plans use {inner.method}, dt = {inner.dt:g} s; "
+                f"the run's plan at integrator.dt = {scenario.integrator.dt:g} s did not "
+                "diverge): use a smaller adaptation.dt",
+                key="adaptation.dt",
+            ) from None
     adapted = plan(
         scenario,
         adapter.compliance(np.array(result.adapted.log_cvec)),

@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from .budget import MAX_STEPS, check_max_steps
+from .checks import number
 from .composer import Composer, checked_compliance
 from .errors import DivergenceError, TaskError
 from .fields.com import ComField
@@ -30,7 +31,7 @@ from .fields.focal import FocalField
 from .integrator import DEFAULT_DT, MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
 from .moving_target import rho
-from .robot import joint_of_coordinate
+from .robot import checked_configuration
 
 RELAX_DT = 1.0e-3
 """[s] first step of the (linearly-implicit) relaxation; each next step is 1.5 times longer."""
@@ -235,49 +236,6 @@ class _Recorder:
         )
 
 
-def _number(name: str, value, unit: str, *, positive: bool = False, minimum=None) -> float:
-    """``value`` as a finite float, refusing booleans, non-numbers and values out of range."""
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise TaskError(f"{name} must be a number [{unit}], got {value!r}", key=name)
-    value = float(value)
-    if not math.isfinite(value):
-        raise TaskError(f"{name} must be a finite number [{unit}], got {value}", key=name)
-    if positive and not value > 0:
-        raise TaskError(f"{name} must be > 0 {unit}, got {value:g}", key=name)
-    if minimum is not None and value < minimum:
-        raise TaskError(f"{name} must be >= {minimum:g} {unit}, got {value:g}", key=name)
-    return value
-
-
-def check_configuration(robot, q, name: str = "q0") -> np.ndarray:
-    """``q`` as a float array of shape (nq,) with finite coordinates and unit quaternions.
-
-    Raises:
-        TaskError: naming the joint of the first coordinate that is not finite.
-    """
-    try:
-        q = np.array(q, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TaskError(f"{name} must be an array of {robot.nq} numbers: {exc}", key=name) from None
-    if q.shape != (robot.nq,):
-        raise TaskError(f"{name} must have shape ({robot.nq},), got {q.shape}", key=name)
-    bad = np.flatnonzero(~np.isfinite(q))
-    if len(bad):
-        i = int(bad[0])
-        raise TaskError(
-            f"{name} is not finite at joint {joint_of_coordinate(robot.model, i)!r} "
-            f"({name}[{i}] = {q[i]})",
-            key=name,
-        )
-    if not pin.isNormalized(robot.model, q, 1e-6):
-        raise TaskError(
-            f"{name} is not a valid configuration: a quaternion of the floating base or of a "
-            "continuous joint is not normalised (pin.normalize)",
-            key=name,
-        )
-    return q
-
-
 def _check_arguments(
     composer, duration, integrator, q0, t0, settle, record_dt, relaxed, relax_compliance
 ) -> np.ndarray:
@@ -287,22 +245,20 @@ def _check_arguments(
     if not isinstance(integrator, Integrator):
         raise TaskError(
             "integrator must be a pmp_pin.Integrator (e.g. Integrator('rk4', 1e-4)), "
-            f"got {integrator!r}",
-            key="integrator",
+            f"got {integrator!r}"
         )
-    _number("duration", duration, "s", positive=True)
-    _number("settle", settle, "s", minimum=0.0)
-    _number("t0", t0, "s")
-    _number("record_dt", record_dt, "s", positive=True)
+    number("duration", duration, "s", positive=True, error=TaskError)
+    number("settle", settle, "s", minimum=0.0, error=TaskError)
+    number("t0", t0, "s", error=TaskError)
+    number("record_dt", record_dt, "s", positive=True, error=TaskError)
     robot = composer.robot
-    q = check_configuration(robot, robot.q0 if q0 is None else q0)
+    q = checked_configuration(robot, robot.q0 if q0 is None else q0, "q0")
     if relaxed is not None and not (
         isinstance(relaxed, Relaxation) and relaxed.q is not None and relaxed.q.shape == q.shape
     ):
         raise TaskError(
             "relaxed must be the relaxation of an earlier plan of this robot "
-            "(trajectory.relaxation)",
-            key="relaxed",
+            "(trajectory.relaxation)"
         )
     if relax_compliance is not None:
         checked_compliance(robot, relax_compliance, "relax_compliance")

@@ -20,6 +20,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from .errors import ModelError
 from .kernels import frame_jacobian_into
 from .robot import Robot
 
@@ -78,6 +79,8 @@ class RobotState:
     """
 
     def __init__(self, robot: Robot, with_com: bool = True):
+        if not isinstance(robot, Robot):
+            raise ModelError(f"robot must be a pmp_pin.Robot, got {type(robot).__name__}")
         self.robot = robot
         self.model = robot.model
         self.data = robot.model.createData()
@@ -107,12 +110,18 @@ class RobotState:
         """Recompute kinematics at configuration ``q`` (shape (nq,)); returns ``self``."""
         self.q = q
         model, data = self.model, self.data
-        if self._one_pass:  # forward kinematics, joint Jacobians and the CoM Jacobian at once
-            pin.jacobianCenterOfMass(model, data, q, False)
-        else:
-            pin.computeJointJacobians(model, data, q)
-            if self.with_com:
-                pin.jacobianCenterOfMass(model, data, False)
+        try:
+            if self._one_pass:  # forward kinematics, joint Jacobians and the CoM Jacobian at once
+                pin.jacobianCenterOfMass(model, data, q, False)
+            else:
+                pin.computeJointJacobians(model, data, q)
+                if self.with_com:
+                    pin.jacobianCenterOfMass(model, data, False)
+        except (ValueError, TypeError) as exc:  # Pinocchio's check of q (costs nothing when fine)
+            raise ModelError(
+                f"configuration must be {model.nq} numbers (nq), got {np.shape(q)}: "
+                f"{str(exc).strip().splitlines()[-1]}"
+            ) from None
         pin.updateFramePlacements(model, data)
         if self._jacobians:
             self._jacobians.clear()
@@ -123,10 +132,22 @@ class RobotState:
         """Live views of a frame's placement and its Jacobian's columns (see :class:`FrameView`)."""
         view = self._frames.get(frame_id)
         if view is None:
+            self._check_frame(frame_id)
             oMf = self.data.oMf[frame_id]
             view = FrameView(oMf.translation, oMf.rotation, support_columns(self.model, frame_id))
             self._frames[frame_id] = view
         return view
+
+    def _check_frame(self, frame_id: object) -> None:
+        if (
+            isinstance(frame_id, bool)
+            or not isinstance(frame_id, int | np.integer)
+            or not 0 <= frame_id < self.model.nframes
+        ):
+            raise ModelError(
+                f"frame id must be an int in [0, {self.model.nframes}) (robot.frame_id(name)), "
+                f"got {frame_id!r}"
+            )
 
     def frames(self, frame_ids: tuple[int, ...]) -> tuple[tuple, tuple, tuple]:
         """Live views of several frames, as tuples for a kernel: (translations, rotations, columns)."""
@@ -173,6 +194,7 @@ class RobotState:
 
     def frame_placement(self, frame_id: int) -> pin.SE3:
         """Placement of a frame in the world (``oMf``), a copy."""
+        self._check_frame(frame_id)
         return pin.SE3(self.data.oMf[frame_id])
 
     @property

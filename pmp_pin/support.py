@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import number
 from .errors import ModelError
 
 
@@ -35,10 +36,14 @@ class Support:
     @classmethod
     def interval(cls, axis: int, lower: float, upper: float) -> Support:
         """The interval ``[lower, upper]`` [m] along one world axis (the planar body's foot)."""
-        if not (np.isfinite(lower) and np.isfinite(upper)) or not lower < upper:
+        if isinstance(axis, bool) or axis not in (0, 1, 2):
+            raise ModelError(f"support axis must be a world axis 0, 1 or 2 (x, y, z), got {axis!r}")
+        lower = number("support interval lower end", lower, "m")
+        upper = number("support interval upper end", upper, "m")
+        if not lower < upper:
             raise ModelError(f"support interval must satisfy lower < upper, got [{lower}, {upper}]")
         return cls(
-            axes=(axis,),
+            axes=(int(axis),),
             normals=np.array([[1.0], [-1.0]]),
             offsets=np.array([upper, -lower]),
             vertices=np.array([[lower], [upper]]),
@@ -53,7 +58,20 @@ class Support:
         """
         from scipy.spatial import ConvexHull, QhullError
 
-        pts = np.asarray(points, dtype=float)
+        axes = tuple(axes) if isinstance(axes, tuple | list) else axes
+        if (
+            not isinstance(axes, tuple)
+            or len(axes) != 2
+            or any(isinstance(a, bool) or a not in (0, 1, 2) for a in axes)
+            or axes[0] == axes[1]
+        ):
+            raise ModelError(
+                f"polygon axes must be two distinct world axes of 0, 1, 2, got {axes!r}"
+            )
+        try:
+            pts = np.array(points, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"support polygon points must be [x, y] numbers: {exc}") from None
         if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3 or not np.all(np.isfinite(pts)):
             raise ModelError(
                 f"a support polygon needs >= 3 finite 2D points, got shape {pts.shape}"
@@ -69,7 +87,7 @@ class Support:
             n = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)
             normals.append(n)
             offsets.append(n @ a)
-        return cls(tuple(axes), np.array(normals), np.array(offsets), verts)
+        return cls(tuple(int(a) for a in axes), np.array(normals), np.array(offsets), verts)
 
     # ------------------------------------------------------------------ geometry
     @property

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from pmp_pin.errors import TaskError
 from pmp_pin.moving_target import MovingTarget, go_signal, rho, rho_ddot, rho_dot
 
 
@@ -57,5 +58,5 @@ def test_derivatives_of_rho_by_finite_differences():
 
 
 def test_duration_must_be_positive():
-    with pytest.raises(ValueError, match="duration"):
+    with pytest.raises(TaskError, match="duration"):
         MovingTarget(np.zeros(2), np.ones(2), 0.0, 0.0)

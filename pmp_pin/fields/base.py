@@ -19,6 +19,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
+from ..errors import TaskError
 from ..program import Program, Term
 from ..robot import Robot
 from ..state import RobotState
@@ -92,6 +93,13 @@ class Field(ABC):
     def margin(self, state: RobotState) -> float | None:
         """Signed distance to the field's constraint (negative = violated), or None."""
         return None
+
+    def not_started(self) -> TaskError:
+        """The error of a field evaluated before it captured its start state."""
+        return TaskError(
+            f"field {self.name!r} has not started: call composer.start(q) (or the field's "
+            "start(state, t0)) before evaluating it"
+        )
 
     def check(self, robot: Robot) -> None:  # noqa: B027 - optional hook
         """Validate the field against a robot (frames, joints); raise a ``PmpError``."""

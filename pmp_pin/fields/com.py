@@ -19,6 +19,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .. import program
+from ..checks import number
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
@@ -56,13 +57,14 @@ class ComField(TermField):
         frame: str | None = None,
         name: str = "com",
     ):
-        if not gain > 0:
-            raise ModelError(f"com gain must be > 0 N, got {gain}")
-        if not sharpness > 0:
-            raise ModelError(f"com sharpness must be > 0, got {sharpness}")
+        if not (isinstance(support, Support) or callable(support)):
+            raise ModelError(
+                f"support must be a pmp_pin.Support (or a function of the start state giving "
+                f"one), got {support!r}"
+            )
         self.name = name
-        self.gain = float(gain)
-        self.sharpness = float(sharpness)
+        self.gain = number("com gain", gain, "N", positive=True)
+        self.sharpness = number("com sharpness", sharpness, positive=True)
         self.frame = frame
         self.frame_id = None if frame is None else robot.frame_id(frame)
         # At the CoM the stiffness is J_com^T H J_com (symmetric); at a frame J_c^T H J_com is not.
@@ -90,7 +92,10 @@ class ComField(TermField):
     def start(self, state: RobotState, t0: float) -> None:
         """Build the support from the first start state when it was given as a function."""
         if self.support is None:
-            self._set_support(self._support_source(state))
+            support = self._support_source(state)
+            if not isinstance(support, Support):
+                raise ModelError(f"the support function gave {support!r}, not a pmp_pin.Support")
+            self._set_support(support)
 
     # ------------------------------------------------------------------ field
     def ground_com(self, state: RobotState) -> np.ndarray:
@@ -107,6 +112,8 @@ class ComField(TermField):
 
     def terms(self) -> list:
         """The support's walls, at the frame or at the CoM (the support must be known)."""
+        if self.support is None:
+            raise self.not_started()
         return [
             program.SupportWalls(
                 self.frame_id,

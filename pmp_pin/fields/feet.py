@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from .. import program
+from ..checks import names, number
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
@@ -51,17 +52,16 @@ class FootAnchorField(TermField):
         rotational_stiffness: float = DEFAULT_ROTATIONAL_STIFFNESS,
         name: str = "feet",
     ):
+        frames = names("foot anchor frames", frames)
         if not frames:
             raise ModelError("foot anchors need at least one frame")
-        if not stiffness > 0 or not rotational_stiffness > 0:
-            raise ModelError(
-                f"foot stiffness must be > 0, got {stiffness} N/m and {rotational_stiffness} N m/rad"
-            )
         self.name = name
-        self.frames = list(frames)
+        self.frames = frames
         self.frame_ids = [robot.frame_id(f) for f in frames]
-        self.stiffness = float(stiffness)
-        self.rotational_stiffness = float(rotational_stiffness)
+        self.stiffness = number("foot stiffness", stiffness, "N/m", positive=True)
+        self.rotational_stiffness = number(
+            "foot rotational stiffness", rotational_stiffness, "N m/rad", positive=True
+        )
         self.anchors: list[pin.SE3] = []
 
     def start(self, state: RobotState, t0: float) -> None:
@@ -80,6 +80,8 @@ class FootAnchorField(TermField):
 
     def terms(self) -> list:
         """One 6D anchor per held frame (anchored at the first start)."""
+        if not self.anchors:
+            raise self.not_started()
         return [
             program.Anchor(fid, p0, rot0, self.stiffness, self.rotational_stiffness)
             for fid, p0, rot0 in zip(self.frame_ids, self._p0, self._rot0, strict=True)

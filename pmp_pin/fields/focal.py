@@ -17,9 +17,10 @@ from __future__ import annotations
 import numpy as np
 
 from .. import program
+from ..checks import number, vector
 from ..errors import ModelError
 from ..moving_target import MovingTarget
-from ..robot import Robot
+from ..robot import Robot, task_axes
 from ..state import RobotState
 from .base import TermField
 
@@ -62,21 +63,17 @@ class FocalField(TermField):
         self.name = name
         self.frame = frame or robot.end_effector
         self.frame_id = robot.frame_id(self.frame)
-        self.axes = tuple(robot.task_axes if axes is None else axes)
+        self.axes = robot.task_axes if axes is None else task_axes(axes)
         if (goal is None) == (offset is None):
             raise ModelError("give exactly one of goal (absolute target) and offset")
         k = len(self.axes)
         for label, vec in (("goal", goal), ("offset", offset)):
-            if vec is not None and np.shape(vec) != (k,):
-                raise ModelError(
-                    f"{label} must have {k} components (task axes), got {np.shape(vec)}"
-                )
-        if not stiffness > 0:
-            raise ModelError(f"focal stiffness must be > 0 N/m, got {stiffness}")
-        if not duration > 0:
-            raise ModelError(f"duration must be > 0 s, got {duration}")
-        if max_force is not None and not max_force > 0:
-            raise ModelError(f"focal max_force must be > 0 N, got {max_force}")
+            if vec is not None:
+                vector(f"{label} (one value per task axis)", vec, k)
+        stiffness = number("focal stiffness", stiffness, "N/m", positive=True)
+        duration = number("duration", duration, "s", positive=True)
+        if max_force is not None:
+            max_force = number("focal max_force", max_force, "N", positive=True)
         self.stiffness = float(stiffness)
         self.max_force = None if max_force is None else float(max_force)
         self._e_sat = np.inf if max_force is None else self.max_force / self.stiffness
@@ -124,6 +121,8 @@ class FocalField(TermField):
 
     def terms(self) -> list:
         """One frame attractor toward the moving target (the field must have started)."""
+        if self.target is None:
+            raise self.not_started()
         return [
             program.Attract(
                 self.frame_id,

@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from .. import kernels
-from ..errors import ModelError
+from ..checks import number, vector
 from ..moving_target import rho
 from ..robot import Robot
 from ..state import RobotState
@@ -50,17 +50,13 @@ class OrientationField(Field):
         frame: str | None = None,
         name: str = "orientation",
     ):
-        if not stiffness > 0:
-            raise ModelError(f"orientation stiffness must be > 0 N m/rad, got {stiffness}")
-        if not duration > 0:
-            raise ModelError(f"duration must be > 0 s, got {duration}")
         self.name = name
         self.frame = frame or robot.end_effector
         self.frame_id = robot.frame_id(self.frame)
-        self.duration = float(duration)
-        self.stiffness = float(stiffness)
-        self.relative = relative
-        self.rotation = pin.rpy.rpyToMatrix(*np.radians(rpy_deg))
+        self.duration = number("duration", duration, "s", positive=True)
+        self.stiffness = number("orientation stiffness", stiffness, "N m/rad", positive=True)
+        self.relative = bool(relative)
+        self.rotation = pin.rpy.rpyToMatrix(*np.radians(vector("rpy_deg", rpy_deg, 3)))
         self.goal: np.ndarray | None = None
         self._start: np.ndarray | None = None
         self._log = np.zeros(3)
@@ -77,6 +73,8 @@ class OrientationField(Field):
 
     def target(self, t: float) -> np.ndarray:
         """Moving target rotation at ``t``."""
+        if self._start is None:
+            raise self.not_started()
         return self._start @ pin.exp3(rho((t - self.t0) / self.duration) * self._log)
 
     def error(self, state: RobotState, t: float) -> float:

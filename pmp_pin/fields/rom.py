@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import program
-from ..errors import ModelError
+from ..checks import names, number
 from ..limits import joint_ranges
 from ..robot import Robot
 from ..state import RobotState
@@ -46,14 +46,10 @@ class RomField(TermField):
         joints: list[str] | None = None,
         name: str = "rom",
     ):
-        if not gain > 0:
-            raise ModelError(f"rom gain must be > 0, got {gain}")
-        if not sharpness > 0:
-            raise ModelError(f"rom sharpness must be > 0, got {sharpness}")
         self.name = name
-        self.gain = float(gain)
-        self.sharpness = float(sharpness)
-        self.ranges = joint_ranges(robot, joints)
+        self.gain = number("rom gain", gain, "N m", positive=True)
+        self.sharpness = number("rom sharpness", sharpness, positive=True)
+        self.ranges = joint_ranges(robot, None if joints is None else names("joints", joints))
         self.nv = robot.nv
         self.delta = self.ranges.width / self.sharpness
         self._iq = np.ascontiguousarray(self.ranges.idx_q, dtype=np.int64)
