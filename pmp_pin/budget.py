@@ -75,8 +75,8 @@ def plan_steps(duration: float, settle: float, dt: float, *, relax: bool = True)
 def plan_samples(duration: float, settle: float, dt: float, record_dt: float) -> int:
     """Samples one plan records (every ``record_dt`` rounded to whole steps, and the last)."""
     n_steps = max(1, math.ceil((duration + settle) / dt - 1e-9))
-    step = (duration + settle) / n_steps
-    return n_steps // max(1, round(record_dt / step)) + 2
+    every = max(1, round(record_dt / ((duration + settle) / n_steps)))  # as simulate() rounds
+    return n_steps // every + 1 + (1 if n_steps % every else 0)  # the last step is always one
 
 
 def check_plan(

@@ -60,3 +60,45 @@ def random_q(robot, rng, inside=0.9):
         dq[:6] = rng.normal(scale=0.1, size=6)
         q = pin.integrate(model, q, dq)
     return q
+
+
+def non_finite_values(path: Path) -> list[str]:
+    """Where a JSON file holds NaN or an infinity (as a JSON token or as the strings the writer
+    once used), as key paths; ``["<not JSON: ...>"]`` when it does not parse."""
+    import json
+
+    found: list[str] = []
+
+    def token(name):
+        found.append(f"<{name} token>")
+        return 0.0
+
+    try:
+        data = json.loads(path.read_text(), parse_constant=token)
+    except ValueError as exc:
+        return [f"<not JSON: {exc}>"]
+    todo = [(data, "")]
+    while todo:
+        value, where = todo.pop()
+        if isinstance(value, dict):
+            todo.extend((v, f"{where}.{k}") for k, v in value.items())
+        elif isinstance(value, list):
+            todo.extend((v, f"{where}[{i}]") for i, v in enumerate(value))
+        elif isinstance(value, str) and value.strip().lower() in ("nan", "inf", "-inf", "infinity"):
+            found.append(where or "<top>")
+    return found
+
+
+@pytest.fixture(scope="session", autouse=True)
+def metrics_files_are_strict_json(tmp_path_factory):
+    """After the suite: every ``metrics.json`` / ``summary.json`` it wrote holds only finite
+    numbers (the run contract); a failure is reported at the teardown of the last test."""
+    yield
+    base = tmp_path_factory.getbasetemp()
+    bad = {}
+    for path in sorted(base.rglob("*.json")):
+        if path.name in ("metrics.json", "summary.json"):
+            problems = non_finite_values(path)
+            if problems:
+                bad[str(path.relative_to(base))] = problems[:5]
+    assert not bad, f"metrics files with NaN or infinity: {bad}"

@@ -1,0 +1,13 @@
+# expect: task.settle: (task.duration 0.5 s + task.settle 1e+09 s)
+# also: is about 2e+11 integration steps
+robot:
+  urdf: ../../urdf/planar7.urdf
+  end_effector: hand_tip
+  task_axes: [y, z]
+  posture: {ankle: 84, knee: 15, hip: -5, lumbar: -5, shoulder: -110, elbow: 80, wrist: 0}
+support:
+  com_interval: [-0.05, 0.25]
+task:
+  offset: [0.1, -0.1]
+  duration: 0.5
+  settle: 1.0e9
