@@ -821,3 +821,36 @@ def test_every_public_callable_of_the_api_is_covered():
     public = [n for n in pp.__all__ if n not in skip and not n.endswith("Error")]
     missing = [n for n in public if n not in covered.replace("Robot.", "Robot ")]
     assert not missing, f"no bad-argument case for {missing}"
+
+
+# ---------------------------------------------------------------------- docs/robustness.md
+def _robustness_tool():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "make_robustness", ROOT / "tools/make_robustness.py"
+    )
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    return tool
+
+
+def test_docs_robustness_is_up_to_date(capsys):
+    assert _robustness_tool().main(["--check"]) == 0, capsys.readouterr().out
+
+
+def test_the_robustness_check_fails_on_a_stale_page_and_lists_new_cases(tmp_path, monkeypatch):
+    tool = _robustness_tool()
+    page = tmp_path / "robustness.md"
+    page.write_text(tool.PAGE.read_text().replace(f"{budget.MAX_STEPS:,}", "1,000,000", 1))
+    monkeypatch.setattr(tool, "PAGE", page)
+    assert tool.main(["--check"]) == 1  # a limit copied by hand and then changed: stale
+    corpus = tmp_path / "corpus"
+    corpus.mkdir()
+    (corpus / "99_later_case.yaml").write_text(
+        "# expect: task.duration: must be > 0 s, got -3\n"
+        + yaml.safe_dump({**BASE, "task": {"offset": [0.1, -0.1], "duration": -3}})
+    )
+    monkeypatch.setattr(tool, "CORPUS", corpus)
+    block = tool.refused_block()  # a case added later appears with the line it really gives
+    assert "| `99_later_case.yaml` | `task.duration` | must be > 0 s, got -3 |" in block
