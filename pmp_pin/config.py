@@ -533,6 +533,8 @@ def from_dict(
         try:
             check_length(spec, max_steps)
         except ConfigError as exc:
+            if prefix and exc.key:
+                exc.key = f"{prefix}.{exc.key}"
             raise exc.at(file=label) from None
     base = base_dir or (path.resolve().parent if path is not None else Path.cwd())
     return Config(spec=spec, raw=copy.deepcopy(raw), path=path, base_dir=base, max_steps=max_steps)

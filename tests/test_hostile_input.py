@@ -240,6 +240,14 @@ def test_a_run_too_long_is_refused_by_validate_and_run_naming_the_key(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["long.yaml"]
 
 
+def test_a_set_key_path_nested_too_deep_is_refused(tmp_path, capsys):
+    config = tmp_path / "ok.yaml"
+    config.write_text(BASE_YAML)
+    assert main(["validate", str(config), "--set", "description" + ".a" * 5000 + "=1"]) == 2
+    err = capsys.readouterr().err
+    assert f"{config}: description.a.a.a.a.a: mappings and lists nest more than 100" in err
+
+
 def test_max_steps_raises_the_limit_for_a_run_that_needs_it(tmp_path, capsys):
     config = tmp_path / "long.yaml"
     config.write_text(BASE_YAML)
