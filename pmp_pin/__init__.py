@@ -11,6 +11,8 @@ The layout is the architecture:
 - :mod:`pmp_pin.dynamics` -- joint torques by inverse dynamics, Q_peak;
 - :mod:`pmp_pin.adaptation` -- compliance adaptation on the peak torque;
 - :mod:`pmp_pin.config` / :mod:`pmp_pin.scenario` / :mod:`pmp_pin.runner` -- YAML task runs;
+- :mod:`pmp_pin.budget` / :mod:`pmp_pin.checks` -- the limits on a run's length, the API's argument
+  checks;
 - :mod:`pmp_pin.output`, :mod:`pmp_pin.plots`, :mod:`pmp_pin.viewer` -- run folders, figures, scene;
 - :mod:`pmp_pin.cli` -- the ``pmp-pin`` command.
 """
@@ -18,7 +20,7 @@ The layout is the architecture:
 from .compliance import compliance_vector
 from .composer import Composer
 from .config import Config, load_config
-from .errors import ConfigError, DivergenceError, ModelError, PmpError, TaskError
+from .errors import ConfigError, DivergenceError, LimitError, ModelError, PmpError, TaskError
 from .fields import ComField, Field, FocalField, FootAnchorField, RomField
 from .integrator import Integrator
 from .limits import joint_ranges
@@ -42,6 +44,7 @@ __all__ = [
     "FocalField",
     "FootAnchorField",
     "Integrator",
+    "LimitError",
     "ModelError",
     "MovingTarget",
     "PmpError",

@@ -1,7 +1,7 @@
 """YAML task files: schema, validation and clear errors (the run contract).
 
-A config is read with ``yaml.safe_load`` only, merged with ``--set`` overrides, and validated by
-pydantic models with ``extra="forbid"``. Every problem becomes a :class:`~pmp_pin.errors.ConfigError`
+A config is read with PyYAML's safe loader only (libyaml's ``CSafeLoader`` when installed), merged
+with ``--set`` overrides, and validated by pydantic models with ``extra="forbid"``. Every problem becomes a :class:`~pmp_pin.errors.ConfigError`
 naming the file, the dotted key path, what is wrong and the bad value (and close names for unknown
 keys). Paths inside a config (``robot.urdf``, ``robot.srdf``, ``robot.package_dirs``) are relative to
 the config file. See ``docs/config.md`` for every key and its default.
@@ -595,17 +595,28 @@ def read_yaml(text: str, label: str) -> Any:
     Raises:
         ConfigError: for a syntax error, a duplicate key or a limit, naming the key path and line.
     """
-    places = _walk_events(text, label)
+    fast = _FastLoader is not None
+    if fast:
+        try:
+            places = _walk_events(text, label, yaml.CSafeLoader)
+        except _SyntaxError:  # the pure-Python parser words syntax errors (and the tests pin them)
+            fast = False
+    if not fast:
+        places = _walk_events(text, label, yaml.SafeLoader)
     try:
-        return yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+        return yaml.load(text, Loader=_FastLoader if fast else _Loader)  # safe loaders
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         key = places.get((mark.line, mark.column), TOP) if mark is not None else TOP
         raise ConfigError(f"YAML error: {_yaml_problem(exc)}", key=key, file=label) from exc
 
 
-class _Loader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` whose value errors (``2001-13-45`` as a date) are YAML errors."""
+class _SyntaxError(Exception):
+    """libyaml refused the text: the pure-Python parser walks it again for the message."""
+
+
+class _ValueErrors:
+    """A safe loader whose value errors (``2001-13-45`` as a date) are YAML errors."""
 
     def construct_object(self, node, deep=False):
         try:
@@ -616,6 +627,18 @@ class _Loader(yaml.SafeLoader):
             raise yaml.constructor.ConstructorError(
                 None, None, f"cannot read {_show(node.value)}: {exc}", node.start_mark
             ) from exc
+
+
+class _Loader(_ValueErrors, yaml.SafeLoader):
+    """``yaml.SafeLoader`` (pure Python)."""
+
+
+_FastLoader: type | None = None
+"""``yaml.CSafeLoader`` (libyaml: the same events and values, ~20 times faster), when installed."""
+if getattr(yaml, "CSafeLoader", None) is not None:
+
+    class _FastLoader(_ValueErrors, yaml.CSafeLoader):  # type: ignore[no-redef]
+        """``yaml.CSafeLoader``."""
 
 
 _RESOLVER = yaml.resolver.Resolver()
@@ -654,11 +677,16 @@ _PATH_PARTS = 6
 """A key path in a message names at most this many levels (a 100-deep list is not spelled out)."""
 
 
-def _walk_events(text: str, label: str) -> dict[tuple[int, int], str]:
-    """Check the parser events of ``text`` (see :func:`read_yaml`).
+def _walk_events(text: str, label: str, parser: type) -> dict[tuple[int, int], str]:
+    """Check the parser events of ``text`` (see :func:`read_yaml`), parsed by ``parser``.
 
     Returns:
         The key path of each scalar, by its (line, column): where a value that fails to load is.
+
+    Raises:
+        ConfigError: for a syntax error (``parser`` is ``yaml.SafeLoader``), a duplicate key or
+            a limit.
+        _SyntaxError: for a syntax error found by another parser (libyaml).
     """
     stack: list[_Node] = []
     places: dict[tuple[int, int], str] = {}
@@ -680,7 +708,7 @@ def _walk_events(text: str, label: str) -> dict[tuple[int, int], str]:
         )
 
     try:
-        for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        for event in yaml.parse(text, Loader=parser):
             if isinstance(event, node_events) and stack:
                 top = stack[-1]
                 if top.kind == "seq":
@@ -754,6 +782,16 @@ def _walk_events(text: str, label: str) -> dict[tuple[int, int], str]:
                 if stack:
                     stack[-1].height = max(stack[-1].height, node.height + 1)
     except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        if parser is not yaml.SafeLoader and "maximum nesting depth" in str(exc) and mark:
+            raise LimitError(  # libyaml's own limit (1000 levels) is far beyond ours
+                f"mappings and lists nest more than {MAX_YAML_DEPTH} levels deep "
+                f"(line {mark.line + 1}, column {mark.column + 1})",
+                key=_path_of(stack, inner=True),
+                file=label,
+            ) from exc
+        if parser is not yaml.SafeLoader:
+            raise _SyntaxError from exc
         raise ConfigError(
             f"YAML syntax error: {_yaml_problem(exc)}", key=_path_of(stack), file=label
         ) from exc

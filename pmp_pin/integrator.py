@@ -19,7 +19,9 @@ quaternion stays a rotation):
     is split in halves, recursively, so the method stays robust without slowing ordinary runs.
 
 The explicit methods keep the fixed step of the paper: when they blow up, :func:`check_step` stops
-with an error naming ``dt`` and the field responsible.
+with an error naming ``dt`` and the field responsible. Every method is checked the same way, ``rk4``
+at each of its stages (a stage that runs away is not evaluated), and the message says where: the
+step of the plan, the stage, or the start posture's relaxation (:func:`divergence_message`).
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from .budget import MAX_STEPS, check_max_steps
+from .budget import MAX_STEPS, check_max_steps, check_plan
 from .checks import number
 from .composer import Composer, checked_compliance
 from .errors import DivergenceError, TaskError
@@ -447,15 +447,13 @@ def simulate(
     q = _check_arguments(
         composer, duration, integrator, q0, t0, settle, record_dt, relaxed, relax_compliance
     )
-    from .budget import check_plan
-
     check_plan(
         float(duration),
         float(settle),
         integrator.dt,
         float(record_dt),
         default_dt=DEFAULT_DT[integrator.method],
-        default_record_dt=1.0e-3,
+        default_record_dt=1.0e-3,  # this function's default record_dt
         max_steps=check_max_steps(max_steps),
         relax=relax_start and relaxed is None,
         keys={

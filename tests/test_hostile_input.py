@@ -77,7 +77,7 @@ BOMBS = [
     (
         "list_20000_deep",
         "description: " + "[" * 20000 + "]" * 20000 + "\n",
-        "description[0][0][0][0][0]",
+        "description" if yaml.__with_libyaml__ else "description[0][0][0][0][0]",  # where seen
         "nest more than 100 levels deep",
     ),
     (
@@ -155,6 +155,22 @@ def test_a_yaml_bomb_is_refused_at_once_naming_its_key(bomb_results, name, extra
     assert fragment in err, err[:300]
     assert len(err) < 400  # one readable line, not a dump of the value
     assert took < 20.0, f"{name} took {took:.1f} s"  # a guard against a hang, not a benchmark
+
+
+@pytest.mark.parametrize(
+    "name", ["alias_bomb_9x9", "alias_tower", "mapping_150_deep", "integer_5000_digits"]
+)
+def test_the_pure_python_parser_gives_the_same_refusals(name, monkeypatch):
+    from pmp_pin import config
+
+    text = BASE_YAML + next(b[1] for b in BOMBS if b[0] == name)
+    messages = []
+    for fast in (config._FastLoader, None):  # libyaml when installed, then without it
+        monkeypatch.setattr(config, "_FastLoader", fast)
+        with pytest.raises(LimitError) as err:
+            read_yaml(text, "x.yaml")
+        messages.append(str(err.value))
+    assert messages[0] == messages[1]
 
 
 def test_limits_leave_room_for_every_shipped_config():
