@@ -47,6 +47,7 @@ class Composer:
         self._nv = robot.nv
         self._tau = np.zeros(robot.nv)
         self._stiffness = np.zeros((robot.nv, robot.nv))
+        self._corr = np.zeros(robot.nv)
         self.symmetric = all(f.symmetric_stiffness for f in self.fields)
         """Whether every field's stiffness is symmetric (the implicit step then uses Cholesky)."""
         self.work = np.zeros((robot.nv, robot.nv))
@@ -68,8 +69,12 @@ class Composer:
         return self
 
     def start(self, q: np.ndarray, t0: float = 0.0) -> None:
-        """Let every field capture the start state at ``q``, then pack the compilable ones."""
+        """Let every field capture the start state at ``q``, then pack the compilable ones.
+
+        The flow's velocity is reset to zero (the motion starts at rest).
+        """
         self.state.update(q)
+        self.state.velocity[:] = 0.0
         for f in self.fields:
             f.start(self.state, t0)
         self.compile()
@@ -112,15 +117,38 @@ class Composer:
         return self.euler_step(t, 1.0)[0]
 
     def euler_step(self, t: float, dt: float) -> tuple[np.ndarray, float]:
-        """The explicit step ``dq = dt C tau(t)`` at the current state and ``max |dq|``.
+        """The explicit step ``dq = dt q_dot(t)`` at the current state and ``max |dq|``.
 
-        Afterwards :attr:`tau` holds the torque. With only compiled fields this is one kernel call.
+        ``q_dot = C tau``; with walls that look ahead (their torque depends on the flow's velocity)
+        ``(I + C T K_w) q_dot = C (tau + T K_w v)``, linearised around the last accepted step's
+        velocity ``v`` (see :func:`~pmp_pin.kernels.program_run`). Afterwards :attr:`tau` holds the
+        torque. With only compiled fields this is one kernel call.
         """
         dq = np.empty(self._nv)
         program = self._program()
         if program is not None and not self._python_fields:
-            return dq, program.velocity(t, dt, self.compliance, dq, self._tau)
+            return dq, program.velocity(
+                t,
+                dt,
+                self.compliance,
+                self.symmetric,
+                dq,
+                self._tau,
+                self._stiffness,
+                self.work,
+            )
         tau = self._tau
+        if program is not None and program.lookahead:
+            stiffness, corr = self._stiffness, self._corr
+            tau.fill(0.0)
+            stiffness.fill(0.0)
+            corr.fill(0.0)
+            program.accumulate_flow(t, None, tau, stiffness, corr)
+            for f in self._python_fields:
+                f.accumulate(self.state, t, tau)
+            implicit_solve(stiffness, self.compliance, tau + corr, 1.0, self.work, self.symmetric, dq)
+            dq *= dt
+            return dq, largest_abs(dq)
         tau[:] = self.torque(t)
         np.multiply(dt * self.compliance, tau, out=dq)
         return dq, largest_abs(dq)
@@ -143,6 +171,9 @@ class Composer:
     def implicit_step(self, t: float, dt: float) -> tuple[np.ndarray, float]:
         """Solve ``(I + dt C K) dq = dt C tau`` with torque and stiffness at the current state.
 
+        With walls that look ahead, ``(I + dt C K + C T K_w) dq = dt C (tau + T K_w v)`` (see
+        :func:`~pmp_pin.kernels.program_run`).
+
         The fields are evaluated at time ``t`` (the end of the step). Returns the step ``dq``
         (a new array, shape (nv,)) and ``max |dq|`` (NaN when not finite); afterwards
         :attr:`tau` holds the torque it used. With only compiled fields this is one kernel call.
@@ -154,9 +185,30 @@ class Composer:
                 t, dt, self.compliance, self.symmetric, dq, self._tau, self._stiffness, self.work
             )
             return dq, largest
-        tau, stiffness = self.linearize(t)
-        largest = implicit_solve(stiffness, self.compliance, tau, dt, self.work, self.symmetric, dq)
+        if program is None:
+            tau, stiffness = self.linearize(t)
+            return dq, implicit_solve(
+                stiffness, self.compliance, tau, dt, self.work, self.symmetric, dq
+            )
+        tau, stiffness, corr = self._tau, self._stiffness, self._corr
+        tau.fill(0.0)
+        stiffness.fill(0.0)
+        corr.fill(0.0)
+        program.accumulate_flow(t, dt, tau, stiffness, corr)
+        for f in self._python_fields:
+            f.accumulate(self.state, t, tau, stiffness)
+        largest = implicit_solve(
+            stiffness, self.compliance, tau + corr, dt, self.work, self.symmetric, dq
+        )
         return dq, largest
+
+    def accept(self, dq: np.ndarray, dt: float) -> None:
+        """Record the step ``dq`` of ``dt`` [s] the integrator took: the flow's velocity ``dq / dt``.
+
+        Walls that look ahead are evaluated at positions extrapolated with it (and the next step is
+        linearised around it); call it once per accepted step, before moving the state.
+        """
+        np.multiply(dq, 1.0 / dt, out=self.state.velocity)
 
     @property
     def scratch_state(self) -> RobotState:

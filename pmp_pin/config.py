@@ -149,11 +149,24 @@ class FocalSpec(_Spec):
     max_force: PositiveFloat | None = 100.0
 
 
+def _lookahead(value: Any) -> Any:
+    """A lookahead is a number or ``auto``: say so for any other string."""
+    if isinstance(value, str) and value != "auto":
+        raise ValueError(f"must be a number of seconds >= 0 or 'auto', got {_yaml_scalar(value)}")
+    return value
+
+
+Lookahead = Annotated[NonNegativeFloat | Literal["auto"] | None, BeforeValidator(_lookahead)]
+"""A wall's lookahead [s]: a number, ``auto`` (the capture-point time ``sqrt(h / g)``) or unset
+(``auto`` for a robot held by its feet, 0 otherwise: see :func:`pmp_pin.scenario.wall_lookahead`)."""
+
+
 class ComSpec(_Spec):
     """``fields.com``."""
 
     gain: PositiveFloat = 400.0
     sharpness: PositiveFloat = 50.0
+    lookahead: Lookahead = None
 
 
 class RomSpec(_Spec):
@@ -162,6 +175,7 @@ class RomSpec(_Spec):
     enabled: bool = True
     gain: PositiveFloat = 300.0
     sharpness: PositiveFloat = 50.0
+    lookahead: Lookahead = None
 
 
 class FeetSpec(_Spec):

@@ -77,17 +77,19 @@ class Integrator:
         """Advance ``q`` from ``t`` to ``t + dt``; the composer's state must be at ``q``.
 
         Returns:
-            The tangent step ``dq`` (shape (nv,)) such that ``q_next = pin.integrate(q, dq)``.
+            The tangent step ``dq`` (shape (nv,)) such that ``q_next = pin.integrate(q, dq)``; the
+            composer has recorded its velocity (:meth:`Composer.accept`).
         """
         dt = self.dt if dt is None else dt
         if self.method == "implicit":
             dq, largest = composer.implicit_step(t + dt, dt)
             if largest <= MAX_SUBSTEP_RAD:  # False for NaN too
+                composer.accept(dq, dt)
                 return dq
             return self._split(composer, q, t, dt, MAX_SPLITS)
-        if self.method == "euler":
-            return composer.euler_step(t, dt)[0]
-        return rk4_step(composer, q, t, dt)
+        dq = composer.euler_step(t, dt)[0] if self.method == "euler" else rk4_step(composer, q, t, dt)
+        composer.accept(dq, dt)
+        return dq
 
     def _split(self, composer: Composer, q: np.ndarray, t: float, dt: float, depth: int):
         """Two implicit half steps (each split again if still too large)."""
@@ -100,6 +102,7 @@ class Integrator:
             if not largest <= MAX_SUBSTEP_RAD and depth > 1:  # also when NaN
                 dq = self._split(composer, q_mid, tk, h, depth - 1)
             check_step(composer, dq, tk, self)
+            composer.accept(dq, h)
             q_mid = pin.integrate(model, q_mid, dq)
         composer.state.update(q_mid)
         return pin.difference(model, q, q_mid)

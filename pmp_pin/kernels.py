@@ -187,50 +187,92 @@ def frame_anchor(joint_jacobians, cols, p, rot, p0, rot0, k_lin, k_rot, tau, sti
 
 
 @_jit
-def joint_wall(q, iq, iv, mid, inv_delta, gain_scale, stiffness_scale, tau, stiff, with_stiffness):
+def joint_wall(
+    q,
+    v,
+    iq,
+    iv,
+    mid,
+    inv_delta,
+    gain_scale,
+    stiffness_scale,
+    lookahead,
+    tau,
+    stiff,
+    kw_a,
+    kw_b,
+    corr,
+    with_corr,
+):
     """The range-of-motion walls of one joint (coordinate ``iq``, velocity ``iv``).
 
-    ``tau_iv -= K (e^{(q-q_max)/D} - e^{(q_min-q)/D})`` and, when asked, its derivative on the
-    diagonal. With ``a = (q - mid) / D`` the two exponentials are ``e^{-k/2} e^a`` and
-    ``e^{-k/2} / e^a``, so ``gain_scale = K e^{-k/2}`` and ``stiffness_scale = K e^{-k/2} / D``.
+    ``tau_iv -= K (e^{(x-q_max)/D} - e^{(q_min-x)/D})`` at ``x = q + T v`` (the joint extrapolated
+    by the lookahead ``T`` [s] at the flow's velocity ``v``; ``T = 0`` is the paper's wall). With
+    ``a = (x - mid) / D`` the two exponentials are ``e^{-k/2} e^a`` and ``e^{-k/2} / e^a``, so
+    ``gain_scale = K e^{-k/2}`` and ``stiffness_scale = K e^{-k/2} / D``. The wall's derivative
+    ``k_w`` is added on the diagonal of ``stiff`` weighted by ``kw_a + kw_b T`` (see
+    :func:`program_run`), and ``T k_w v`` to ``corr`` when ``with_corr``.
     """
-    e = math.exp((q[iq] - mid) * inv_delta)
+    x = q[iq]
+    if lookahead != 0.0:
+        x += lookahead * v[iv]
+    e = math.exp((x - mid) * inv_delta)
     inv = 1.0 / e
     tau[iv] -= gain_scale * (e - inv)
-    if with_stiffness:
-        stiff[iv, iv] += stiffness_scale * (e + inv)
+    weight = kw_a + kw_b * lookahead
+    if weight != 0.0 or with_corr:
+        k = stiffness_scale * (e + inv)
+        stiff[iv, iv] += weight * k
+        if with_corr:
+            corr[iv] += lookahead * k * v[iv]
 
 
 @_jit
 def support_walls(
     com,
+    v,
     axes,
     normals,
     offsets,
     inv_delta,
     gain,
+    lookahead,
     jac_app,
     cols_app,
     jac_com,
     tau,
     stiff,
-    with_stiffness,
+    kw_a,
+    kw_b,
+    corr,
+    with_corr,
 ):
     """CoM walls on the edges ``n_i . p <= b_i`` of a support: ``F = -K sum_i e^{-d_i/D} n_i``.
 
-    ``p = com[axes]`` is the CoM's ground projection. The force acts through ``jac_app`` (rows
-    indexed by ``axes``, columns ``cols_app``): the CoM Jacobian itself or a frame's. Adds
-    ``tau += J_app^T F`` and the stiffness ``J_app^T (K / D) sum_i w_i n_i n_i^T J_com``.
+    ``p = com[axes] + T (J_com v)[axes]`` is the ground projection of the CoM extrapolated by the
+    lookahead ``T`` [s] at the flow's velocity ``v`` (``T = sqrt(h / g)`` makes it the capture
+    point; ``T = 0`` is the paper's CoM). The force acts through ``jac_app`` (rows indexed by
+    ``axes``, columns ``cols_app``): the CoM Jacobian itself or a frame's. Adds ``tau += J_app^T F``;
+    the stiffness ``K_w = J_app^T (K / D) sum_i w_i n_i n_i^T J_com`` goes into ``stiff`` weighted
+    by ``kw_a + kw_b T`` (see :func:`program_run`), and ``T K_w v`` into ``corr`` when ``with_corr``.
     """
     n_edges, dim = normals.shape
     nv = jac_com.shape[1]
     m = cols_app.shape[0]
+    point = np.empty(dim)
+    for r in range(dim):
+        point[r] = com[axes[r]]
+        if lookahead != 0.0:
+            acc = 0.0
+            for b in range(nv):
+                acc += jac_com[axes[r], b] * v[b]
+            point[r] += lookahead * acc
     force = np.zeros(dim)
     hess = np.zeros((dim, dim))
     for e in range(n_edges):
         proj = 0.0
         for r in range(dim):
-            proj += normals[e, r] * com[axes[r]]
+            proj += normals[e, r] * point[r]
         w = math.exp((proj - offsets[e]) * inv_delta)
         for r in range(dim):
             force[r] -= gain * w * normals[e, r]
@@ -241,20 +283,31 @@ def support_walls(
         for r in range(dim):
             acc += jac_app[axes[r], a] * force[r]
         tau[cols_app[a]] += acc
-    if with_stiffness:
+    weight = kw_a + kw_b * lookahead
+    if weight != 0.0 or with_corr:
         hj = np.zeros((dim, nv))
         for r in range(dim):
             for s in range(dim):
                 if hess[r, s] != 0.0:
                     for b in range(nv):
                         hj[r, b] += hess[r, s] * jac_com[axes[s], b]
+        hjv = np.zeros(dim)
+        if with_corr:
+            for r in range(dim):
+                acc = 0.0
+                for b in range(nv):
+                    acc += hj[r, b] * v[b]
+                hjv[r] = lookahead * acc
         for a in range(m):
             row = cols_app[a]
             for r in range(dim):
                 ja = jac_app[axes[r], a]
                 if ja != 0.0:
-                    for b in range(nv):
-                        stiff[row, b] += ja * hj[r, b]
+                    if weight != 0.0:
+                        for b in range(nv):
+                            stiff[row, b] += weight * ja * hj[r, b]
+                    if with_corr:
+                        corr[row] += ja * hjv[r]
 
 
 @_jit
@@ -263,31 +316,41 @@ def frame_support_walls(
     cols,
     p,
     com,
+    v,
     axes,
     normals,
     offsets,
     inv_delta,
     gain,
+    lookahead,
     jac_com,
     tau,
     stiff,
-    with_stiffness,
+    kw_a,
+    kw_b,
+    corr,
+    with_corr,
 ):
     """:func:`support_walls` with the force applied at a frame at ``p`` (the paper's pelvis)."""
     jac = frame_jacobian(joint_jacobians, cols, p)
     support_walls(
         com,
+        v,
         axes,
         normals,
         offsets,
         inv_delta,
         gain,
+        lookahead,
         jac,
         cols,
         jac_com,
         tau,
         stiff,
-        with_stiffness,
+        kw_a,
+        kw_b,
+        corr,
+        with_corr,
     )
 
 
@@ -510,10 +573,10 @@ ATTRACT = 0
 """ints: kind, frame slot, k, axis 0..2; floats: start (3), delta (3), stiffness, saturation |e|^2,
 max force, t0, T (the moving target ``start + rho((t - t0) / T) delta``)."""
 WALL = 1
-"""ints: kind, q index, v index; floats: mid, 1 / D, gain scale, stiffness scale."""
+"""ints: kind, q index, v index; floats: mid, 1 / D, gain scale, stiffness scale, lookahead T [s]."""
 SUPPORT = 2
-"""ints: kind, frame slot (-1: at the CoM), dim, axis 0..1, edges; floats: 1 / D, gain. The next
-``edges`` rows are EDGE rows."""
+"""ints: kind, frame slot (-1: at the CoM), dim, axis 0..1, edges; floats: 1 / D, gain, lookahead
+T [s]. The next ``edges`` rows are EDGE rows."""
 EDGE = 3
 """floats: normal (dim values in columns 0..1), offset (column 2)."""
 ANCHOR = 4
@@ -526,9 +589,13 @@ FLOAT_WIDTH = 14
 def program_accumulate(
     t,
     q,
+    v,
     tau,
     stiff,
-    with_stiffness,
+    kw_a,
+    kw_b,
+    corr,
+    with_corr,
     ints,
     floats,
     cols,
@@ -543,9 +610,13 @@ def program_accumulate(
     """Add the torque (and stiffness) of every packed term, with the fields' own kernels.
 
     ``translations`` / ``rotations`` are tuples of live views of the program's frames (slot order),
-    ``cols[col_ptr[s]:col_ptr[s + 1]]`` the Jacobian columns of slot ``s``; ``t`` the time [s].
+    ``cols[col_ptr[s]:col_ptr[s + 1]]`` the Jacobian columns of slot ``s``; ``t`` the time [s], ``v``
+    the flow's velocity (read by walls with a lookahead). Every term's stiffness ``K`` is added
+    weighted by ``kw_a``; a wall with a lookahead ``T`` adds its own weighted by ``kw_a + kw_b T``
+    and, when ``with_corr``, ``T K v`` to ``corr`` (see :func:`program_run`).
     """
     rot0 = np.empty((3, 3))
+    with_stiffness = kw_a != 0.0
     r = 0
     while r < ints.shape[0]:
         kind = ints[r, 0]
@@ -570,15 +641,20 @@ def program_accumulate(
         elif kind == WALL:
             joint_wall(
                 q,
+                v,
                 ints[r, 1],
                 ints[r, 2],
                 floats[r, 0],
                 floats[r, 1],
                 floats[r, 2],
                 floats[r, 3],
+                floats[r, 4],
                 tau,
                 stiff,
-                with_stiffness,
+                kw_a,
+                kw_b,
+                corr,
+                with_corr,
             )
             r += 1
         elif kind == SUPPORT:
@@ -593,17 +669,22 @@ def program_accumulate(
             if slot < 0:
                 support_walls(
                     com,
+                    v,
                     axes,
                     normals,
                     offsets,
                     floats[r, 0],
                     floats[r, 1],
+                    floats[r, 2],
                     jac_com,
                     all_cols,
                     jac_com,
                     tau,
                     stiff,
-                    with_stiffness,
+                    kw_a,
+                    kw_b,
+                    corr,
+                    with_corr,
                 )
             else:
                 frame_support_walls(
@@ -611,15 +692,20 @@ def program_accumulate(
                     cols[col_ptr[slot] : col_ptr[slot + 1]],
                     translations[slot],
                     com,
+                    v,
                     axes,
                     normals,
                     offsets,
                     floats[r, 0],
                     floats[r, 1],
+                    floats[r, 2],
                     jac_com,
                     tau,
                     stiff,
-                    with_stiffness,
+                    kw_a,
+                    kw_b,
+                    corr,
+                    with_corr,
                 )
             r += 1 + edges
         elif kind == ANCHOR:
@@ -645,7 +731,7 @@ def program_accumulate(
             r += 1
 
 
-ADD, STEP, VELOCITY = 0, 1, 2
+ADD, STEP, VELOCITY, ADD_STEP, ADD_VELOCITY = 0, 1, 2, 3, 4
 """What :func:`program_run` does (one compiled entry point: each entry that calls the program costs
 seconds of compilation on the first run)."""
 
@@ -655,11 +741,14 @@ def program_run(
     stage,
     t,
     q,
+    v,
     dt,
+    lookahead,
     compliance,
     symmetric,
     out,
     tau,
+    corr,
     stiff,
     lhs,
     ints,
@@ -673,30 +762,54 @@ def program_run(
     translations,
     rotations,
 ):
-    """Run a program at time ``t`` [s] and configuration ``q``.
+    """Run a program at time ``t`` [s], configuration ``q`` and flow velocity ``v``.
+
+    A wall with a lookahead ``T`` is evaluated at the extrapolated position ``x + T x_dot`` (the
+    capture point for the CoM). The flow then depends on its own velocity; both steps solve for it
+    linearised around ``v`` (the last step's velocity), with the wall's stiffness ``K_w`` at that
+    point: ``x_dot`` enters through ``T K_w (x_dot - v)``.
 
     ``ADD``
         Add the terms' torque to ``tau`` and, when ``stiff`` is (nv, nv), their stiffness to it.
         Returns 0.
     ``STEP``
-        One linearly-implicit step: ``tau`` and ``stiff`` are zeroed and filled, then
-        :func:`implicit_solve` writes ``out`` (``lhs`` is its work buffer).
+        One linearly-implicit step: ``tau``, ``stiff`` and ``corr`` are zeroed and filled as by
+        ``ADD_STEP``, then :func:`implicit_solve` writes ``out`` from
+        ``(I + dt C K + C T K_w) out = dt C (tau + T K_w v)`` (``lhs`` is its work buffer; ``corr``
+        holds the right-hand side's torque afterwards).
     ``VELOCITY``
-        ``out = dt C tau`` (``tau`` zeroed and filled; ``dt = 1`` gives ``q_dot``).
+        ``out = dt C tau`` (``tau`` zeroed and filled; ``dt = 1`` gives ``q_dot``); with a
+        ``lookahead`` term, ``(I + C T K_w) out = dt C (tau + T K_w v)`` (terms as by
+        ``ADD_VELOCITY``).
+    ``ADD_STEP`` / ``ADD_VELOCITY``
+        Add the terms of those two to ``tau``, ``stiff`` (``K + (T / dt) K_w``, resp. ``T K_w``)
+        and ``corr`` (``T K_w v``), without solving (a composer with Python fields solves).
 
     ``STEP`` and ``VELOCITY`` return ``max |out|`` (NaN if not finite).
     """
-    if stage != ADD:
+    nv = tau.shape[0]
+    if stage == STEP or stage == VELOCITY:
         tau[:] = 0.0
-    if stage == STEP:
+    if stage == STEP or (stage == VELOCITY and lookahead):
         stiff[:, :] = 0.0
-    with_stiffness = stage == STEP or (stage == ADD and stiff.shape[0] == tau.shape[0])
+        corr[:] = 0.0
+    kw_a, kw_b, with_corr = 0.0, 0.0, False
+    if stage == ADD:
+        kw_a = 1.0 if stiff.shape[0] == nv else 0.0
+    elif stage == STEP or stage == ADD_STEP:
+        kw_a, kw_b, with_corr = 1.0, 1.0 / dt, True
+    elif stage == ADD_VELOCITY or (stage == VELOCITY and lookahead):
+        kw_b, with_corr = 1.0, True
     program_accumulate(
         t,
         q,
+        v,
         tau,
         stiff,
-        with_stiffness,
+        kw_a,
+        kw_b,
+        corr,
+        with_corr,
         ints,
         floats,
         cols,
@@ -709,9 +822,18 @@ def program_run(
         rotations,
     )
     if stage == STEP:
-        return implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, out)
+        for i in range(nv):
+            corr[i] += tau[i]
+        return implicit_solve(stiff, compliance, corr, dt, lhs, symmetric, out)
     if stage == VELOCITY:
-        for i in range(tau.shape[0]):
-            out[i] = dt * compliance[i] * tau[i]
+        if lookahead:
+            for i in range(nv):
+                corr[i] += tau[i]
+            implicit_solve(stiff, compliance, corr, 1.0, lhs, symmetric, out)
+            for i in range(nv):
+                out[i] *= dt
+        else:
+            for i in range(nv):
+                out[i] = dt * compliance[i] * tau[i]
         return largest_abs(out)
     return 0.0

@@ -40,7 +40,10 @@ class Attract(NamedTuple):
 
 
 class Walls(NamedTuple):
-    """Exponential walls on joint coordinates (see :func:`~pmp_pin.kernels.joint_wall`)."""
+    """Exponential walls on joint coordinates (see :func:`~pmp_pin.kernels.joint_wall`).
+
+    ``lookahead`` [s]: the walls act on ``q + T q_dot`` (0: the paper's walls, on ``q``).
+    """
 
     idx_q: np.ndarray
     idx_v: np.ndarray
@@ -48,10 +51,15 @@ class Walls(NamedTuple):
     inv_delta: np.ndarray
     gain_scale: float
     stiffness_scale: np.ndarray
+    lookahead: float = 0.0
 
 
 class SupportWalls(NamedTuple):
-    """Walls on the edges of a support, acting at a frame or (``frame_id`` None) at the CoM."""
+    """Walls on the edges of a support, acting at a frame or (``frame_id`` None) at the CoM.
+
+    ``lookahead`` [s]: the walls act on the CoM extrapolated by ``T`` at its velocity (0: the
+    paper's walls, on the CoM; ``sqrt(h / g)``: on the capture point).
+    """
 
     frame_id: int | None
     axes: np.ndarray
@@ -59,6 +67,7 @@ class SupportWalls(NamedTuple):
     offsets: np.ndarray
     inv_delta: float
     gain: float
+    lookahead: float = 0.0
 
 
 class Anchor(NamedTuple):
@@ -91,6 +100,7 @@ class Program:
         float_blocks: list[np.ndarray] = []
         slots: dict[int, int] = {}
         self._targets: list[tuple[Field, MovingTarget]] = []
+        lookahead = False
 
         def slot(frame_id: int) -> int:
             return slots.setdefault(frame_id, len(slots))
@@ -124,13 +134,16 @@ class Program:
                     i[:, 1], i[:, 2] = term.idx_q, term.idx_v
                     f[:, 0], f[:, 1] = term.mid, term.inv_delta
                     f[:, 2], f[:, 3] = term.gain_scale, term.stiffness_scale
+                    f[:, 4] = term.lookahead
+                    lookahead = lookahead or term.lookahead > 0
                 elif isinstance(term, SupportWalls):
                     dim, edges = len(term.axes), len(term.offsets)
                     i, f = block(1 + edges, kernels.EDGE)
                     where = -1 if term.frame_id is None else slot(term.frame_id)
                     i[0, 0:3] = kernels.SUPPORT, where, dim
                     i[0, 3 : 3 + dim], i[0, 5] = term.axes, edges
-                    f[0, 0:2] = term.inv_delta, term.gain
+                    f[0, 0:3] = term.inv_delta, term.gain, term.lookahead
+                    lookahead = lookahead or term.lookahead > 0
                     f[1:, 0:dim], f[1:, 2] = term.normals, term.offsets
                 elif isinstance(term, Anchor):
                     i, f = block(1, kernels.ANCHOR)
@@ -148,6 +161,9 @@ class Program:
         empty = (np.zeros((0, kernels.INT_WIDTH), np.int64), np.zeros((0, kernels.FLOAT_WIDTH)))
         self.ints = np.concatenate(int_blocks) if int_blocks else empty[0]
         self.floats = np.concatenate(float_blocks) if float_blocks else empty[1]
+        self.lookahead = lookahead
+        """Whether a wall has a lookahead (the flow then depends on its own velocity)."""
+        self._corr = np.zeros(state.model.nv)
         # What every call passes, fixed for the state's life (its views are live).
         self._bound = (
             self.ints,
@@ -175,13 +191,17 @@ class Program:
 
     def accumulate(self, t: float, tau: np.ndarray, stiffness: np.ndarray | None) -> None:
         """Add the terms' torque (and stiffness, when given) at the state's configuration."""
+        st = self.state
         kernels.program_run(
             kernels.ADD,
             t,
-            self.state.q,
+            st.q,
+            st.velocity,
             0.0,
+            self.lookahead,
             tau,
             False,
+            tau,
             tau,
             tau,
             _NO_STIFFNESS if stiffness is None else stiffness,
@@ -189,33 +209,74 @@ class Program:
             *self._bound,
         )
 
-    def velocity(self, t, scale, compliance, out, tau) -> float:
-        """``out = scale C tau`` at the state's configuration; returns ``max |out|``."""
+    def accumulate_flow(
+        self, t: float, dt: float | None, tau: np.ndarray, stiffness: np.ndarray, corr: np.ndarray
+    ) -> None:
+        """Add the terms of an implicit step of ``dt`` (None: of the explicit velocity), unsolved.
+
+        ``stiffness`` gets ``K + (T / dt) K_w`` (resp. ``T K_w``), ``corr`` the lookahead walls'
+        ``T K_w v``: the step solves ``(I + dt C stiffness) dq = dt C (tau + corr)`` (resp. the
+        velocity ``(I + C stiffness) q_dot = C (tau + corr)``); see
+        :func:`~pmp_pin.kernels.program_run`.
+        """
+        st = self.state
+        stage = kernels.ADD_VELOCITY if dt is None else kernels.ADD_STEP
+        kernels.program_run(
+            stage,
+            t,
+            st.q,
+            st.velocity,
+            1.0 if dt is None else dt,
+            self.lookahead,
+            tau,
+            False,
+            tau,
+            tau,
+            corr,
+            stiffness,
+            _NO_STIFFNESS,
+            *self._bound,
+        )
+
+    def velocity(self, t, scale, compliance, symmetric, out, tau, stiffness, work) -> float:
+        """``out = scale q_dot`` at the state's configuration; returns ``max |out|``.
+
+        ``q_dot = C tau``, or with lookahead walls ``(I + C T K_w) q_dot = C (tau + T K_w v)``
+        (``stiffness`` and ``work`` are then (nv, nv) work buffers).
+        """
+        st = self.state
         return kernels.program_run(
             kernels.VELOCITY,
             t,
-            self.state.q,
+            st.q,
+            st.velocity,
             scale,
+            self.lookahead,
             compliance,
-            False,
+            symmetric,
             out,
             tau,
-            _NO_STIFFNESS,
-            _NO_STIFFNESS,
+            self._corr,
+            stiffness,
+            work,
             *self._bound,
         )
 
     def step(self, t, dt, compliance, symmetric, dq, tau, stiffness, work) -> float:
         """One linearly-implicit step at the state's configuration (``dq`` written)."""
+        st = self.state
         return kernels.program_run(
             kernels.STEP,
             t,
-            self.state.q,
+            st.q,
+            st.velocity,
             dt,
+            self.lookahead,
             compliance,
             symmetric,
             dq,
             tau,
+            self._corr,
             stiffness,
             work,
             *self._bound,

@@ -211,9 +211,6 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
                     stiffness=task.orientation.stiffness,
                 )
             )
-    if fs.rom.enabled:
-        with _context(config, "robot.locked_joints"):
-            fields.append(RomField(robot, gain=fs.rom.gain, sharpness=fs.rom.sharpness))
     feet: list[str] = []
     sup = spec.support
     if sup is not None:
@@ -221,11 +218,21 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         for i, foot in enumerate(feet):
             with _context(config, f"support.feet[{i}]"):
                 robot.frame_id(foot)
+    if fs.rom.enabled:
+        with _context(config, "fields.rom.lookahead"):
+            lookahead = wall_lookahead(fs.rom.lookahead, robot, feet)
+        with _context(config, "robot.locked_joints"):
+            fields.append(
+                RomField(robot, gain=fs.rom.gain, sharpness=fs.rom.sharpness, lookahead=lookahead)
+            )
+    if sup is not None:
         if sup.com_frame is not None:
             with _context(config, "support.com_frame"):
                 robot.frame_id(sup.com_frame)
         with _context(config, "support"):
             support = _support(config, robot, feet)
+        with _context(config, "fields.com.lookahead"):
+            lookahead = wall_lookahead(fs.com.lookahead, robot, feet)
         with _context(config, "fields.com"):
             fields.append(
                 ComField(
@@ -234,6 +241,7 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
                     gain=fs.com.gain,
                     sharpness=fs.com.sharpness,
                     frame=sup.com_frame,
+                    lookahead=lookahead,
                 )
             )
         if feet and robot.floating_base:
@@ -272,6 +280,32 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         feet=feet,
         notes=notes,
     )
+
+
+def wall_lookahead(value: float | str | None, robot: Robot, feet: list[str]) -> float:
+    """The lookahead [s] of a wall field (``fields.com.lookahead``, ``fields.rom.lookahead``).
+
+    A number is used as given. ``auto`` is the capture-point time ``sqrt(h / g)``, with ``h`` the
+    start posture's CoM height above the held feet (their mean; above the world origin without
+    feet: the planar body's ankle). Unset is ``auto`` for a robot held by its feet (a humanoid,
+    whose dynamic balance this keeps) and 0 otherwise: the paper's planar body, fixed at the ankle,
+    keeps the paper's walls.
+    """
+    if value is None:
+        value = "auto" if feet and robot.floating_base else 0.0
+    if value != "auto":
+        return float(value)
+    from .fields.com import capture_time
+    from .state import RobotState
+
+    state = RobotState(robot)
+    gravity = np.asarray(robot.model.gravity.linear, dtype=float)
+    g = float(np.linalg.norm(gravity))
+    up = -gravity / g
+    ground = np.zeros(3)
+    if feet:
+        ground = np.mean([state.view_translation(robot.frame_id(f)) for f in feet], axis=0)
+    return capture_time(float((state.view_com() - ground) @ up), g)
 
 
 def _check_compliance(config: Config, robot: Robot) -> None:

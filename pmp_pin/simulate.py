@@ -315,6 +315,7 @@ def relax(
     steps, elapsed = 0, 0.0
     while speed_now > tolerance and elapsed < max_time - 1e-12:
         h = min(h, max_time - elapsed)  # the step dq was solved for
+        composer.accept(dq, h)
         q = pin.integrate(model, q, dq)
         state.update(q)
         steps += 1
@@ -331,7 +332,9 @@ def relax(
         # constant), so the motion does not start with a transient of the large steps.
         h = min(h / RELAX_GROWTH, max_time)
         while h > integrator.dt:
-            q = pin.integrate(model, q, advance(h))
+            dq = advance(h)
+            composer.accept(dq, h)
+            q = pin.integrate(model, q, dq)
             state.update(q)
             steps += 1
             elapsed += h
@@ -430,6 +433,7 @@ def simulate(
     rec = _Recorder(composer, n_steps // every + 2, record_fields)
     state = composer.state
     state.update(q)
+    state.velocity[:] = 0.0  # the motion starts at rest (whether relaxed now or reused)
     # The step before the Go signal: the relaxed drift, taken by the same integrator (time frozen at
     # t0, as during relaxation) so that q_ddot at t0 is consistent with the steps that follow.
     previous = integrator.step(composer, q, t0 - dt, dt)

@@ -83,6 +83,10 @@ class RobotState:
         self.data = robot.model.createData()
         self.with_com = with_com
         self.q = robot.q0.copy()
+        self.velocity = np.zeros(robot.nv)
+        """The flow's velocity ``q_dot`` [rad/s or m/s], shape (nv,): the last accepted step's,
+        set by :meth:`Composer.accept <pmp_pin.composer.Composer.accept>` (zero at rest). Walls
+        that look ahead read it; :meth:`update` leaves it alone. A live array: written in place."""
         self._jacobians: dict[int, np.ndarray] = {}
         self._frames: dict[int, FrameView] = {}
         self._groups: dict[tuple[int, ...], tuple] = {}
@@ -97,11 +101,17 @@ class RobotState:
 
     # Views point into this state's ``data``: a copy (pickle, deepcopy) rebuilds them on its own.
     def __getstate__(self) -> dict:
-        return {"robot": self.robot, "with_com": self.with_com, "q": np.array(self.q)}
+        return {
+            "robot": self.robot,
+            "with_com": self.with_com,
+            "q": np.array(self.q),
+            "velocity": np.array(self.velocity),
+        }
 
     def __setstate__(self, state: dict) -> None:
         self.__init__(state["robot"], state["with_com"])
         self.update(state["q"])
+        self.velocity[:] = state.get("velocity", 0.0)
 
     def update(self, q: np.ndarray) -> RobotState:
         """Recompute kinematics at configuration ``q`` (shape (nq,)); returns ``self``."""

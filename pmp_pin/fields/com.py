@@ -10,6 +10,15 @@ CoM back toward the middle: ``F_c = -K_com`` at ``y_max`` and ``+K_com`` at ``y_
 is ``U = K_com D sum_i exp(-d_i / D)``. The force acts at a chosen frame (the paper: the centre of the
 pelvis, ``tau = J_c^T F_c``, which is not the gradient of U) or at the CoM itself
 (``tau = J_com^T F_c = -dU/dq``).
+
+With a ``lookahead`` ``T > 0`` [s] the walls act on the CoM extrapolated at its velocity,
+``xi = c + T c_dot`` with ``c_dot = J_com q_dot`` (``state.velocity``). With ``T = sqrt(h / g)``
+(:func:`capture_time`; ``h`` the CoM height) ``xi`` is the capture point of the linear inverted
+pendulum, the *extrapolated centre of mass* of Hof et al. (2005): a body whose ``xi`` stays inside
+its support can stop without stepping. The field then brakes a CoM moving toward an edge about
+``T |c_dot|`` before it, over about ``T``, instead of within a few wall lengths ``D`` (which takes
+``D / |c_dot|`` and decelerates by up to ``|c_dot|^2 / (4 D)``, the whole body's mass at once). At rest
+``xi = c``: the paper's field; ``T = 0`` (default) is the paper's.
 """
 
 from __future__ import annotations
@@ -31,6 +40,21 @@ DEFAULT_SHARPNESS = 50.0
 """``k`` (paper): the wall length is the support's width / k."""
 
 
+def capture_time(height: float, gravity: float = 9.81) -> float:
+    """The linear inverted pendulum's time constant ``sqrt(h / g)`` [s].
+
+    Args:
+        height: CoM height above the ground [m] (> 0).
+        gravity: [m/s^2].
+
+    Raises:
+        ModelError: for a CoM not above the ground.
+    """
+    if not height > 0:
+        raise ModelError(f"the CoM must be above the ground for a capture-point lookahead, got {height} m")
+    return float(np.sqrt(height / gravity))
+
+
 class ComField(TermField):
     """Repel the CoM's ground projection from the edges of the support.
 
@@ -41,6 +65,8 @@ class ComField(TermField):
         gain: ``K_com`` [N].
         sharpness: ``k`` (> 0).
         frame: Frame where the force acts (default: the CoM itself).
+        lookahead: ``T`` [s] (>= 0): the walls act on ``c + T c_dot`` (0: on the CoM, the paper;
+            :func:`capture_time`: on the capture point).
         name: Field name.
     """
 
@@ -54,12 +80,16 @@ class ComField(TermField):
         gain: float = DEFAULT_GAIN,
         sharpness: float = DEFAULT_SHARPNESS,
         frame: str | None = None,
+        lookahead: float = 0.0,
         name: str = "com",
     ):
         if not gain > 0:
             raise ModelError(f"com gain must be > 0 N, got {gain}")
         if not sharpness > 0:
             raise ModelError(f"com sharpness must be > 0, got {sharpness}")
+        if not (np.isfinite(lookahead) and lookahead >= 0):
+            raise ModelError(f"com lookahead must be >= 0 s, got {lookahead}")
+        self.lookahead = float(lookahead)
         self.name = name
         self.gain = float(gain)
         self.sharpness = float(sharpness)
@@ -97,12 +127,22 @@ class ComField(TermField):
         """CoM in ground coordinates [m]."""
         return state.view_com()[self._rows].copy()
 
-    def _weights(self, state: RobotState) -> np.ndarray:
+    def ground_point(self, state: RobotState) -> np.ndarray:
+        """The point the walls act on, in ground coordinates [m]: the CoM extrapolated by the
+        lookahead at the flow's velocity (the capture point), or the CoM itself."""
         ground = state.view_com()[self._rows]
+        if self.lookahead:
+            ground = ground + self.lookahead * (
+                state.view_com_jacobian()[self._rows] @ state.velocity
+            )
+        return ground
+
+    def _weights(self, state: RobotState) -> np.ndarray:
+        ground = self.ground_point(state)
         return np.exp((ground @ self._normals.T - self._offsets) * self._inv_delta)
 
     def force(self, state: RobotState) -> np.ndarray:
-        """``F_c`` [N] in ground coordinates, pointing into the support."""
+        """``F_c`` [N] in ground coordinates, pointing into the support (from :meth:`ground_point`)."""
         return -self.gain * (self._weights(state) @ self.support.normals)
 
     def terms(self) -> list:
@@ -115,11 +155,12 @@ class ComField(TermField):
                 self._offsets,
                 self._inv_delta,
                 self.gain,
+                self.lookahead,
             )
         ]
 
     def potential(self, state: RobotState, t: float) -> float:
-        """``K_com D sum_i exp(-d_i / D)`` [J]."""
+        """``K_com D sum_i exp(-d_i / D)`` [J] (``d_i`` of :meth:`ground_point`)."""
         return float(self.gain * self.delta * self._weights(state).sum())
 
     def margin(self, state: RobotState) -> float | None:

@@ -5,6 +5,12 @@
 mid-range it is ``2 K_rom e^(-k/2)`` ~ 0. The potential is
 ``U = K_rom sum_i D_i (exp((q_i - q_max,i) / D_i) + exp((q_min,i - q_i) / D_i))``. Joints without
 finite limits (continuous joints, the floating base) get no wall.
+
+With a ``lookahead`` ``T > 0`` [s] the walls act on each joint extrapolated at the flow's velocity,
+``q_i + T q_dot_i`` (``state.velocity``): a joint running into its limit is braked over about ``T``
+instead of over its wall length ``D_i`` (which takes ``D_i / q_dot_i`` and decelerates by up to
+``q_dot_i^2 / (4 D_i)``). At rest the walls are the paper's; ``T = 0`` (default) is the paper's.
+The torque is then ``-dU/dq`` of the potential at the extrapolated joints.
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ class RomField(TermField):
         gain: ``K_rom`` [N m] (N for prismatic joints).
         sharpness: ``k`` (> 0): the wall length is ``D_i = range_i / k``.
         joints: Restrict to these joints (default: all limited actuated joints).
+        lookahead: ``T`` [s] (>= 0): the walls act on ``q + T q_dot`` (0: on ``q``, the paper).
         name: Field name.
     """
 
@@ -44,12 +51,16 @@ class RomField(TermField):
         gain: float = DEFAULT_GAIN,
         sharpness: float = DEFAULT_SHARPNESS,
         joints: list[str] | None = None,
+        lookahead: float = 0.0,
         name: str = "rom",
     ):
         if not gain > 0:
             raise ModelError(f"rom gain must be > 0, got {gain}")
         if not sharpness > 0:
             raise ModelError(f"rom sharpness must be > 0, got {sharpness}")
+        if not (np.isfinite(lookahead) and lookahead >= 0):
+            raise ModelError(f"rom lookahead must be >= 0 s, got {lookahead}")
+        self.lookahead = float(lookahead)
         self.name = name
         self.gain = float(gain)
         self.sharpness = float(sharpness)
@@ -67,7 +78,10 @@ class RomField(TermField):
     def _exponentials(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
         # One exponential per joint: with a = (q - mid) / D and h = k / 2,
         # exp((q - q_max) / D) = e^-h e^a and exp((q_min - q) / D) = e^-h / e^a.
-        e = np.exp((state.q[self._iq] - self._mid) * self._inv_delta)
+        q = state.q[self._iq]
+        if self.lookahead:
+            q = q + self.lookahead * state.velocity[self._iv]
+        e = np.exp((q - self._mid) * self._inv_delta)
         return self._scale * e, self._scale / e
 
     def terms(self) -> list:
@@ -80,11 +94,12 @@ class RomField(TermField):
                 self._inv_delta,
                 self._gain_scale,
                 self._stiffness_scale,
+                self.lookahead,
             )
         ]
 
     def potential(self, state: RobotState, t: float) -> float:
-        """``K_rom sum D_i (e_upper + e_lower)`` [J]."""
+        """``K_rom sum D_i (e_upper + e_lower)`` [J] (at the extrapolated joints with a lookahead)."""
         upper, lower = self._exponentials(state)
         return float(self.gain * np.sum(self.delta * (upper + lower)))
 
