@@ -52,6 +52,9 @@ class Composer:
         """Whether every field's stiffness is symmetric (the implicit step then uses Cholesky)."""
         self.work = np.zeros((robot.nv, robot.nv))
         """Scratch (nv, nv) for the implicit solve (overwritten by each step)."""
+        self.look_ahead = True
+        """Whether walls with a lookahead act on the extrapolated state (False: on the present one,
+        as at rest; the relaxation before the Go signal, which only seeks the equilibrium)."""
 
     def field(self, name: str) -> Field:
         """The field called ``name``."""
@@ -95,6 +98,8 @@ class Composer:
         if program is not None and program.stale():  # a field restarted behind our back
             self.compile()
             program = self.program
+        if program is not None:
+            program.lookahead = program.has_lookahead and self.look_ahead
         return program
 
     # ------------------------------------------------------------------ evaluation (state updated)

@@ -596,6 +596,7 @@ def program_accumulate(
     kw_b,
     corr,
     with_corr,
+    look,
     ints,
     floats,
     cols,
@@ -613,7 +614,8 @@ def program_accumulate(
     ``cols[col_ptr[s]:col_ptr[s + 1]]`` the Jacobian columns of slot ``s``; ``t`` the time [s], ``v``
     the flow's velocity (read by walls with a lookahead). Every term's stiffness ``K`` is added
     weighted by ``kw_a``; a wall with a lookahead ``T`` adds its own weighted by ``kw_a + kw_b T``
-    and, when ``with_corr``, ``T K v`` to ``corr`` (see :func:`program_run`).
+    and, when ``with_corr``, ``T K v`` to ``corr`` (see :func:`program_run`). With ``look`` False every
+    wall acts on the present state (``T = 0``).
     """
     rot0 = np.empty((3, 3))
     with_stiffness = kw_a != 0.0
@@ -648,7 +650,7 @@ def program_accumulate(
                 floats[r, 1],
                 floats[r, 2],
                 floats[r, 3],
-                floats[r, 4],
+                floats[r, 4] if look else 0.0,
                 tau,
                 stiff,
                 kw_a,
@@ -675,7 +677,7 @@ def program_accumulate(
                     offsets,
                     floats[r, 0],
                     floats[r, 1],
-                    floats[r, 2],
+                    floats[r, 2] if look else 0.0,
                     jac_com,
                     all_cols,
                     jac_com,
@@ -698,7 +700,7 @@ def program_accumulate(
                     offsets,
                     floats[r, 0],
                     floats[r, 1],
-                    floats[r, 2],
+                    floats[r, 2] if look else 0.0,
                     jac_com,
                     tau,
                     stiff,
@@ -764,7 +766,8 @@ def program_run(
 ):
     """Run a program at time ``t`` [s], configuration ``q`` and flow velocity ``v``.
 
-    A wall with a lookahead ``T`` is evaluated at the extrapolated position ``x + T x_dot`` (the
+    With ``lookahead`` (False: every wall acts on the present state) a wall with a lookahead ``T`` is
+    evaluated at the extrapolated position ``x + T x_dot`` (the
     capture point for the CoM). The flow then depends on its own velocity; both steps solve for it
     linearised around ``v`` (the last step's velocity), with the wall's stiffness ``K_w`` at that
     point: ``x_dot`` enters through ``T K_w (x_dot - v)``.
@@ -810,6 +813,7 @@ def program_run(
         kw_b,
         corr,
         with_corr,
+        lookahead,
         ints,
         floats,
         cols,

@@ -161,8 +161,10 @@ class Program:
         empty = (np.zeros((0, kernels.INT_WIDTH), np.int64), np.zeros((0, kernels.FLOAT_WIDTH)))
         self.ints = np.concatenate(int_blocks) if int_blocks else empty[0]
         self.floats = np.concatenate(float_blocks) if float_blocks else empty[1]
-        self.lookahead = lookahead
+        self.has_lookahead = lookahead
         """Whether a wall has a lookahead (the flow then depends on its own velocity)."""
+        self.lookahead = lookahead
+        """Whether those walls look ahead in the calls (the composer turns it off to relax)."""
         self._corr = np.zeros(state.model.nv)
         # What every call passes, fixed for the state's life (its views are live).
         self._bound = (

@@ -417,13 +417,17 @@ def simulate(
         # The moving target stays where it held the hand during the relaxation (the hand lags it
         # by a few micrometres): restarting it at the hand would release the focal spring's tension
         # that balances the other fields and start the motion with a transient.
+        # Walls relax on the present state (no lookahead): the relaxation seeks the equilibrium,
+        # where the two agree, and its fictitious flow starts with a jump a lookahead would amplify.
         plan_compliance = composer.compliance
         if relax_compliance is not None:
             composer.with_compliance(relax_compliance)
+        composer.look_ahead = False
         try:
             q, relaxation = relax(composer, q, t0, integrator=integrator)
         finally:
             composer.with_compliance(plan_compliance)
+            composer.look_ahead = True
     total = duration + settle
     dt = integrator.dt
     n_steps = max(1, math.ceil(total / dt - 1e-9))

@@ -66,7 +66,11 @@ def test_talos_torque_adaptation_per_joint_group_lowers_the_peak():
     m = result.metrics
     assert m["adaptation_groups"] == ["legs", "torso", "right_arm", "left_arm"]
     assert len(m["cvec_adapted"]) == 4
-    assert m["q_peak_adapted_nm"] < 0.85 * m["q_peak_initial_nm"]
+    # Q_peak cannot fall below the static torque of the posture (56 N m at the knees); with the
+    # balance walls looking ahead the uniform plan has no braking transient left (69 N m), and three
+    # steps remove over a third of what the motion adds above that floor (measured: 38 %).
+    floor = m["q_peak_static_nm"]
+    assert m["q_peak_adapted_nm"] < m["q_peak_initial_nm"] - 0.3 * (m["q_peak_initial_nm"] - floor)
     assert m["reached"] and m["foot_max_drift_m"] < 0.5e-3 and m["com_min_margin_m"] > 0
 
 
