@@ -151,7 +151,9 @@ class Composer:
             program.accumulate_flow(t, None, tau, stiffness, corr)
             for f in self._python_fields:
                 f.accumulate(self.state, t, tau)
-            implicit_solve(stiffness, self.compliance, tau + corr, 1.0, self.work, self.symmetric, dq)
+            implicit_solve(
+                stiffness, self.compliance, tau + corr, 1.0, self.work, self.symmetric, dq
+            )
             dq *= dt
             return dq, largest_abs(dq)
         tau[:] = self.torque(t)

@@ -87,7 +87,11 @@ class Integrator:
                 composer.accept(dq, dt)
                 return dq
             return self._split(composer, q, t, dt, MAX_SPLITS)
-        dq = composer.euler_step(t, dt)[0] if self.method == "euler" else rk4_step(composer, q, t, dt)
+        dq = (
+            composer.euler_step(t, dt)[0]
+            if self.method == "euler"
+            else rk4_step(composer, q, t, dt)
+        )
         composer.accept(dq, dt)
         return dq
 

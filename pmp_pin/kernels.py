@@ -791,7 +791,7 @@ def program_run(
     ``STEP`` and ``VELOCITY`` return ``max |out|`` (NaN if not finite).
     """
     nv = tau.shape[0]
-    if stage == STEP or stage == VELOCITY:
+    if stage in (STEP, VELOCITY):
         tau[:] = 0.0
     if stage == STEP or (stage == VELOCITY and lookahead):
         stiff[:, :] = 0.0
@@ -799,7 +799,7 @@ def program_run(
     kw_a, kw_b, with_corr = 0.0, 0.0, False
     if stage == ADD:
         kw_a = 1.0 if stiff.shape[0] == nv else 0.0
-    elif stage == STEP or stage == ADD_STEP:
+    elif stage in (STEP, ADD_STEP):
         kw_a, kw_b, with_corr = 1.0, 1.0 / dt, True
     elif stage == ADD_VELOCITY or (stage == VELOCITY and lookahead):
         kw_b, with_corr = 1.0, True

@@ -196,3 +196,33 @@ def test_focal_pull_saturates_at_max_force_and_stays_conservative(planar):
     )
     grad = numeric_gradient(planar, field, state, planar.q0, 0.5)
     np.testing.assert_allclose(field.torque(state, 0.5), -grad, atol=1e-6)
+
+
+def test_a_wall_that_looks_ahead_acts_on_the_extrapolated_state(planar, talos):
+    # At velocity v the joint walls are the paper's walls at q + T v, the CoM walls the paper's
+    # at c + T J_com v; at rest they are the paper's.
+    rng = np.random.default_rng(8)
+    q = random_q(planar, rng)
+    v = rng.normal(scale=0.5, size=planar.nv)
+    state, shifted = pp.RobotState(planar), pp.RobotState(planar)
+    state.update(q)
+    state.velocity[:] = v
+    rom = pp.RomField(planar, sharpness=10.0, lookahead=0.2)
+    paper = pp.RomField(planar, sharpness=10.0)
+    shifted.update(q + 0.2 * v)
+    np.testing.assert_allclose(rom.torque(state, 0.0), paper.torque(shifted, 0.0), rtol=1e-12)
+    assert rom.potential(state, 0.0) == pytest.approx(paper.potential(shifted, 0.0), rel=1e-12)
+    state.velocity[:] = 0.0
+    np.testing.assert_allclose(rom.torque(state, 0.0), paper.torque(state, 0.0), rtol=1e-12)
+    st = pp.RobotState(talos)
+    c = st.com[:2]
+    square = pp.Support.polygon(c + 0.05 * np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]]))
+    look = pp.ComField(talos, square, sharpness=5.0, lookahead=0.3)
+    v = rng.normal(scale=0.2, size=talos.nv)
+    st.velocity[:] = v
+    xi = st.com[:2] + 0.3 * (st.com_jacobian[:2] @ v)
+    np.testing.assert_allclose(look.ground_point(st), xi, rtol=1e-12)
+    weights = np.exp((xi @ square.normals.T - square.offsets) / look.delta)
+    force = -look.gain * (weights @ square.normals)
+    np.testing.assert_allclose(look.force(st), force, rtol=1e-12)
+    np.testing.assert_allclose(look.torque(st, 0.0), st.com_jacobian[:2].T @ force, rtol=1e-10)

@@ -6,6 +6,7 @@ peak torque.
 """
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import ROOT
 
@@ -38,6 +39,65 @@ def test_every_reach_meets_the_acceptance(reaches):
         for arr in (traj.q, traj.v, traj.a, traj.com, r.torques.tau):
             assert np.all(np.isfinite(arr)), where
         assert r.torques.base_residual < 1e-6, where  # the feet carry the base wrench
+
+
+def ground_force(robot, traj):
+    """Total ground reaction [N] in world axes: RNEA's base rows (a force in the base frame)."""
+    model = robot.model
+    data = model.createData()
+    out = np.zeros((len(traj.t), 3))
+    for k in range(len(traj.t)):
+        tau = pin.rnea(model, data, traj.q[k], traj.v[k], traj.a[k])
+        pin.forwardKinematics(model, data, traj.q[k])
+        out[k] = data.oMi[1].act(pin.Force(tau[:6])).linear
+    return out
+
+
+def test_no_braking_transient_where_a_wall_engages(reaches):
+    # PMP is first order: a wall on the present state stops whatever runs into it within a few
+    # wall lengths D (Talos's balance wall: 4 mm), decelerating by up to v^2 / (4 D). With the
+    # paper's walls the CoM of `low` hit its wall at 0.49 m/s: 10 m/s^2 of braking in 50 ms, the
+    # ground pushing sideways by |F_t| / F_n = 1.04 and the ankle roll at 464 N m; the low reaches of
+    # G1 and iCub braked their waist and shoulder at 18-20 rad/s^2. With the walls on the capture
+    # point (the default for robots held by their feet) every reach stays below (measured): 6.6
+    # rad/s^2, |F_t| / F_n 0.11, F_z >= 0.92 M g; Talos low 68 N m.
+    robot, result = reaches
+    for name, r in result.variants.items():
+        where = f"{robot}/{name}"
+        traj, model = r.trajectory, r.scenario.robot.model
+        acc = np.abs(traj.a[:, r.scenario.robot.actuated_v_idx]).max()
+        assert acc < 8.0, f"{where}: peak joint acceleration {acc:.1f} rad/s^2"
+        force = ground_force(r.scenario.robot, traj)
+        weight = pin.computeTotalMass(model) * np.linalg.norm(model.gravity.linear)
+        ratio = np.hypot(force[:, 0], force[:, 1]) / force[:, 2]
+        assert ratio.max() < 0.15, f"{where}: |F_t| / F_n = {ratio.max():.2f}"
+        assert force[:, 2].min() > 0.85 * weight, where
+    if robot == "talos":
+        assert result.variants["low"].torques.q_peak < 80.0
+
+
+def test_walls_look_ahead_by_the_capture_time_on_robots_held_by_their_feet():
+    from pmp_pin.scenario import build_scenario
+
+    config = load_config(HUMANOIDS / "talos_reach.yaml").variant("forward")
+    sc = build_scenario(config)
+    state = pp.RobotState(sc.robot)
+    feet = np.mean([state.frame_position(sc.robot.frame_id(f)) for f in sc.feet], axis=0)
+    expected = np.sqrt((state.com[2] - feet[2]) / 9.81)  # sqrt(h / g), h ~ 0.88 m
+    assert sc.composer.field("com").lookahead == pytest.approx(expected, rel=1e-9)
+    assert sc.composer.field("rom").lookahead == pytest.approx(expected, rel=1e-9)
+    paper = build_scenario(load_config(ROOT / "configs" / "paper" / "fig3.yaml"))
+    assert paper.composer.field("com").lookahead == 0.0  # the paper's planar body: its walls
+    assert paper.composer.field("rom").lookahead == 0.0
+    override = load_config(
+        HUMANOIDS / "talos_reach.yaml", ["fields.com.lookahead=0.1", "fields.rom.lookahead=0"]
+    ).variant("forward")
+    sc = build_scenario(override)
+    assert sc.composer.field("com").lookahead == 0.1 and sc.composer.field("rom").lookahead == 0.0
+    auto = build_scenario(
+        load_config(ROOT / "configs" / "paper" / "fig3.yaml", ["fields.com.lookahead=auto"])
+    )
+    assert 0.3 < auto.composer.field("com").lookahead < 0.33  # CoM ~1 m above the ankle
 
 
 def test_the_low_reach_bends_the_knees_or_the_trunk(reaches):

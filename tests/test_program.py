@@ -99,3 +99,58 @@ def test_singular_step_is_reported_as_nan(planar):
     composer.state.update(np.full(planar.nq, np.nan))
     dq, largest = composer.implicit_step(0.0, 5e-3)
     assert np.isnan(largest) and np.all(np.isnan(dq))
+
+
+@pytest.mark.parametrize("with_user_field", [False, True])
+def test_walls_that_look_ahead_solve_for_their_own_velocity(robot, with_user_field):
+    # Walls on x + T x_dot make the flow depend on its velocity; linearised around the last step's
+    # velocity v, the implicit step is (I + dt C K + C T K_w) dq = dt C (tau + T K_w v) and the
+    # explicit velocity (I + C T K_w) q_dot = C (tau + T K_w v), with tau and K_w at x + T v.
+    base = [f for f in fields_for(robot) if not isinstance(f, OrientationField | pp.RomField)]
+    com = base.pop()
+    frame = None if robot.floating_base else "pelvis_center"
+    walls = [
+        pp.RomField(robot, gain=300.0, sharpness=10.0, lookahead=0.2),
+        pp.ComField(robot, com.support, gain=400.0, sharpness=5.0, frame=frame, lookahead=0.3),
+    ]
+    fields = base + walls + ([Spring(robot)] if with_user_field else [])
+    composer = pp.Composer(robot, fields, pp.compliance_vector(robot))
+    composer.start(robot.q0)
+    assert composer.program.has_lookahead
+    rng = np.random.default_rng(23)
+    nv = robot.nv
+    for _ in range(3):
+        q, t = random_q(robot, rng), rng.uniform(0.0, 1.0)
+        composer.state.update(q)
+        v = rng.normal(scale=0.3, size=nv)
+        composer.state.velocity[:] = v
+        tau_ref, stiff_ref = one_by_one(composer, t)  # each field at x + T v
+        damping = np.zeros((nv, nv))
+        for f in walls:
+            damping += f.lookahead * f.linearize(composer.state, t)[1]
+        rhs = tau_ref + damping @ v
+        c = composer.compliance
+        dt = 5e-3
+        dq, _ = composer.implicit_step(t, dt)
+        lhs = np.eye(nv) + c[:, None] * (dt * stiff_ref + damping)
+        residual = np.abs(lhs @ dq - dt * c * rhs).max()
+        assert residual <= 1e-11 * (
+            np.abs(lhs).max() * np.abs(dq).max() + dt * np.abs(c * rhs).max()
+        )
+        np.testing.assert_allclose(composer.tau, tau_ref, atol=1e-12 * np.abs(tau_ref).max())
+        vel = composer.velocity(t)
+        lhs = np.eye(nv) + c[:, None] * damping
+        residual = np.abs(lhs @ vel - c * rhs).max()
+        assert residual <= 1e-11 * (np.abs(lhs).max() * np.abs(vel).max() + np.abs(c * rhs).max())
+        # Walls on the present state (the relaxation) solve the ordinary step.
+        composer.look_ahead = False
+        composer.state.velocity[:] = 0.0
+        tau0, stiff0 = one_by_one(composer, t)
+        composer.state.velocity[:] = v
+        dq, _ = composer.implicit_step(t, dt)
+        lhs = np.eye(nv) + dt * c[:, None] * stiff0
+        residual = np.abs(lhs @ dq - dt * c * tau0).max()
+        assert residual <= 1e-11 * (
+            np.abs(lhs).max() * np.abs(dq).max() + dt * np.abs(c * tau0).max()
+        )
+        composer.look_ahead = True

@@ -129,3 +129,49 @@ def test_hand_speed_is_numpys_gradient_on_uneven_samples():
         fake = SimpleNamespace(t=t, p_ee=rng.normal(size=(len(t), 3)))
         expected = np.linalg.norm(np.gradient(fake.p_ee, t, axis=0), axis=1)
         np.testing.assert_allclose(pp.Trajectory.hand_speed(fake), expected, rtol=1e-12)
+
+
+class _Push(pp.Field):
+    """A constant torque on one joint (a user field): it drives the joint into its limit."""
+
+    name = "push"
+
+    def __init__(self, joint, torque):
+        self.joint, self.torque_nm = joint, torque
+
+    def accumulate(self, state, t, tau, stiffness=None):
+        tau[self.joint] += self.torque_nm
+
+    def potential(self, state, t):
+        return -self.torque_nm * state.q[self.joint]
+
+
+@pytest.mark.parametrize("lookahead", [0.0, 0.1])
+def test_a_wall_brakes_a_joint_within_its_lookahead(planar, lookahead):
+    # The wrist alone moves (C is zero elsewhere), at v0 = C tau = 1.5 rad/s into its upper wall
+    # (D = 60 deg / 50). PMP is first order: with the paper's wall (T = 0) the speed falls from v0
+    # to 0 within a few D, decelerating by up to v0^2 / (4 D) (at the wall torque tau / 2: exact for
+    # q_dot = v0 - (C K) e^{(q - q_max) / D}). A wall on q + T q_dot can brake no faster than
+    # |q_ddot| <= |q_dot| / T (differentiate the flow). Both stop where the wall torque balances the
+    # push: q_max - D ln(K / tau).
+    wrist, push, gain, v0 = 6, 150.0, 300.0, 1.5
+    rom = pp.RomField(planar, gain=gain, lookahead=lookahead)
+    compliance = np.zeros(planar.nv)
+    compliance[wrist] = v0 / push
+    composer = pp.Composer(planar, [rom, _Push(wrist, push)], compliance)
+    dt = 1e-3
+    traj = pp.simulate(
+        composer, 2.0, pp.Integrator("implicit", dt), relax_start=False, record_dt=dt
+    )
+    v, a = traj.v[:, wrist], traj.a[:, wrist]
+    width = rom.delta[list(rom.ranges.idx_v).index(wrist)]
+    upper = planar.model.upperPositionLimit[wrist]
+    assert v.max() == pytest.approx(v0, rel=1e-4)  # (the lower wall adds 1e-5)
+    assert traj.q[-1, wrist] == pytest.approx(upper - width * np.log(gain / push), abs=1e-6)
+    assert abs(v[-1]) < 1e-5
+    paper_peak = v0**2 / (4 * width)  # 26.9 rad/s^2
+    if lookahead == 0.0:
+        assert -a.min() == pytest.approx(paper_peak, rel=0.03)  # measured: -1.7 %
+    else:
+        assert np.all(np.abs(a) <= np.abs(v) / lookahead)  # measured: at most 0.87 of the bound
+        assert -a.min() < 0.3 * paper_peak  # measured: 7.2 rad/s^2

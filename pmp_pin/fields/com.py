@@ -51,7 +51,9 @@ def capture_time(height: float, gravity: float = 9.81) -> float:
         ModelError: for a CoM not above the ground.
     """
     if not height > 0:
-        raise ModelError(f"the CoM must be above the ground for a capture-point lookahead, got {height} m")
+        raise ModelError(
+            f"the CoM must be above the ground for a capture-point lookahead, got {height} m"
+        )
     return float(np.sqrt(height / gravity))
 
 
@@ -128,8 +130,11 @@ class ComField(TermField):
         return state.view_com()[self._rows].copy()
 
     def ground_point(self, state: RobotState) -> np.ndarray:
-        """The point the walls act on, in ground coordinates [m]: the CoM extrapolated by the
-        lookahead at the flow's velocity (the capture point), or the CoM itself."""
+        """The point the walls act on, in ground coordinates [m].
+
+        The CoM extrapolated by the lookahead at the flow's velocity (the capture point), or the
+        CoM itself without one.
+        """
         ground = state.view_com()[self._rows]
         if self.lookahead:
             ground = ground + self.lookahead * (
