@@ -290,9 +290,22 @@ def relax(
     linearly-implicit steps grow geometrically from ``dt``, so ~11 steps cover 2 s; then, when
     ``integrator`` is given, a few steps of the run's own method and step settle the fast modes.
 
+    Walls that look ahead act on the present state meanwhile: the relaxation seeks the
+    equilibrium, where the two agree, and its fictitious flow starts with a velocity jump that a
+    lookahead would amplify.
+
     Returns:
         The relaxed configuration and a report.
     """
+    look_ahead = composer.look_ahead
+    composer.look_ahead = False
+    try:
+        return _relax(composer, q, t0, dt, tolerance, max_time, integrator)
+    finally:
+        composer.look_ahead = look_ahead
+
+
+def _relax(composer, q, t0, dt, tolerance, max_time, integrator):
     model = composer.robot.model
     q_start = q.copy()
     state = composer.state.update(q)
@@ -417,17 +430,13 @@ def simulate(
         # The moving target stays where it held the hand during the relaxation (the hand lags it
         # by a few micrometres): restarting it at the hand would release the focal spring's tension
         # that balances the other fields and start the motion with a transient.
-        # Walls relax on the present state (no lookahead): the relaxation seeks the equilibrium,
-        # where the two agree, and its fictitious flow starts with a jump a lookahead would amplify.
         plan_compliance = composer.compliance
         if relax_compliance is not None:
             composer.with_compliance(relax_compliance)
-        composer.look_ahead = False
         try:
             q, relaxation = relax(composer, q, t0, integrator=integrator)
         finally:
             composer.with_compliance(plan_compliance)
-            composer.look_ahead = True
     total = duration + settle
     dt = integrator.dt
     n_steps = max(1, math.ceil(total / dt - 1e-9))
