@@ -322,9 +322,22 @@ def relax(
     linearly-implicit steps grow geometrically from ``dt``, so ~11 steps cover 2 s; then, when
     ``integrator`` is given, a few steps of the run's own method and step settle the fast modes.
 
+    Walls that look ahead act on the present state meanwhile: the relaxation seeks the
+    equilibrium, where the two agree, and its fictitious flow starts with a velocity jump that a
+    lookahead would amplify.
+
     Returns:
         The relaxed configuration and a report.
     """
+    look_ahead = composer.look_ahead
+    composer.look_ahead = False
+    try:
+        return _relax(composer, q, t0, dt, tolerance, max_time, integrator)
+    finally:
+        composer.look_ahead = look_ahead
+
+
+def _relax(composer, q, t0, dt, tolerance, max_time, integrator):
     model = composer.robot.model
     q_start = q.copy()
     state = composer.state.update(q)
@@ -349,6 +362,7 @@ def relax(
     steps, elapsed = 0, 0.0
     while speed_now > tolerance and elapsed < max_time - 1e-12:
         h = min(h, max_time - elapsed)  # the step dq was solved for
+        composer.accept(dq, h)
         q = pin.integrate(model, q, dq)
         state.update(q)
         steps += 1
@@ -365,7 +379,9 @@ def relax(
         # constant), so the motion does not start with a transient of the large steps.
         h = min(h / RELAX_GROWTH, max_time)
         while h > integrator.dt:
-            q = pin.integrate(model, q, advance(h))
+            dq = advance(h)
+            composer.accept(dq, h)
+            q = pin.integrate(model, q, dq)
             state.update(q)
             steps += 1
             elapsed += h
@@ -491,6 +507,7 @@ def simulate(
     rec = _Recorder(composer, n_steps // every + 2, record_fields)
     state = composer.state
     state.update(q)
+    state.velocity[:] = 0.0  # the motion starts at rest (whether relaxed now or reused)
     # The step before the Go signal: the relaxed drift, taken by the same integrator (time frozen at
     # t0, as during relaxation) so that q_ddot at t0 is consistent with the steps that follow.
     n = 0
