@@ -3,8 +3,8 @@
 A config is read with ``yaml.safe_load`` only, merged with ``--set`` overrides, and validated by
 pydantic models with ``extra="forbid"``. Every problem becomes a :class:`~pmp_pin.errors.ConfigError`
 naming the file, the dotted key path, what is wrong and the bad value (and close names for unknown
-keys). Paths inside a config (``robot.urdf``, ``robot.srdf``, ``robot.package_dirs``) are relative to
-the config file. See ``docs/config.md`` for every key and its default.
+keys). Paths inside a config (``robot.urdf``, ``robot.srdf``, ``robot.package_dirs``,
+``robot.allow_mesh_paths``) are relative to the config file. See ``docs/config.md`` for every key and its default.
 """
 
 from __future__ import annotations
@@ -64,6 +64,7 @@ class RobotSpec(_Spec):
     srdf: str | None = None
     reference_posture: str | None = None
     package_dirs: list[str] = []
+    allow_mesh_paths: list[str] = []
     end_effector: str
     floating_base: bool | None = None
     locked_joints: list[str] = []
@@ -340,15 +341,16 @@ class Config:
         """The config's data with every default filled in and file paths made absolute.
 
         This is what a run folder's ``config.yaml`` holds: loading it from anywhere reproduces the
-        run (``robot.urdf``, ``robot.srdf`` and ``robot.package_dirs`` no longer depend on the
-        original file's folder).
+        run (``robot.urdf``, ``robot.srdf``, ``robot.package_dirs`` and ``robot.allow_mesh_paths``
+        no longer depend on the original file's folder).
         """
         data = self.spec.model_dump(mode="json", exclude_none=False)
         robot = data["robot"]
         for key in ("urdf", "srdf"):
             if robot.get(key):
                 robot[key] = str(self.resolve(robot[key]))
-        robot["package_dirs"] = [str(self.resolve(d)) for d in robot.get("package_dirs", [])]
+        for key in ("package_dirs", "allow_mesh_paths"):
+            robot[key] = [str(self.resolve(d)) for d in robot.get(key, [])]
         if self.spec.variants:
             data["variants"] = copy.deepcopy(self.raw["variants"])
         return data

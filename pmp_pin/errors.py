@@ -42,6 +42,10 @@ class ModelError(PmpError):
     """A robot model cannot be loaded or used: missing file, bad URDF, unknown frame or joint."""
 
 
+class MeshPathError(ModelError):
+    """A URDF's mesh may not be read: outside the URDF's package tree, missing, or not a mesh."""
+
+
 class TaskError(PmpError):
     """A task cannot start: start posture outside the support or beyond joint limits."""
 

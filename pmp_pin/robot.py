@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import ModelError, suggestion
+from .mesh_paths import MeshRoots, MeshTable, check_meshes
 
 AXES = {"x": 0, "y": 1, "z": 2}
 """World axis letters and their indices."""
@@ -61,6 +62,9 @@ class ModelSource:
         full_model: The model before locking joints.
         q_full: The configuration of ``full_model`` at which joints were locked.
         locked_ids: Ids (in ``full_model``) of the locked joints.
+        meshes: The URDF's meshes, resolved and checked (:mod:`pmp_pin.mesh_paths`); geometry is
+            built from its rewritten URDF only. None: checked when geometry is first built, with
+            no extra allowed folder.
     """
 
     urdf: Path | None
@@ -69,6 +73,7 @@ class ModelSource:
     full_model: pin.Model
     q_full: np.ndarray
     locked_ids: tuple[int, ...] = ()
+    meshes: MeshTable | None = None
 
 
 @dataclass
@@ -176,6 +181,7 @@ class Robot:
         *,
         floating_base: bool = False,
         package_dirs: Iterable[str | os.PathLike] = (),
+        allow_mesh_paths: Iterable[str | os.PathLike] = (),
         srdf: str | os.PathLike | None = None,
         reference_posture: str | None = None,
         posture: Mapping[str, float] | None = None,
@@ -191,6 +197,8 @@ class Robot:
             floating_base: Add a free-flyer root joint (a humanoid standing on its feet).
             package_dirs: Extra directories for ``package://`` URIs; the URDF's folder, its
                 parents and example-robot-data's model folder are always searched.
+            allow_mesh_paths: Folders (or files) outside the URDF's package tree and
+                ``package_dirs`` that its meshes may be read from (see :mod:`pmp_pin.mesh_paths`).
             srdf: Optional SRDF file with reference postures.
             reference_posture: Name of the SRDF posture to start from (default ``half_sitting``
                 when the SRDF has it, else the neutral posture).
@@ -204,11 +212,15 @@ class Robot:
 
         Raises:
             ModelError: if the file is missing or malformed, or a name is unknown.
+            MeshPathError: for a mesh that is missing, unreadable, not a mesh, or outside the
+                URDF's package tree, ``package_dirs`` and ``allow_mesh_paths``.
         """
         from .urdf_checks import check_urdf
 
         path = Path(urdf).expanduser().resolve()
-        check_urdf(path)
+        root = check_urdf(path)
+        roots = MeshRoots.for_urdf(path, package_dirs, allow_mesh_paths)
+        meshes = check_meshes(root, roots)
         try:
             if floating_base:
                 model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
@@ -216,9 +228,9 @@ class Robot:
                 model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as exc:
             raise ModelError(f"{path}: cannot parse URDF: {_first_line(exc)}") from exc
-        dirs = _package_dirs(path, package_dirs)
+        dirs = tuple(str(d) for d in roots.search_dirs)
         q_ref = _reference_posture(model, srdf, reference_posture)
-        source = ModelSource(path, dirs, floating_base, model, q_ref)
+        source = ModelSource(path, dirs, floating_base, model, q_ref, meshes=meshes)
         return cls.from_model(
             model,
             end_effector,
@@ -241,6 +253,7 @@ class Robot:
         posture: Mapping[str, float] | None = None,
         locked_joints: Iterable[str] = (),
         task_axes: str | Sequence[str] = "xyz",
+        allow_mesh_paths: Iterable[str | os.PathLike] = (),
     ) -> Robot:
         """Load an example-robot-data model by name (``talos``, ``g1``, ``icub``, ...).
 
@@ -252,6 +265,8 @@ class Robot:
             posture: Start posture overrides per joint name [deg].
             locked_joints: Joints removed from the model, fixed at the start posture.
             task_axes: World axes of the end-effector task.
+            allow_mesh_paths: Extra folders its meshes may be read from (its own meshes, in the
+                installed example-robot-data tree, need none).
 
         Returns:
             The robot.
@@ -279,6 +294,7 @@ class Robot:
             end_effector,
             floating_base=free,
             package_dirs=[os.path.join(model_path, "..", "..")],
+            allow_mesh_paths=allow_mesh_paths,
             srdf=srdf,
             reference_posture=posture_name,
             posture=posture,
@@ -420,10 +436,10 @@ class Robot:
             cache[kind] = None
             return None
         gtype = pin.GeometryType.VISUAL if kind == "visual" else pin.GeometryType.COLLISION
-        try:
-            geom = pin.buildGeomFromUrdf(
-                src.full_model, str(src.urdf), gtype, package_dirs=list(src.package_dirs)
-            )
+        meshes = self.mesh_table()
+        assert meshes is not None  # a source with a URDF has one
+        try:  # Pinocchio reads the rewritten URDF: only meshes the resolver checked
+            geom = pin.buildGeomFromUrdfString(src.full_model, meshes.xml, gtype)
         except (RuntimeError, ValueError, OSError) as exc:
             raise ModelError(
                 f"{src.urdf}: cannot load {kind} geometry: {_first_line(exc)}"
@@ -432,6 +448,22 @@ class Robot:
             _, geom = pin.buildReducedModel(src.full_model, geom, list(src.locked_ids), src.q_full)
         cache[kind] = geom
         return geom
+
+    def mesh_table(self) -> MeshTable | None:
+        """The URDF's resolved and checked meshes (None for a model built in code).
+
+        Raises:
+            MeshPathError: when a source without a table names a mesh that may not be read.
+        """
+        src = self.source
+        if src is None or src.urdf is None:
+            return None
+        if src.meshes is None:
+            from .urdf_checks import check_urdf
+
+            table = check_meshes(check_urdf(src.urdf), MeshRoots.for_urdf(src.urdf))
+            self.source = src = replace(src, meshes=table)
+        return src.meshes
 
     def describe(self) -> str:
         """One-line summary: name, base, dofs, end-effector."""
@@ -584,19 +616,6 @@ def _reference_posture(
             + ("" if available else " (the SRDF has none)")
         )
     return pin.normalize(model, model.referenceConfigurations[wanted].copy())
-
-
-def _package_dirs(urdf: Path, extra: Iterable[str | os.PathLike]) -> tuple[str, ...]:
-    dirs = [str(Path(d).expanduser().resolve()) for d in extra]
-    dirs += [str(p) for p in list(urdf.parents)[:4]]
-    dirs += [p for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
-    try:
-        from example_robot_data.utils import getModelPath
-
-        dirs.append(str(Path(getModelPath("")).parent.parent))
-    except (ImportError, OSError):  # pragma: no cover - example-robot-data is a dependency
-        pass
-    return tuple(dict.fromkeys(dirs))
 
 
 def _first_line(exc: BaseException) -> str:

@@ -15,7 +15,7 @@ import numpy as np
 from .compliance import compliance_vector
 from .composer import Composer
 from .config import Config, RunSpec
-from .errors import ConfigError, PmpError, suggestion
+from .errors import ConfigError, MeshPathError, PmpError, suggestion
 from .fields import ComField, FocalField, FootAnchorField, RomField
 from .fields.base import Field
 from .integrator import Integrator
@@ -95,10 +95,21 @@ def _context(config: Config, key: str):
 def load_robot(config: Config) -> Robot:
     """Load the config's robot (without load), errors naming ``robot.*`` keys."""
     spec = config.spec.robot
+    allowed = []
+    for i, entry in enumerate(spec.allow_mesh_paths):
+        path = config.resolve(entry)
+        if not path.exists():
+            raise ConfigError(
+                f"allowed mesh path not found: {path}",
+                key=f"robot.allow_mesh_paths[{i}]",
+                file=config.file_label,
+            )
+        allowed.append(path)
     common = dict(
         posture=dict(spec.posture),
         locked_joints=list(spec.locked_joints),
         task_axes=list(spec.task_axes),
+        allow_mesh_paths=allowed,
     )
     with _context(config, "robot"):
         try:
@@ -120,6 +131,10 @@ def load_robot(config: Config) -> Robot:
                     reference_posture=spec.reference_posture,
                     **common,
                 )
+        except MeshPathError as exc:  # the message holds user filenames: no key guessing from it
+            raise exc.at(
+                key="robot.urdf" if spec.urdf is not None else "robot.example_robot_data"
+            ) from None
         except PmpError as exc:
             raise exc.at(key=_robot_key(exc.message, spec)) from None
     return robot

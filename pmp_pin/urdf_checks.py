@@ -43,11 +43,14 @@ def _float(path: Path, where: str, text: str | None) -> float:
         raise ModelError(f"{path}: {where}: not a number: {text!r}") from None
 
 
-def check_urdf(path: Path) -> None:
+def check_urdf(path: Path):
     """Validate a URDF file.
 
     Args:
         path: Path of the URDF file.
+
+    Returns:
+        The parsed ``<robot>`` element (lxml), for the mesh checks of :mod:`pmp_pin.mesh_paths`.
 
     Raises:
         ModelError: naming the file and the offending link or joint.
@@ -115,6 +118,7 @@ def check_urdf(path: Path) -> None:
     cyclic = [name for name in links if name not in seen]
     if cyclic:
         raise ModelError(f"{path}: link {cyclic[0]!r} is on a kinematic cycle")
+    return root
 
 
 def _check_inertial(path: Path, link: str, inertial) -> None:

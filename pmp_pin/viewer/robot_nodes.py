@@ -6,12 +6,17 @@ into a position and a quaternion: a mirrored mesh (a ``-1`` in ``meshScale``, Ta
 is not a rotation and comes out mangled. Here the transform (and each animation key) is the
 *unscaled* pose ``oMg`` and the scale is a separate ``scale`` property of the node, which the
 animation never touches; the node's world matrix is then exactly ``oMg * diag(meshScale)``.
+
+meshcat embeds a mesh file verbatim (and a COLLADA file's textures): only files that
+:mod:`pmp_pin.mesh_paths` resolved and checked for this robot are loaded; any other file is an error,
+never silently dropped.
 """
 
 from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
+from pathlib import PurePath
 
 import numpy as np
 import pinocchio as pin
@@ -46,7 +51,8 @@ class RobotNodes:
         """Load ``robot``'s visuals into ``vis`` (a visualizer recording into ``window``).
 
         Raises:
-            ViewerError: when no geometry at all could be loaded.
+            ViewerError: when no geometry at all could be loaded, or a geometry names a mesh file
+                the mesh resolver did not check.
         """
         import_meshcat()
         from pinocchio.visualize import MeshcatVisualizer
@@ -56,6 +62,7 @@ class RobotNodes:
         if geometry is None or geometry.ngeoms == 0:
             geometry = skeleton_geometry(robot.model, robot.ee_frame_id)
             notes.append(f"robot {robot.name!r} has no visual geometry: drawn as a stick figure")
+        check_mesh_files(robot, geometry)
         viz = MeshcatVisualizer(robot.model, None, geometry)
         first = len(window.entries)
         with warnings.catch_warnings(record=True) as caught:
@@ -130,6 +137,27 @@ class RobotNodes:
             local = self.local_corners(i)
             out[i] = np.einsum("fij,kj->fki", poses[:, :3, :3], local) + poses[:, None, :3, 3]
         return out
+
+
+def check_mesh_files(robot: Robot, geometry: pin.GeometryModel) -> None:
+    """Refuse a geometry whose mesh file the robot's mesh resolver did not approve.
+
+    Pinocchio's primitives have a ``meshPath`` without a suffix (``BOX``) or an empty one; every
+    other ``meshPath`` is a file meshcat would read and embed.
+
+    Raises:
+        ViewerError: naming the geometry and the file.
+    """
+    table = robot.mesh_table()
+    for obj in geometry.geometryObjects:
+        path = obj.meshPath
+        if not path or not PurePath(path).suffix:
+            continue
+        if table is None or not table.approves(path):
+            raise ViewerError(
+                f"geometry {obj.name!r} of {robot.name!r} names the mesh file {path}, which "
+                "pmp_pin's mesh resolver did not check: not embedding it"
+            )
 
 
 def continuous_quaternions(rotations: np.ndarray) -> np.ndarray:
