@@ -131,6 +131,7 @@ RUN_TOO = [
     "46_urdf_cycle",
     "52_start_outside_support",
     "54_adaptation_unknown_group_joint",
+    "91_mesh_parent_escape",
 ]
 
 

@@ -94,11 +94,9 @@ def files_holding(folder: Path, text: str) -> list[Path]:
         if not path.is_file() or path.is_symlink():
             continue
         data = path.read_bytes()
-        if text.encode() in data:
+        commands = page_commands(data.decode())[1] if b'id="pmp-commands"' in data else []
+        if text.encode() in data or any(text.encode() in c for c in commands):
             found.append(path)
-        elif path.suffix == ".html" and b"pmp-commands" in data:
-            if any(text.encode() in c for c in page_commands(data.decode())[1]):
-                found.append(path)
     return found
 
 
@@ -267,7 +265,8 @@ def test_a_mesh_must_be_a_regular_readable_file_in_its_format(tree, capsys, monk
     monkeypatch.setattr(mesh_paths, "MAX_MESH_BYTES", 16)
     config = write_case(tree, "meshes/ok.obj")
     assert main(["validate", str(config)]) == 2
-    assert f"has {len(OBJ)} bytes, more than the 16 bytes a mesh file may have" in error_line(capsys)
+    line = error_line(capsys)
+    assert f"has {len(OBJ)} bytes, more than the 16 bytes a mesh file may have" in line
 
 
 def test_an_obj_material_library_outside_the_tree_is_refused(tree, capsys):
