@@ -9,6 +9,8 @@ reported with the link or joint it concerns.
 Real URDFs bend two textbook rules, and we accept them: massless links with a zero inertia (frames
 for sensors and tools, e.g. in Talos and iCub) and point masses (zero inertia, positive mass). A link
 with a non-positive mass and a non-zero inertia, or an inertia with a negative eigenvalue, is refused.
+
+The meshes the URDF names are checked next, by :mod:`pmp_pin.mesh_paths`, from the tree parsed here.
 """
 
 from __future__ import annotations

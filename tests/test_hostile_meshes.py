@@ -356,3 +356,13 @@ def test_example_robot_data_meshes_are_all_resolved_in_the_installed_tree(talos)
         files = [o.meshPath for o in talos.geometry(kind).geometryObjects if "." in o.meshPath]
         assert len(files) > 40  # the others are primitives (meshPath 'CYLINDER')
         assert all(table.approves(f) for f in files)
+
+
+def test_docs_state_the_limits_the_code_applies():
+    docs = " ".join(
+        (Path(__file__).resolve().parents[1] / "docs" / "config.md").read_text().split()
+    )
+    assert f"at most {mesh_paths.MAX_MESH_BYTES // 2**20} MiB" in docs
+    suffixes = ", ".join(f"`{s}`" for s in mesh_paths.MESH_SUFFIXES[:-1])
+    assert f"{suffixes} or `{mesh_paths.MESH_SUFFIXES[-1]}`" in docs
+    assert "| `allow_mesh_paths` |" in docs
