@@ -27,7 +27,8 @@ A mesh must also be a regular file with a mesh suffix (:data:`MESH_SUFFIXES`), a
 :data:`MAX_MESH_BYTES`, readable, and look like its format (an STL is ``solid`` text or a binary STL of
 its size, a COLLADA file has a ``<COLLADA`` root, ...). The files a mesh pulls in are confined the
 same way: an OBJ's ``mtllib`` (assimp opens it) and a COLLADA file's ``library_images`` textures
-(meshcat embeds them in the page as data URLs); a texture must exist and be an image.
+(meshcat embeds them in the page as data URLs); a texture must exist and be an image. So are the
+URDF's material ``<texture filename>`` (Pinocchio keeps them as ``meshTexturePath``).
 
 Nothing is stripped: a URDF with one mesh that breaks a rule is refused as a whole
 (:class:`~pmp_pin.errors.MeshPathError`, naming the URDF, the link, the mesh filename and why).
@@ -208,6 +209,20 @@ def check_meshes(urdf_root, roots: MeshRoots) -> MeshTable:
                         raise MeshPathError(f"{where}: {exc.message}") from None
                     mesh.set("filename", str(path))
                     meshes.append(MeshFile(name, kind, filename, path))
+    for texture in root.iter("texture"):  # Pinocchio keeps them as meshTexturePath
+        filename = texture.get("filename")
+        if filename:
+            try:
+                path = _locate(filename, roots)
+                _check_texture(path)
+            except MeshPathError as exc:
+                link = next(texture.iterancestors("link"), None)
+                at = "" if link is None else f"link {link.get('name')!r}: "
+                raise MeshPathError(
+                    f"{roots.urdf}: {at}material texture {filename!r}: {exc.message}"
+                ) from None
+            texture.set("filename", str(path))
+            files.add(str(path))
     xml = etree.tostring(root, encoding="unicode")
     return MeshTable(roots.urdf, tuple(meshes), frozenset(files), xml)
 
@@ -225,6 +240,20 @@ def resolve_mesh(filename: str, roots: MeshRoots) -> Path:
     Raises:
         MeshPathError: saying why the file may not be read (the message names no URDF or link).
     """
+    path = _locate(filename, roots)
+    suffix = path.suffix.lower()
+    if suffix not in MESH_SUFFIXES:
+        formats = ", ".join(s[1:] for s in MESH_SUFFIXES)
+        raise MeshPathError(f"{path}: {suffix or 'no suffix'!r} is not a mesh format ({formats})")
+    _check_regular_file(path, "mesh")
+    problem = _format_problem(path, suffix)
+    if problem:
+        raise MeshPathError(f"{path}: {problem}")
+    return path
+
+
+def _locate(filename: str, roots: MeshRoots) -> Path:
+    """The path a URDF filename names, symlinks resolved, inside the roots (not opened)."""
     scheme = _SCHEME.match(filename)
     if scheme and scheme.group(1) == "package":
         candidate = _find_in_packages(filename[len("package://") :], roots)
@@ -238,14 +267,6 @@ def resolve_mesh(filename: str, roots: MeshRoots) -> Path:
         candidate = roots.urdf.parent / filename
     path = Path(os.path.realpath(candidate))
     _check_confined(path, roots, "")
-    suffix = path.suffix.lower()
-    if suffix not in MESH_SUFFIXES:
-        formats = ", ".join(s[1:] for s in MESH_SUFFIXES)
-        raise MeshPathError(f"{path}: {suffix or 'no suffix'!r} is not a mesh format ({formats})")
-    _check_regular_file(path, "mesh")
-    problem = _format_problem(path, suffix)
-    if problem:
-        raise MeshPathError(f"{path}: {problem}")
     return path
 
 
@@ -333,11 +354,15 @@ def _pulled_in(path: Path, roots: MeshRoots) -> list[Path]:
         real = Path(os.path.realpath(ref))
         _check_confined(real, roots, f"its {kind} ")
         if kind == "texture":
-            if real.suffix.lower() not in TEXTURE_SUFFIXES:
-                raise MeshPathError(f"its texture {real} is not an image")
-            _check_regular_file(real, "its texture")
+            _check_texture(real, "its texture")
         out.append(real)
     return out
+
+
+def _check_texture(path: Path, what: str = "texture") -> None:
+    if path.suffix.lower() not in TEXTURE_SUFFIXES:
+        raise MeshPathError(f"{what} {path} is not an image")
+    _check_regular_file(path, what)
 
 
 def _sniff(data: bytes, suffix: str) -> str | None:
@@ -367,7 +392,7 @@ def _references(path: Path, data: bytes, suffix: str) -> tuple[tuple[str, Path],
         refs = []
         for match in _MTLLIB.finditer(data):
             line = match.group(1).decode("utf-8", "replace")
-            for name in {line, *line.split()}:
+            for name in dict.fromkeys([line, *line.split()]):
                 refs.append(("material", folder / name))
         return tuple(refs)
     if suffix == ".dae" and b"library_images" in data:

@@ -321,6 +321,25 @@ def test_a_collada_texture_is_confined_like_its_mesh(tree, capsys):
     assert any(base64.b64encode(SECRET.encode()) in c for c in commands)
 
 
+def test_a_urdf_material_texture_is_confined_too(tree, capsys):
+    """Pinocchio keeps a material's texture filename (``meshTexturePath``): it gets checked paths."""
+    urdf = tree / "robot" / "urdf" / "robot.urdf"
+    config = write_case(tree, "meshes/ok.obj")
+    material = '<material name="skin"><texture filename="{}"/></material>'
+    text = urdf.read_text()
+    for filename in ("../../secret/photo.png", "/etc/passwd"):
+        urdf.write_text(text.replace("</geometry>", "</geometry>" + material.format(filename)))
+        assert main(["validate", str(config)]) == 2
+        line = error_line(capsys)
+        assert f"link '{LINK}': material texture {filename!r}: " in line and "is outside" in line
+    (tree / "robot" / "urdf" / "meshes" / "skin.png").write_bytes(b"png")
+    urdf.write_text(text.replace("</geometry>", "</geometry>" + material.format("meshes/skin.png")))
+    robot = pp.Robot.from_urdf(urdf, "hand")
+    assert robot.geometry("visual").geometryObjects[0].meshTexturePath == str(
+        tree / "robot" / "urdf" / "meshes" / "skin.png"
+    )
+
+
 # ---------------------------------------------------------------------- the exporter
 def test_the_exporter_embeds_only_files_the_resolver_checked(tree, tmp_path):
     write_case(tree, "meshes/ok.obj")
