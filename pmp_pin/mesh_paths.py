@@ -255,8 +255,12 @@ def resolve_mesh(filename: str, roots: MeshRoots) -> Path:
 def _locate(filename: str, roots: MeshRoots) -> Path:
     """The path a URDF filename names, symlinks resolved, inside the roots (not opened)."""
     scheme = _SCHEME.match(filename)
+    hint = ""
     if scheme and scheme.group(1) == "package":
         candidate = _find_in_packages(filename[len("package://") :], roots)
+        parent = roots.urdf.parent.parent
+        if filename[len("package://") :].lstrip("/").startswith(f"{parent.name}/"):
+            hint = f" (or a package.xml in {parent} makes it the URDF's package)"
     elif scheme and scheme.group(1) == "file":
         candidate = roots.urdf.parent / filename[len("file://") :]
     elif scheme:
@@ -266,7 +270,7 @@ def _locate(filename: str, roots: MeshRoots) -> Path:
     else:
         candidate = roots.urdf.parent / filename
     path = Path(os.path.realpath(candidate))
-    _check_confined(path, roots, "")
+    _check_confined(path, roots, "", hint)
     return path
 
 
@@ -288,13 +292,10 @@ def _find_in_packages(rest: str, roots: MeshRoots) -> Path:
     )
 
 
-def _check_confined(path: Path, roots: MeshRoots, what: str) -> None:
+def _check_confined(path: Path, roots: MeshRoots, what: str, hint: str = "") -> None:
+    """Refuse a resolved path outside the roots (``hint`` ends the message)."""
     if roots.allows(path):
         return
-    parent = roots.urdf.parent.parent
-    hint = ""
-    if path.is_relative_to(parent) and not (parent / "package.xml").is_file():
-        hint = f" (or a package.xml in {parent} makes that folder the URDF's package)"
     raise MeshPathError(
         f"{what}{path} is outside the URDF's package tree ({roots.urdf.parent}) and "
         f"robot.package_dirs; list its folder in robot.allow_mesh_paths to read it{hint}"

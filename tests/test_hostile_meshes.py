@@ -163,6 +163,16 @@ def test_the_python_api_refuses_before_pinocchio_builds_geometry(tree, monkeypat
     assert isinstance(info.value, pp.ModelError)
 
 
+def test_geometry_is_built_from_the_checked_copy_not_the_file_on_disk(tree):
+    """A URDF edited after loading cannot hand Pinocchio an unchecked mesh."""
+    write_case(tree, "meshes/ok.obj")
+    robot = pp.Robot.from_urdf(tree / "robot" / "urdf" / "robot.urdf", "hand")
+    write_case(tree, "../../secret/notes.obj")
+    for kind in ("visual", "collision"):
+        paths = {o.meshPath for o in robot.geometry(kind).geometryObjects}
+        assert paths <= {str(tree / "robot" / "urdf" / "meshes" / "ok.obj")}, kind
+
+
 # ---------------------------------------------------------------------- allowed, and embedded
 ALLOWED = ["parent_escape", "symlink_escape", "file_uri", "sibling_package", "package_escape"]
 
@@ -219,7 +229,8 @@ def test_a_ros_package_is_the_urdf_package_tree(tree, capsys):
     for filename in ("package://robot/meshes/link.obj", "../meshes/link.obj"):
         config = write_case(tree, filename)
         assert main(["validate", str(config)]) == 2
-        assert "(or a package.xml in " in error_line(capsys)
+        hint = f"(or a package.xml in {package} makes it the URDF's package)"
+        assert (hint in error_line(capsys)) == filename.startswith("package://robot/")
         (package / "package.xml").write_text("<package><name>robot</name></package>")
         assert main(["validate", str(config)]) == 0, capsys.readouterr().err
         (package / "package.xml").unlink()
