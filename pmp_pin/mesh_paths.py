@@ -40,7 +40,7 @@ import os
 import re
 import stat
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import MeshPathError
@@ -75,6 +75,7 @@ class MeshRoots:
     urdf: Path
     search_dirs: tuple[Path, ...]
     roots: tuple[Path, ...]
+    _folders: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
     @classmethod
     def for_urdf(
@@ -118,7 +119,17 @@ class MeshRoots:
 
     def allows(self, path: Path) -> bool:
         """Whether a resolved path (symlinks resolved) lies inside one of the roots."""
-        return any(path == root or path.is_relative_to(root) for root in self.roots)
+        text = str(path)
+        return any(text == str(r) or text.startswith(os.path.join(r, "")) for r in self.roots)
+
+    def realpath(self, path: str | os.PathLike) -> Path:
+        """``os.path.realpath``, each folder resolved once per URDF (meshes share a few folders)."""
+        folder, name = os.path.split(os.fspath(path))  # no lexical '..' folding: symlinks first
+        if name in ("", ".", "..") or os.path.islink(path):
+            return Path(os.path.realpath(path))
+        if folder not in self._folders:
+            self._folders[folder] = os.path.realpath(folder)
+        return Path(self._folders[folder], name)
 
 
 @dataclass(frozen=True)
@@ -269,7 +280,7 @@ def _locate(filename: str, roots: MeshRoots) -> Path:
         )
     else:
         candidate = roots.urdf.parent / filename
-    path = Path(os.path.realpath(candidate))
+    path = roots.realpath(candidate)
     _check_confined(path, roots, "", hint)
     return path
 
@@ -352,7 +363,7 @@ def _pulled_in(path: Path, roots: MeshRoots) -> list[Path]:
     """Check the files a mesh makes coal or the viewer read (materials, textures)."""
     out = []
     for kind, ref in _file_facts(path, path.suffix.lower())[1]:
-        real = Path(os.path.realpath(ref))
+        real = roots.realpath(ref)
         _check_confined(real, roots, f"its {kind} ")
         if kind == "texture":
             _check_texture(real, "its texture")

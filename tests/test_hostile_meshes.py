@@ -54,14 +54,16 @@ def urdf_text(filename: str, kind: str = "visual") -> str:
 
 @pytest.fixture
 def tree(tmp_path):
-    """``robot/urdf/`` (the URDF's folder, with an inside mesh and an escaping symlink) and
-    ``secret/notes.obj`` (someone's notes) side by side."""
+    """``robot/urdf/`` (the URDF's folder, with an inside mesh and escaping symlinks: a file and
+    a folder) and ``secret/notes.obj`` (someone's notes) side by side."""
     (tmp_path / "secret").mkdir()
     (tmp_path / "secret" / "notes.obj").write_text(f"# {SECRET}\n{OBJ}")
     folder = tmp_path / "robot" / "urdf"
     (folder / "meshes").mkdir(parents=True)
     (folder / "meshes" / "ok.obj").write_text(OBJ)
     (folder / "escape.obj").symlink_to(Path("..", "..", "secret", "notes.obj"))
+    (tmp_path / "secret" / "sub").mkdir()
+    (folder / "meshes" / "portal").symlink_to(tmp_path / "secret" / "sub")
     return tmp_path
 
 
@@ -105,6 +107,8 @@ HOSTILE = {
     "absolute": ("/etc/passwd", "/etc/passwd is outside the URDF's package tree"),
     "parent_escape": ("../../secret/notes.obj", "secret/notes.obj is outside"),
     "symlink_escape": ("escape.obj", "secret/notes.obj is outside"),
+    # lexically meshes/notes.obj; the symlinked folder is resolved before '..'
+    "symlink_then_dotdot": ("meshes/portal/../notes.obj", "secret/notes.obj is outside"),
     "file_uri": ("file://{tree}/secret/notes.obj", "secret/notes.obj is outside"),
     "sibling_package": ("package://secret/notes.obj", "secret/notes.obj is outside"),
     "package_escape": ("package://urdf/../../secret/notes.obj", "secret/notes.obj is outside"),
@@ -174,7 +178,14 @@ def test_geometry_is_built_from_the_checked_copy_not_the_file_on_disk(tree):
 
 
 # ---------------------------------------------------------------------- allowed, and embedded
-ALLOWED = ["parent_escape", "symlink_escape", "file_uri", "sibling_package", "package_escape"]
+ALLOWED = [
+    "parent_escape",
+    "symlink_escape",
+    "symlink_then_dotdot",
+    "file_uri",
+    "sibling_package",
+    "package_escape",
+]
 
 
 @pytest.mark.parametrize("name", ALLOWED)
