@@ -171,6 +171,26 @@ class MeshTable:
         """Whether ``path`` is a file this table approved (after resolving symlinks)."""
         return os.path.realpath(path) in self.files
 
+    def load_error(self, kind: str, text: str) -> MeshPathError | None:
+        """The error of a mesh that coal (assimp) could not load, from its exception text.
+
+        Coal's text starts with its own source file and function; the reason is on the lines
+        after ``message:``. Returns None when the text names none of this URDF's meshes.
+        """
+        mesh = next((m for m in self.meshes if m.kind == kind and str(m.path) in text), None)
+        if mesh is None:
+            return None
+        reason = text.split("message:", 1)[-1]
+        lines = [
+            line.strip()
+            for line in reason.splitlines()
+            if line.strip() and not line.strip().startswith(("Hint:", "Could not load resource"))
+        ]
+        return MeshPathError(
+            f"{self.urdf}: link {mesh.link!r}: {kind} mesh {mesh.filename!r}: coal (assimp) cannot "
+            f"load {mesh.path}: {'; '.join(lines) or 'no reason given'}"
+        )
+
 
 def example_robot_data_share() -> Path | None:
     """example-robot-data's ``share`` folder (holding ``example-robot-data/robots``), or None."""

@@ -427,6 +427,10 @@ class Robot:
 
         Returns:
             The geometry model, or None when the robot was not loaded from a URDF.
+
+        Raises:
+            MeshPathError: when coal (assimp) cannot read a mesh, naming the link and the mesh.
+            ModelError: when Pinocchio cannot build the geometry for another reason.
         """
         cache = self.__dict__.setdefault("_geometry", {})
         if kind in cache:
@@ -441,7 +445,7 @@ class Robot:
         try:  # Pinocchio reads the rewritten URDF: only meshes the resolver checked
             geom = pin.buildGeomFromUrdfString(src.full_model, meshes.xml, gtype)
         except (RuntimeError, ValueError, OSError) as exc:
-            raise ModelError(
+            raise meshes.load_error(kind, str(exc)) or ModelError(
                 f"{src.urdf}: cannot load {kind} geometry: {_first_line(exc)}"
             ) from exc
         if src.locked_ids:

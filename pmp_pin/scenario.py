@@ -77,14 +77,24 @@ class Scenario:
         return next(f for f in self.composer.fields if isinstance(f, FocalField))
 
 
+def robot_source_key(config: Config) -> str:
+    """The key of the robot's model: ``robot.urdf`` or ``robot.example_robot_data``."""
+    return "robot.urdf" if config.spec.robot.urdf is not None else "robot.example_robot_data"
+
+
 def _context(config: Config, key: str):
-    """Attach the config file and a key to engine errors raised in a block."""
+    """Attach the config file and a key to engine errors raised in a block.
+
+    A mesh error (geometry is built on first use, e.g. by the sole outlines) is the model's.
+    """
 
     class _Ctx:
         def __enter__(self):
             return self
 
         def __exit__(self, kind, exc, tb):
+            if isinstance(exc, MeshPathError):
+                exc.at(key=robot_source_key(config))
             if isinstance(exc, PmpError):
                 exc.at(key=key, file=config.file_label)
             return False
@@ -132,9 +142,7 @@ def load_robot(config: Config) -> Robot:
                     **common,
                 )
         except MeshPathError as exc:  # the message holds user filenames: no key guessing from it
-            raise exc.at(
-                key="robot.urdf" if spec.urdf is not None else "robot.example_robot_data"
-            ) from None
+            raise exc.at(key=robot_source_key(config)) from None
         except PmpError as exc:
             raise exc.at(key=_robot_key(exc.message, spec)) from None
     return robot

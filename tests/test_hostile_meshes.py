@@ -362,6 +362,20 @@ def test_a_urdf_material_texture_is_confined_too(tree, capsys):
     )
 
 
+def test_a_mesh_coal_cannot_parse_names_link_mesh_and_key(tree, capsys):
+    """Content checks are cheap sniffs: assimp's own failure (when geometry is built) is just as
+    clear, with the reason in full rather than coal's first line (its source file)."""
+    (tree / "robot" / "urdf" / "meshes" / "words.obj").write_text("hello\nnot a mesh\n")
+    config = write_case(tree, "meshes/words.obj")
+    out = tree / "out"
+    assert main(["run", str(config), "--out", str(out), "--quiet", "--no-plots"]) == 2
+    line = error_line(capsys)
+    assert line.startswith(f"pmp-pin: error: {config}: robot.urdf: "), line
+    assert "link 'base': visual mesh 'meshes/words.obj': coal (assimp) cannot load " in line
+    assert line.endswith("No meshes found in file " + str(tree / "robot/urdf/meshes/words.obj"))
+    assert not out.exists()
+
+
 # ---------------------------------------------------------------------- the exporter
 def test_the_exporter_embeds_only_files_the_resolver_checked(tree, tmp_path):
     write_case(tree, "meshes/ok.obj")

@@ -11,16 +11,20 @@ import html
 import time
 import zipfile
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from ..errors import MeshPathError
 from ..robot import Robot
 from .data import SceneData
 from .errors import RunDirError, ViewerError
 from .frames import DEFAULT_FPS
 from .page import render_page, write_text_atomic
 from .scene import build_scene
+
+if TYPE_CHECKING:
+    from ..config import Config
 
 PAGE_NAME = "scene.html"
 
@@ -112,7 +116,12 @@ def export_scene(result, path: str | Path, **options) -> Path:
     data = SceneData.from_trajectory(
         result.trajectory, robot.task_axes, result.scenario.support, name=result.name
     )
-    return export(robot, data, path, **options).path
+    try:
+        return export(robot, data, path, **options).path
+    except MeshPathError as exc:  # a mesh coal cannot load: the config's model is at fault
+        from ..scenario import robot_source_key
+
+        raise exc.at(key=robot_source_key(result.config), file=result.config.file_label) from None
 
 
 def export_run_dir(run_dir: str | Path, out: str | Path | None = None, **options) -> Path:
@@ -156,13 +165,21 @@ def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
         raise RunDirError(
             "no trajectory.npz: not a run folder written by pmp-pin run", file=str(run_dir)
         )
-    robot, name = _run_robot(run_dir, robots)
-    data = _run_data(run_dir / "trajectory.npz", name)
-    return export(robot, data, out, **options).path
+    robot, config = _run_robot(run_dir, robots)
+    data = _run_data(run_dir / "trajectory.npz", config.name)
+    try:
+        return export(robot, data, out, **options).path
+    except MeshPathError as exc:
+        from ..scenario import robot_source_key
+
+        raise exc.at(key=robot_source_key(config), file=config.file_label) from None
 
 
-def _run_robot(run_dir: Path, robots: dict) -> tuple[Robot, str]:
-    """The robot of a run folder's config, reusing one already loaded for the same ``robot:``."""
+def _run_robot(run_dir: Path, robots: dict) -> tuple[Robot, Config]:
+    """The robot of a run folder's config, and the config.
+
+    A robot already loaded for the same ``robot:`` section is reused.
+    """
     from ..config import load_config
     from ..scenario import load_robot
 
@@ -178,7 +195,7 @@ def _run_robot(run_dir: Path, robots: dict) -> tuple[Robot, str]:
     key = config.spec.robot.model_dump_json()
     if key not in robots:
         robots[key] = load_robot(config)
-    return robots[key].with_load(config.spec.task.load), config.name
+    return robots[key].with_load(config.spec.task.load), config
 
 
 def _run_data(npz_path: Path, name: str) -> SceneData:
