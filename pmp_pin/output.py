@@ -121,7 +121,7 @@ def _write_single(result: RunResult, folder: Path, *, html: bool, plots: bool) -
         except ImportError:  # pragma: no cover - meshcat is in the viz extra
             notes.append("scene.html skipped: meshcat is not installed (pip install pmp-pin[viz])")
         else:
-            export_scene(result, folder / "scene.html")
+            export_scene(result, folder / "scene.html", notes=notes)
     return notes
 
 

@@ -401,6 +401,28 @@ def test_the_exporter_embeds_only_files_the_resolver_checked(tree, tmp_path):
     assert not page.exists()
 
 
+def test_a_geometry_meshcat_cannot_convert_is_a_note_in_notes_txt(tree, capsys, monkeypatch):
+    """The one fallback: a checked mesh meshcat fails on is left out of the page, said in the
+    page and in NOTES.txt (the robot's other geometries are drawn)."""
+    from pmp_pin.viewer.recorder import import_meshcat
+
+    def fails(cls, path):
+        raise ValueError(f"simulated failure on {Path(path).name}")
+
+    monkeypatch.setattr(import_meshcat().geometry.ObjMeshGeometry, "from_file", classmethod(fails))
+    config = write_case(tree, "meshes/ok.obj")
+    urdf = tree / "robot" / "urdf" / "robot.urdf"
+    box = '<visual><geometry><box size="0.05 0.05 0.4"/></geometry></visual></link>'
+    urdf.write_text(urdf_text("meshes/ok.obj").replace("</link>", box, 2))
+    out = tree / "out"
+    assert main(["run", str(config), "--out", str(out), "--quiet", "--no-plots"]) == 0
+    notes = (out / "NOTES.txt").read_text()
+    assert "scene.html: Error while loading geometry object: base_0 " in notes
+    assert "simulated failure on ok.obj" in notes
+    info = page_commands((out / "scene.html").read_text())[0]
+    assert any("simulated failure on ok.obj" in n for n in info["notes"])
+
+
 def test_example_robot_data_meshes_are_all_resolved_in_the_installed_tree(talos):
     table = talos.mesh_table()
     share = mesh_paths.example_robot_data_share() / "example-robot-data"

@@ -38,6 +38,8 @@ class ExportReport(NamedTuple):
         seconds: Wall time of the export [s].
         frames: Animation frames.
         commands: meshcat commands in the page.
+        notes: What the page shows differently from the model (a geometry meshcat could not
+            load, a stick figure for a robot without visuals); the page lists them too.
     """
 
     path: Path
@@ -45,6 +47,7 @@ class ExportReport(NamedTuple):
     seconds: float
     frames: int
     commands: int
+    notes: tuple[str, ...] = ()
 
 
 def export(
@@ -83,10 +86,11 @@ def export(
         seconds=time.perf_counter() - start,
         frames=int(scene.info["frames"]),
         commands=len(scene.commands),
+        notes=tuple(scene.info.get("notes", ())),
     )
 
 
-def export_scene(result, path: str | Path, **options) -> Path:
+def export_scene(result, path: str | Path, *, notes: list[str] | None = None, **options) -> Path:
     """Write the page of a run (``pmp-pin run`` writes ``<run>/scene.html`` with it).
 
     Args:
@@ -94,6 +98,8 @@ def export_scene(result, path: str | Path, **options) -> Path:
             goes to ``<path's folder>/<variant>/<path's name>`` and ``path`` becomes an index
             linking to them.
         path: The HTML file to write.
+        notes: When given, each page's notes (:attr:`ExportReport.notes`) are appended to it as
+            ``scene.html: <note>`` (``pmp-pin run`` writes them to ``NOTES.txt``).
         **options: ``fps``, ``loop``, ``compress`` of :func:`export`.
 
     Returns:
@@ -105,7 +111,7 @@ def export_scene(result, path: str | Path, **options) -> Path:
     path = Path(path)
     if result.variants:
         pages = {
-            name: export_scene(sub, path.parent / name / path.name, **options)
+            name: export_scene(sub, path.parent / name / path.name, notes=notes, **options)
             for name, sub in result.variants.items()
         }
         write_text_atomic(path, index_page(result.name, pages, path.parent))
@@ -117,11 +123,14 @@ def export_scene(result, path: str | Path, **options) -> Path:
         result.trajectory, robot.task_axes, result.scenario.support, name=result.name
     )
     try:
-        return export(robot, data, path, **options).path
+        report = export(robot, data, path, **options)
     except MeshPathError as exc:  # a mesh coal cannot load: the config's model is at fault
         from ..scenario import robot_source_key
 
         raise exc.at(key=robot_source_key(result.config), file=result.config.file_label) from None
+    if notes is not None:
+        notes += [f"{path.name}: {note}" for note in report.notes]
+    return report.path
 
 
 def export_run_dir(run_dir: str | Path, out: str | Path | None = None, **options) -> Path:

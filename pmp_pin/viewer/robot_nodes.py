@@ -69,8 +69,8 @@ class RobotNodes:
             warnings.simplefilter("always")
             viz.initViewer(viewer=vis)
             viz.loadViewerModel(rootNodeName=ROOT_NODE)
-        notes += [
-            str(w.message).splitlines()[0] for w in caught if w.category is not DeprecationWarning
+        notes += [  # the whole warning: Pinocchio puts the reason on the lines after the first
+            " ".join(str(w.message).split()) for w in caught if w.category is not DeprecationWarning
         ]
         loaded = {path for kind, path in window.entries[first:] if kind == "set_object"}
         paths = {}
