@@ -15,7 +15,7 @@ import numpy as np
 from .compliance import compliance_vector
 from .composer import Composer
 from .config import Config, RunSpec
-from .errors import ConfigError, PmpError, suggestion
+from .errors import ConfigError, MeshPathError, PmpError, suggestion
 from .fields import ComField, FocalField, FootAnchorField, RomField
 from .fields.base import Field
 from .integrator import Integrator
@@ -77,14 +77,24 @@ class Scenario:
         return next(f for f in self.composer.fields if isinstance(f, FocalField))
 
 
+def robot_source_key(config: Config) -> str:
+    """The key of the robot's model: ``robot.urdf`` or ``robot.example_robot_data``."""
+    return "robot.urdf" if config.spec.robot.urdf is not None else "robot.example_robot_data"
+
+
 def _context(config: Config, key: str):
-    """Attach the config file and a key to engine errors raised in a block."""
+    """Attach the config file and a key to engine errors raised in a block.
+
+    A mesh error (geometry is built on first use, e.g. by the sole outlines) is the model's.
+    """
 
     class _Ctx:
         def __enter__(self):
             return self
 
         def __exit__(self, kind, exc, tb):
+            if isinstance(exc, MeshPathError):
+                exc.at(key=robot_source_key(config))
             if isinstance(exc, PmpError):
                 exc.at(key=key, file=config.file_label)
             return False
@@ -95,10 +105,21 @@ def _context(config: Config, key: str):
 def load_robot(config: Config) -> Robot:
     """Load the config's robot (without load), errors naming ``robot.*`` keys."""
     spec = config.spec.robot
+    allowed = []
+    for i, entry in enumerate(spec.allow_mesh_paths):
+        path = config.resolve(entry)
+        if not path.exists():
+            raise ConfigError(
+                f"allowed mesh path not found: {path}",
+                key=f"robot.allow_mesh_paths[{i}]",
+                file=config.file_label,
+            )
+        allowed.append(path)
     common = dict(
         posture=dict(spec.posture),
         locked_joints=list(spec.locked_joints),
         task_axes=list(spec.task_axes),
+        allow_mesh_paths=allowed,
     )
     with _context(config, "robot"):
         try:
@@ -120,6 +141,8 @@ def load_robot(config: Config) -> Robot:
                     reference_posture=spec.reference_posture,
                     **common,
                 )
+        except MeshPathError as exc:  # the message holds user filenames: no key guessing from it
+            raise exc.at(key=robot_source_key(config)) from None
         except PmpError as exc:
             raise exc.at(key=_robot_key(exc.message, spec)) from None
     return robot

@@ -9,6 +9,8 @@ reported with the link or joint it concerns.
 Real URDFs bend two textbook rules, and we accept them: massless links with a zero inertia (frames
 for sensors and tools, e.g. in Talos and iCub) and point masses (zero inertia, positive mass). A link
 with a non-positive mass and a non-zero inertia, or an inertia with a negative eigenvalue, is refused.
+
+The meshes the URDF names are checked next, by :mod:`pmp_pin.mesh_paths`, from the tree parsed here.
 """
 
 from __future__ import annotations
@@ -43,11 +45,14 @@ def _float(path: Path, where: str, text: str | None) -> float:
         raise ModelError(f"{path}: {where}: not a number: {text!r}") from None
 
 
-def check_urdf(path: Path) -> None:
+def check_urdf(path: Path):
     """Validate a URDF file.
 
     Args:
         path: Path of the URDF file.
+
+    Returns:
+        The parsed ``<robot>`` element (lxml), for the mesh checks of :mod:`pmp_pin.mesh_paths`.
 
     Raises:
         ModelError: naming the file and the offending link or joint.
@@ -115,6 +120,7 @@ def check_urdf(path: Path) -> None:
     cyclic = [name for name in links if name not in seen]
     if cyclic:
         raise ModelError(f"{path}: link {cyclic[0]!r} is on a kinematic cycle")
+    return root
 
 
 def _check_inertial(path: Path, link: str, inertial) -> None:
