@@ -53,6 +53,14 @@ def support_columns(model: pin.Model, frame_id: int) -> np.ndarray:
     return np.array(sorted(cols), dtype=np.int64)
 
 
+def _live_matrix(array: np.ndarray, rows: int, cols: int) -> np.ndarray:
+    """``array`` (a view of Pinocchio's data) as a (rows, cols) view of the same memory."""
+    view = array.reshape(rows, cols)
+    if not np.shares_memory(view, array):  # pragma: no cover - reshape of a contiguous view
+        raise RuntimeError("Pinocchio's data array cannot be viewed as a matrix")
+    return view
+
+
 def _com_pass_fills_joint_jacobians(robot: Robot) -> bool:
     """Whether ``jacobianCenterOfMass(q)`` also leaves the joint Jacobians in ``data.J``.
 
@@ -93,10 +101,11 @@ class RobotState:
         self._jacobians: dict[int, np.ndarray] = {}
         self._frames: dict[int, FrameView] = {}
         self._groups: dict[tuple[int, ...], tuple] = {}
-        self.joint_jacobians = self.data.J
+        # eigenpy hands a (6, 1) or (3, 1) matrix over as a vector: reshape keeps the live view.
+        self.joint_jacobians = _live_matrix(self.data.J, 6, robot.nv)
         """Joint Jacobians in the world frame at the world origin, shape (6, nv), a live view."""
         self._com = self.data.com[0]
-        self._com_jacobian = self.data.Jcom
+        self._com_jacobian = _live_matrix(self.data.Jcom, 3, robot.nv)
         self.all_columns = np.arange(robot.nv, dtype=np.int64)
         """Every velocity index, int64 (the CoM Jacobian's columns)."""
         self._one_pass = with_com and _com_pass_fills_joint_jacobians(robot)

@@ -78,3 +78,34 @@ def test_a_copied_state_has_views_of_its_own_data(talos):
     np.testing.assert_allclose(twin.frame(talos.ee_frame_id).translation, fresh.p_world_ee)
     np.testing.assert_allclose(twin.view_com(), fresh.com)
     assert not np.allclose(state.p_world_ee, fresh.p_world_ee)  # the original did not move
+
+
+ONE_JOINT_URDF = """<robot name="one">
+  <link name="base"><inertial><mass value="1"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="arm"><inertial><origin xyz="0 0 0.25"/><mass value="2"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tip"/>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="1 0 0"/><limit lower="-2" upper="2" effort="50" velocity="3"/></joint>
+  <joint name="tip_joint" type="fixed"><parent link="arm"/><child link="tip"/>
+    <origin xyz="0 0 0.5"/></joint>
+</robot>
+"""
+
+
+def test_a_one_joint_robot_has_matrix_views(tmp_path):
+    # eigenpy gives a (6, 1) data.J as a vector; the state keeps (6, nv) live views of it.
+    path = tmp_path / "one.urdf"
+    path.write_text(ONE_JOINT_URDF)
+    robot = pp.Robot.from_urdf(path, "tip", task_axes="yz")
+    state = pp.RobotState(robot)
+    tip = robot.frame_id("tip")
+    for angle in (0.3, -1.1):
+        state.update(np.array([angle]))
+        # The tip at 0.5 m from the axis moves along (0, -0.5 cos, -0.5 sin) per radian.
+        expected = [0.0, -0.5 * np.cos(angle), -0.5 * np.sin(angle)]
+        np.testing.assert_allclose(state.frame_jacobian(tip)[:3, 0], expected, atol=1e-12)
+        # Pinocchio's CoM leaves out the root link, fixed to the world: the arm's 0.25 m alone.
+        com_rate = 0.25 * np.array([0.0, -np.cos(angle), -np.sin(angle)])
+        np.testing.assert_allclose(state.view_com_jacobian()[:, 0], com_rate, atol=1e-12)
