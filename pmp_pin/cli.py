@@ -54,6 +54,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="override a config value (YAML syntax), repeatable",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
+    run.add_argument(
+        "--execute",
+        action="store_true",
+        help="also execute the plan in MuJoCo (execution: in the config; needs pmp-pin[sim])",
+    )
 
     val = sub.add_parser("validate", help="check a config without running it")
     val.add_argument("config", type=Path)
@@ -83,7 +88,10 @@ def cmd_run(args) -> int:
     from .output import write_run
     from .runner import run
 
-    config = load_config(args.config, args.set)
+    overrides = list(args.set)
+    if args.execute:  # the config's own execution: section, or the defaults
+        overrides.append("execution.engine=mujoco")
+    config = load_config(args.config, overrides)
     out = args.out or Path("runs") / config.name
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out} exists and is not a folder", key="--out", file=config.file_label)
@@ -113,6 +121,13 @@ def _report(result, folder: Path) -> str:
             )
         if m.get("limiting"):
             text += f", limited by {m['limiting']}"
+        adapted = "initial_execution" in m
+        for key, label in (("initial_execution", "initial"), ("execution", "adapted")):
+            if key in m:
+                label = label if adapted else "plan"
+                e = m[key]
+                state = f"fell at {e['fell_at_s']:.2f} s" if e["fell"] else "stayed up"
+                text += f"; {e['engine']} ({label}): {state}"
         lines.append(text)
     lines.append(f"wrote {folder}")
     return "\n".join(lines)
@@ -139,6 +154,10 @@ def cmd_validate(args) -> int:
                 if robot is not None and sub.spec.robot == config.spec.robot
                 else load_robot(sub)
             )
+            if sub.spec.execution is not None:
+                from .execution import check_engine
+
+                check_engine(sub.spec.execution.engine)
             scenario = build_scenario(sub, robot)
             scenario.composer.start(scenario.robot.q0)
             check_start(scenario.composer, scenario.robot.q0)

@@ -96,6 +96,7 @@ class SupportSpec(_Spec):
     feet: list[str] = []
     foot_polygon: list[tuple[FiniteFloat, FiniteFloat]] | None = None
     margin: NonNegativeFloat = 0.0
+    friction: PositiveFloat = 0.7
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -213,6 +214,20 @@ class AdaptationSpec(_Spec):
     dt: PositiveFloat | None = None
 
 
+class ExecutionSpec(_Spec):
+    """``execution:`` run the plan in a physics engine (``pmp-pin run --execute``)."""
+
+    engine: Literal["mujoco"] = "mujoco"
+    dt: PositiveFloat = 1.0e-3
+    hold: NonNegativeFloat = 0.5
+    settle: NonNegativeFloat = 0.2
+    kp: PositiveFloat | None = None
+    kd: NonNegativeFloat | None = None
+    foot_mass: PositiveFloat = 1.0
+    fall_tilt_deg: Annotated[float, Field(gt=0, lt=90, allow_inf_nan=False), _Number] = 10.0
+    fall_com_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False), _Number] = 0.5
+
+
 class VariantSpec(BaseModel):
     """One entry of ``variants:``: a name and overrides of any other key."""
 
@@ -242,6 +257,7 @@ class RunSpec(_Spec):
     base_compliance: NonNegativeFloat | list[NonNegativeFloat] = 1.0
     integrator: IntegratorSpec = IntegratorSpec()
     adaptation: AdaptationSpec | None = None
+    execution: ExecutionSpec | None = None
     variants: list[VariantSpec] | None = None
 
     @field_validator("name")
@@ -683,6 +699,13 @@ _UNITS = {
     "fields.rom.gain": " N m",
     "fields.feet.stiffness": " N/m",
     "fields.feet.rotational_stiffness": " N m/rad",
+    "execution.dt": " s",
+    "execution.hold": " s",
+    "execution.settle": " s",
+    "execution.kp": " N m/rad",
+    "execution.kd": " N m s/rad",
+    "execution.foot_mass": " kg",
+    "execution.fall_tilt_deg": " deg",
 }
 """Units of the bounded keys, for the messages of out-of-range values."""
 

@@ -50,6 +50,10 @@ class DivergenceError(PmpError):
     """The integration produced a non-finite or runaway state."""
 
 
+class ExecutionError(PmpError):
+    """A plan cannot be executed in the physics engine: engine missing, model not convertible."""
+
+
 def close_matches(name: str, candidates: Iterable[str], n: int = 3) -> list[str]:
     """Return up to ``n`` names of ``candidates`` close to ``name`` (case-insensitive)."""
     candidates = list(candidates)

@@ -105,6 +105,13 @@ def _write_single(result: RunResult, folder: Path, *, html: bool, plots: bool) -
     folder.mkdir(parents=True, exist_ok=True)
     write_json(folder / "metrics.json", result.metrics)
     np.savez_compressed(folder / "trajectory.npz", **trajectory_arrays(result))
+    if result.executions:
+        from .execution.report import executed_arrays
+
+        arrays: dict[str, np.ndarray] = {}
+        for name, execution in result.executions.items():
+            arrays.update(executed_arrays(execution, "" if name == "final" else "initial_"))
+        np.savez_compressed(folder / "executed.npz", **arrays)
     (folder / "config.yaml").write_text(result.config.dump())
     if plots:
         try:

@@ -21,6 +21,8 @@ same bytes) into a run's ``figures/`` folder:
     ``Cvec`` per adapted group before (blue) and after (red) adaptation, log scale, largest = 1.
 ``qpeak.png`` (adaptation only)
     ``Q_peak`` per accepted adaptation step, and the final error of each step against the tolerance.
+``execution.png`` (``--execute`` only)
+    The plans executed in MuJoCo beside the plans (:mod:`pmp_pin.execution.figure`).
 
 A suite (a result with ``variants``) gets comparison figures instead (:func:`write_suite_figures`):
 postures and torques of every variant side by side, the adapted Cvec of each variant, Q_peak
@@ -114,6 +116,10 @@ def write_figures(result, folder: Path) -> list[Path]:
         if result.adaptation is not None:
             written.append(_save(cvec_figure(result), folder / "cvec.png"))
             written.append(_save(qpeak_figure(result), folder / "qpeak.png"))
+        if getattr(result, "executions", None):
+            from .execution.figure import execution_figure
+
+            written.append(_save(execution_figure(result), folder / "execution.png"))
     return written
 
 

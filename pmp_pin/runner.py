@@ -55,6 +55,8 @@ class RunResult:
         initial: The plan with the config's compliance, when adaptation ran.
         adaptation: The adaptation history, when it ran.
         variants: Per-variant results of a suite.
+        executions: The plans executed in a physics engine (``execution:``), by plan: ``final``
+            (the reported plan) and ``initial`` (the config's compliance, when adaptation ran).
     """
 
     name: str
@@ -65,6 +67,7 @@ class RunResult:
     initial: Plan | None = None
     adaptation: AdaptationResult | None = None
     variants: dict[str, RunResult] = field(default_factory=dict)
+    executions: dict = field(default_factory=dict)
 
     @property
     def trajectory(self) -> Trajectory | None:
@@ -88,6 +91,10 @@ def run(config: Config, *, progress: bool = True) -> RunResult:
         The result; for a suite, ``result.variants`` maps names to results and ``result.metrics``
         maps names to their metrics.
     """
+    if config.spec.execution is not None:  # before any planning: the engine must be there
+        from .execution import check_engine
+
+        check_engine(config.spec.execution.engine)
     if not config.variant_names:
         return run_scenario(build_scenario(config), progress=progress)
     results: dict[str, RunResult] = {}
@@ -224,10 +231,34 @@ def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
     metrics = dict(result.plan.metrics)
     if result.adaptation is not None:
         metrics.update(adaptation_metrics(result.adaptation, first, result.plan))
+    if spec.execution is not None:
+        metrics.update(execute_plans(scenario, result))
     metrics["notes"] = list(scenario.notes)
     metrics["wall_time_s"] = time.perf_counter() - start
     result.metrics = metrics
     return result
+
+
+def execute_plans(scenario: Scenario, result: RunResult) -> dict:
+    """Execute the run's plans in the physics engine; their ``metrics.json`` entries.
+
+    The reported plan gives ``execution``; when adaptation ran, the config's (uniform) plan gives
+    ``initial_execution``. The executions go to ``result.executions``.
+    """
+    from .execution.run import execute_plan
+
+    out = {}
+    plans = {"final": result.plan, "initial": result.initial}
+    for name, p in plans.items():
+        if p is None:
+            continue
+        try:
+            execution, metrics = execute_plan(scenario, p)
+        except PmpError as exc:
+            raise exc.at(key="execution", file=scenario.config.file_label) from None
+        result.executions[name] = execution
+        out["execution" if name == "final" else "initial_execution"] = metrics
+    return out
 
 
 def adaptation_metrics(adaptation: AdaptationResult, first: Plan, adapted: Plan) -> dict:

@@ -19,6 +19,7 @@ from ..robot import Robot
 from .data import SceneData
 from .errors import RunDirError, ViewerError
 from .frames import DEFAULT_FPS
+from .ghost import GhostData
 from .page import render_page, write_text_atomic
 from .scene import build_scene
 
@@ -51,6 +52,7 @@ def export(
     fps: float = DEFAULT_FPS,
     loop: bool = True,
     compress: bool = True,
+    ghost: GhostData | None = None,
 ) -> ExportReport:
     """Write the offline animated page of a motion.
 
@@ -61,6 +63,7 @@ def export(
         fps: Animation frames per second of motion (at most 100).
         loop: Repeat the animation forever.
         compress: gzip the commands inside the page (about half the size).
+        ghost: A motion executed in a physics engine, shown beside the plan, or None.
 
     Returns:
         The page written, its size and the time taken.
@@ -69,7 +72,7 @@ def export(
         ViewerError: for arrays that do not fit the robot, or a page that cannot be written.
     """
     start = time.perf_counter()
-    scene = build_scene(robot, data, fps=fps, loop=loop)
+    scene = build_scene(robot, data, fps=fps, loop=loop, ghost=ghost)
     text = render_page(scene, compress=compress)
     path = Path(path)
     write_text_atomic(path, text)
@@ -112,6 +115,11 @@ def export_scene(result, path: str | Path, **options) -> Path:
     data = SceneData.from_trajectory(
         result.trajectory, robot.task_axes, result.scenario.support, name=result.name
     )
+    executed = getattr(result, "executions", {}).get("final")
+    if executed is not None:
+        from ..execution.report import executed_arrays
+
+        options.setdefault("ghost", _ghost(executed_arrays(executed)))
     return export(robot, data, path, **options).path
 
 
@@ -158,6 +166,8 @@ def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
         )
     robot, name = _run_robot(run_dir, robots)
     data = _run_data(run_dir / "trajectory.npz", name)
+    if (run_dir / "executed.npz").exists():
+        options = {**options, "ghost": _ghost(_read_npz(run_dir / "executed.npz"))}
     return export(robot, data, out, **options).path
 
 
@@ -179,6 +189,21 @@ def _run_robot(run_dir: Path, robots: dict) -> tuple[Robot, str]:
     if key not in robots:
         robots[key] = load_robot(config)
     return robots[key].with_load(config.spec.task.load), config.name
+
+
+def _read_npz(npz_path: Path) -> dict[str, np.ndarray]:
+    try:
+        with np.load(npz_path, allow_pickle=False) as npz:
+            return {key: npz[key] for key in npz.files}
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
+        raise RunDirError(f"cannot read: {exc}", file=str(npz_path)) from exc
+
+
+def _ghost(arrays: dict[str, np.ndarray]) -> GhostData:
+    """The ghost of an execution's arrays, its legend saying whether the robot fell."""
+    fell = bool(arrays.get("fell", False))
+    label = "MuJoCo execution (ghost)" + (" - fell" if fell else "")
+    return GhostData.from_arrays(arrays, label=label)
 
 
 def _run_data(npz_path: Path, name: str) -> SceneData:

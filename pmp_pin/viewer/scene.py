@@ -20,6 +20,7 @@ from ..robot import Robot
 from .camera import frame_points
 from .data import SceneData
 from .frames import DEFAULT_FPS, Frames, animation_frames
+from .ghost import GHOST_COLOR, GHOST_ROOT, GhostData, add_ghost
 from .ground import Ground
 from .overlays import add_overlays
 from .recorder import RecordingWindow, import_meshcat
@@ -82,7 +83,12 @@ def end_effector_positions(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 
 def build_scene(
-    robot: Robot, data: SceneData, *, fps: float = DEFAULT_FPS, loop: bool = True
+    robot: Robot,
+    data: SceneData,
+    *,
+    fps: float = DEFAULT_FPS,
+    loop: bool = True,
+    ghost: GhostData | None = None,
 ) -> Scene:
     """Record the scene of ``data`` played by ``robot``.
 
@@ -91,6 +97,8 @@ def build_scene(
         data: The motion.
         fps: Animation frames per second of motion (at most :data:`~.frames.MAX_FPS`).
         loop: Repeat the animation forever (else play once).
+        ghost: The motion executed in a physics engine, shown beside the plan
+            (:mod:`~.ghost`), or None.
 
     Returns:
         The recorded scene.
@@ -99,6 +107,8 @@ def build_scene(
         ViewerError: for arrays that do not fit the robot, or a robot with no loadable geometry.
     """
     data.check_model(robot.nq)
+    if ghost is not None:
+        data = ghost.extend(data)
     window = RecordingWindow()
     vis = window.visualizer()
     frames = animation_frames(data.t, fps)
@@ -120,8 +130,15 @@ def build_scene(
     p_world_ee = end_effector_positions(robot, data.q)
     layer = add_overlays(vis, data, frames, p_world_ee, ground, size)
 
+    clips = nodes.clips(oMg)
+    if ghost is not None:
+        shown = add_ghost(vis, window, robot, ghost, frames, size)
+        clips.update(shown.clips)
+        layer.nodes["ghost_path"] = shown.path_node
+        layer.legend.append((ghost.label, GHOST_COLOR))
+        layer.points.append(shown.points)
     if len(frames) > 1:
-        _animate(vis, frames, nodes.clips(oMg), layer.tracks, loop)
+        _animate(vis, frames, clips, layer.tracks, loop)
     every = np.vstack([c.reshape(-1, 3) for c in corners.values()])
     camera = frame_points(np.vstack([every, *layer.points]), data.task_axes, up)
     info = {
@@ -141,6 +158,9 @@ def build_scene(
         "ground_height_m": ground.height,
         "notes": nodes.notes,
     }
+    if ghost is not None:
+        info["ghost_root"] = f"/meshcat/{GHOST_ROOT}"
+        info["ghost_nodes"] = sorted(shown.clips)
     return Scene(window.commands, window.entries, info)
 
 
