@@ -159,6 +159,10 @@ def cmd_validate(args) -> int:
 
                 check_engine(sub.spec.execution.engine)
             scenario = build_scenario(sub, robot)
+            if sub.spec.execution is not None:
+                from .execution.run import check_execution
+
+                check_execution(scenario)
             scenario.composer.start(scenario.robot.q0)
             check_start(scenario.composer, scenario.robot.q0)
             if sub.spec.adaptation is not None:

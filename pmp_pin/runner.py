@@ -217,6 +217,13 @@ def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
     """Plan, analyse and (when configured) adapt one scenario."""
     start = time.perf_counter()
     spec = scenario.config.spec
+    if spec.execution is not None:  # the engine and the feet, before planning
+        from .execution.run import check_execution
+
+        try:
+            check_execution(scenario)
+        except PmpError as exc:
+            raise exc.at(key="execution", file=scenario.config.file_label) from None
     n_steps = int(np.ceil((scenario.duration + scenario.settle) / scenario.integrator.dt))
     with progress_bar(
         n_steps, f"{scenario.name}: plan", enabled=progress and n_steps >= 2000

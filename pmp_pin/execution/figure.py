@@ -18,6 +18,8 @@ COLORS = {"initial": "tab:blue", "final": "tab:red"}
 """Colour of each execution: the config's Cvec (blue), the reported (adapted) plan (red)."""
 MAX_JOINTS = 4
 """Joints drawn in the joint panel (those whose execution strayed most from the plan)."""
+MAX_POINTS = 500
+"""Samples drawn per line (the 1 ms steps thinned out; the last one is always kept)."""
 
 
 def _label(result, name: str) -> str:
@@ -52,7 +54,7 @@ def execution_figure(result) -> Figure:
     names = "xyz"
     lines = []
     for name in order:
-        ex = result.executions[name]
+        ex = _thinned(result.executions[name])
         metrics = result.metrics["execution" if name == "final" else "initial_execution"]
         color, label = COLORS[name], _label(result, name)
         lines.append(f"{label}: {outcome(ex, metrics)}")
@@ -105,6 +107,22 @@ def execution_figure(result) -> Figure:
     err_ax.legend(fontsize=7)
     fig.suptitle(f"{result.name}: executed in MuJoCo (free feet)\n" + "\n".join(lines))
     return fig
+
+
+def _thinned(ex):
+    """The execution's arrays at most :data:`MAX_POINTS` samples long (for drawing)."""
+    from dataclasses import fields, replace
+
+    n = len(ex.t)
+    if n <= MAX_POINTS:
+        return ex
+    keep = np.unique(np.append(np.linspace(0, n - 1, MAX_POINTS).astype(int), n - 1))
+    arrays = {
+        f.name: getattr(ex, f.name)[keep]
+        for f in fields(ex)
+        if isinstance(getattr(ex, f.name), np.ndarray) and getattr(ex, f.name).shape[:1] == (n,)
+    }
+    return replace(ex, **arrays)
 
 
 def _widest(result, task: list[int]) -> list[int]:

@@ -95,6 +95,18 @@ def foot_outlines(scenario) -> dict[str, np.ndarray]:
     return outlines
 
 
+def check_execution(scenario) -> None:
+    """What executing the scenario's plans needs, checked before any planning.
+
+    Raises:
+        ExecutionError: for a missing engine, or feet the robot cannot stand on.
+    """
+    from .engine import check_engine
+
+    check_engine(scenario.config.spec.execution.engine)
+    foot_outlines(scenario)
+
+
 def mujoco_model(scenario, q_start: np.ndarray) -> tuple[MujocoModel, Tracking]:
     """The MuJoCo model of a scenario's robot and the tracking settings of its config."""
     spec = scenario.config.spec.execution
