@@ -18,7 +18,9 @@ Measured:
    reference's 2e3 N/m anchors), and the default (stiff anchors) for the feet drift;
 4. the same Talos reach with Pink (pin-pink + daqp, ``pip install -e ".[bench]"``): feet, CoM and
    posture tasks, configuration and velocity limits, dt = 1 ms, 1000 steps; hand error, feet drift,
-   CoM margin and joint-limit margin for both.
+   CoM margin and joint-limit margin for both;
+5. the same Talos plan executed in MuJoCo (``pip install -e ".[sim]"``) at its 1 ms step: model
+   build, settle, plan and hold, against the floor of bare ``mj_step`` calls for as many steps.
 """
 
 from __future__ import annotations
@@ -211,6 +213,41 @@ def bench_talos(repeat: int) -> dict:
     }
 
 
+def bench_execution(repeat: int) -> dict:
+    """Execute the 1 s Talos plan in MuJoCo: the whole of ``execute_plan`` and its parts."""
+    import mujoco
+
+    from pmp_pin.execution.run import execute_plan, mujoco_model
+
+    scenario = build_scenario(load_config(TALOS, ["variants=null", "execution.engine=mujoco"]))
+    p = plan(scenario)
+    seconds, (ex, metrics) = best_time(lambda: execute_plan(scenario, p), repeat)
+    build, (mj, tracking) = best_time(lambda: mujoco_model(scenario, p.trajectory.q[0]), repeat)
+    steps = len(ex.t) + round(tracking.settle / ex.dt)
+
+    def bare():
+        data = mujoco.MjData(mj.model)
+        data.qpos[:] = mj.qpos(p.trajectory.q[0])
+        data.ctrl[:] = mj.joint_positions(p.trajectory.q[0])
+        for _ in range(steps):
+            mujoco.mj_step(mj.model, data)
+
+    floor, _ = best_time(bare, repeat)
+    return {
+        "seconds": seconds,
+        "build_seconds": build,
+        "loop_seconds": ex.wall_time,
+        "mj_step_floor_s": floor,
+        "ratio_to_floor": seconds / floor,
+        "steps": steps,
+        "plan_s": float(ex.plan_end),
+        "simulated_s": float(ex.t[-1]) + tracking.settle,
+        "contacts": int(sum(len(f.geoms) for f in mj.feet)),
+        "fell": metrics["fell"],
+        "hand_final_error_mm": 1000 * metrics["hand_final_error_m"],
+    }
+
+
 def bench_pink(fast_case: dict, repeat: int) -> dict:
     """The same Talos reach with Pink, timed in this process."""
     import pink
@@ -369,6 +406,14 @@ def targets(results: dict) -> list[str]:
         ),
         ("feet drift <= 0.05 mm", f"{feet:.4f} mm (Talos, default anchors)", feet <= 0.05),
     ]
+    e = results.get("execution")
+    rows.append(
+        (
+            "executing a 1 s Talos plan at 1 ms (MuJoCo) <= 2 s",
+            "not measured (no mujoco)" if e is None else f"{e['seconds']:.2f} s",
+            e is not None and e["seconds"] <= 2.0,
+        )
+    )
     lines = ["## Targets", "", "| target | this run | |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {'met' if ok else 'NOT met'} |" for name, value, ok in rows]
     return [*lines, ""]
@@ -459,6 +504,23 @@ def report(results: dict) -> str:
         f"Implicit vs reference (same anchors): hand path within {t['hand_path_vs_reference_mm']:.3f} mm, "
         f"Q_peak {t['q_peak_vs_reference_pct']:+.2f} %.",
     ]
+    if "execution" in results:
+        e = results["execution"]
+        lines += [
+            "",
+            "## The Talos plan executed in MuJoCo (1 ms step)",
+            "",
+            f"`execute_plan`: MuJoCo model built from the Pinocchio model, {e['steps']} steps of 1 ms "
+            f"(0.2 s settling, the {e['plan_s']:.1f} s plan, 0.5 s hold), feed-forward + PD, "
+            f"{e['contacts']} sole contact points, metrics. The floor: as many bare `mj_step` calls.",
+            "",
+            "| | time [s] | x mj_step floor |",
+            "|---|---|---|",
+            f"| execute_plan (all) | {e['seconds']:.3f} | {e['ratio_to_floor']:.1f} |",
+            f"| of which the model build | {e['build_seconds']:.3f} | |",
+            f"| of which the stepping loop | {e['loop_seconds']:.3f} | |",
+            f"| bare mj_step x {e['steps']} | {e['mj_step_floor_s']:.3f} | 1.0 |",
+        ]
     if "pink" in results:
         k = results["pink"]
         pk, ours = k["pink"], k["pmp_pin"]
@@ -504,6 +566,13 @@ def main(argv=None) -> int:
     talos = bench_talos(repeat)
     fast_case = talos.pop("_fast_case")
     results["talos"] = talos
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        print("mujoco not installed (pip install -e '.[sim]'): skipping the execution")
+    else:
+        print("talos execution in mujoco ...", flush=True)
+        results["execution"] = bench_execution(repeat)
     if not args.no_pink:
         try:
             import pink  # noqa: F401
