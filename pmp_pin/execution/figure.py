@@ -58,9 +58,10 @@ def execution_figure(result) -> Figure:
         metrics = result.metrics["execution" if name == "final" else "initial_execution"]
         color, label = COLORS[name], _label(result, name)
         lines.append(f"{label}: {outcome(ex, metrics)}")
+        tag = f"{label}: " if len(order) > 1 else ""
         t = ex.t
-        path_ax.plot(*ex.p_ee_plan[:, shown].T, color=color, lw=1.0, label=f"{label}: plan")
-        path_ax.plot(*ex.p_ee[:, shown].T, color=color, lw=2.2, ls="--", label=f"{label}: MuJoCo")
+        path_ax.plot(*ex.p_ee_plan[:, shown].T, color=color, lw=1.0, label=f"{tag}plan")
+        path_ax.plot(*ex.p_ee[:, shown].T, color=color, lw=2.2, ls="--", label=f"{tag}MuJoCo")
         goal = plans[name].trajectory.goal
         path_ax.plot(*[goal[task.index(a)] for a in shown], "k*", ms=10)
         err_ax.plot(t, 1e3 * hand_tracking_error(ex), color=color, lw=1.6, label=label)
@@ -74,7 +75,7 @@ def execution_figure(result) -> Figure:
         tilt, slip = foot_tilt_deg(ex), foot_slip(ex)
         for f, foot in enumerate(ex.foot_names):
             style = "-" if f == 0 else ":"
-            tilt_ax.plot(t, tilt[:, f], color=color, ls=style, lw=1.6, label=f"{label}: {foot}")
+            tilt_ax.plot(t, tilt[:, f], color=color, ls=style, lw=1.6, label=f"{tag}{foot}")
             slip_ax.plot(t, 1e3 * slip[:, f], color=color, ls=style, lw=1.6)
         finite = np.isfinite(ex.effort)
         if np.any(finite):

@@ -1,0 +1,365 @@
+"""Execute the shipped plans in MuJoCo and write ``docs/execution.md`` (every number on it).
+
+Usage::
+
+    python tools/make_execution.py                  # all: docs/execution.md, .json, figures
+    python tools/make_execution.py --only fig3      # one config (the page keeps the others' rows)
+    python tools/make_execution.py --check          # exit 1 if the page's numbers are stale
+    python tools/make_execution.py --check --only fig3
+
+Each config is run with :func:`pmp_pin.runner.run` and ``execution.engine=mujoco`` (the defaults
+of ``execution:``): the paper's Fig. 3 (its uniform and its adapted plan, the foot free on the
+ground) and every variant of the humanoid reaches. The numbers go to ``docs/execution.json``, the
+page ``docs/execution.md`` is rendered from them, and the execution figures of Fig. 3 and of the
+Talos variants are copied to ``docs/figures/execution/``. ``--check`` runs the configs again and
+compares with ``docs/execution.json`` (MuJoCo is deterministic; tolerances absorb another CPU's
+rounding): never edit the page by hand, run the script again.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+CONFIGS = {
+    "fig3": ROOT / "configs" / "paper" / "fig3.yaml",
+    "talos": ROOT / "configs" / "humanoids" / "talos_reach.yaml",
+    "g1": ROOT / "configs" / "humanoids" / "g1_reach.yaml",
+    "icub": ROOT / "configs" / "humanoids" / "icub_reach.yaml",
+}
+FIGURES = {"fig3", "talos"}
+"""Configs whose execution figures the page embeds."""
+DOCS = ROOT / "docs"
+PAGE = DOCS / "execution.md"
+DATA = DOCS / "execution.json"
+FIGURE_DIR = DOCS / "figures" / "execution"
+KEYS = (
+    "fell",
+    "fell_at_s",
+    "fell_because",
+    "hand_final_error_m",
+    "hand_max_tracking_error_m",
+    "foot_max_slip_m",
+    "foot_max_tilt_deg",
+    "torque_saturated_s",
+    "saturated_joints",
+    "min_normal_force_n",
+)
+
+
+def planar_cop(result, plan) -> list[float] | None:
+    """The planned CoP range along the foot [m] of a fixed-base planar plan, or None.
+
+    ``y_CoP = tau_ankle / F_z`` with ``F_z = M (g + a_com,z)`` from the plan's own accelerations
+    (the foot resting on the ground; Pinocchio's foot has no mass).
+    """
+    robot = result.scenario.robot
+    if robot.floating_base or len(robot.task_axes) != 2:
+        return None
+    model, data = robot.model, robot.model.createData()
+    traj, tau = plan.trajectory, plan.torques.tau
+    mass, g = pin.computeTotalMass(model), -model.gravity.linear[2]
+    cop = []
+    for q, v, a, t in zip(traj.q, traj.v, traj.a, tau[:, 0], strict=True):
+        pin.centerOfMass(model, data, q, v, a)
+        cop.append(t / (mass * (g + data.acom[0][2])))
+    return [float(min(cop)), float(max(cop))]
+
+
+def foot_cop_outside(result, plan) -> float | None:
+    """How far outside its sole [m] the plan's contact split puts a foot's CoP (max), or None.
+
+    Each foot's wrench ``[F; M]`` (at the foot frame, world axes: ``torques.contact_wrenches``)
+    has its centre of pressure at ``p_foot + (-M_y, M_x) / F_z`` on the ground; the sole is the
+    foot's outline at the start (the feet are held). 0 when every CoP is inside its sole.
+    """
+    from pmp_pin.execution.run import foot_outlines
+    from pmp_pin.soles import support_polygon
+    from pmp_pin.state import RobotState
+
+    wrenches = plan.torques.contact_wrenches
+    if wrenches is None:
+        return None
+    scenario = result.scenario
+    outlines = foot_outlines(scenario)
+    state = RobotState(scenario.robot).update(plan.trajectory.q[0])
+    worst = 0.0
+    for i, foot in enumerate(scenario.feet):
+        sole = support_polygon(state, [foot], outlines)
+        p = state.frame_position(scenario.robot.frame_id(foot))[:2]
+        w = wrenches[:, i]
+        loaded = w[:, 2] > 1.0
+        cop = p + np.column_stack([-w[loaded, 4], w[loaded, 3]]) / w[loaded, 2:3]
+        if len(cop):
+            worst = max(worst, float(-sole.signed_distance(cop).min()))
+    return max(worst, 0.0)
+
+
+def rows_of(name: str, result) -> dict[str, dict]:
+    """The page's rows of one config: one per executed plan."""
+    runs = result.variants or {result.name: result}
+    out = {}
+    for variant, r in runs.items():
+        m = r.metrics
+        for key, plan, label in (
+            ("initial_execution", r.initial, "uniform Cvec"),
+            ("execution", r.plan, "adapted Cvec" if r.initial is not None else "plan"),
+        ):
+            if key not in m or plan is None:
+                continue
+            e = m[key]
+            row = {k: e[k] for k in KEYS}
+            row.update(
+                config=name,
+                run=variant,
+                plan=label,
+                q_peak_nm=plan.torques.q_peak,
+                plan_final_error_m=plan.metrics["final_error_m"],
+                effort_max_ratio=_effort_ratio(r.scenario.robot, plan),
+            )
+            outside = foot_cop_outside(r, plan)
+            if outside is not None:
+                row["foot_cop_outside_m"] = outside
+            cop = planar_cop(r, plan)
+            if cop is not None:
+                row["planned_cop_m"] = cop
+                sup = r.scenario.config.spec.support.com_interval
+                row["foot_m"] = list(sup)
+            out[f"{variant}: {label}"] = row
+    return out
+
+
+def _effort_ratio(robot, plan) -> float:
+    effort = np.asarray(robot.model.effortLimit)[robot.actuated_v_idx]
+    ok = (effort > 0) & (effort < 1e10)
+    return float((np.abs(plan.torques.tau[:, ok]) / effort[ok]).max())
+
+
+def run_config(name: str, out: Path, figures: bool = True) -> dict[str, dict]:
+    """Run one config with execution, write its run folder under ``out``, return its rows."""
+    from pmp_pin.config import load_config
+    from pmp_pin.output import write_run
+    from pmp_pin.runner import run
+
+    config = load_config(CONFIGS[name], ["execution.engine=mujoco"])
+    start = time.perf_counter()
+    result = run(config, progress=False)
+    folder = write_run(result, out / name, html=False, plots=figures and name in FIGURES)
+    print(f"make_execution: {name} in {time.perf_counter() - start:.0f} s", file=sys.stderr)
+    rows = rows_of(name, result)
+    for row in rows.values():
+        sub = folder / row["run"] if result.variants else folder
+        row["_figure"] = str(sub / "figures" / "execution.png")
+    return rows
+
+
+# ---------------------------------------------------------------------- page
+def _mm(x) -> str:
+    return f"{1e3 * x:.2f}"
+
+
+def _fell(row) -> str:
+    if not row["fell"]:
+        return "stayed up"
+    return f"**fell** at {row['fell_at_s']:.2f} s ({row['fell_because']})"
+
+
+def render(rows: dict[str, dict], environment: str) -> str:
+    """``docs/execution.md`` from the rows."""
+    by_config: dict[str, list] = {}
+    for key, row in rows.items():
+        by_config.setdefault(row["config"], []).append((key, row))
+    lines = [
+        "<!-- generated by tools/make_execution.py: do not edit, run the script again -->",
+        "# The plans executed in MuJoCo",
+        "",
+        "Generated by `python tools/make_execution.py`: each shipped config is run with",
+        "`execution.engine=mujoco` (the defaults of `execution:`, `docs/config.md`) and its plans",
+        "executed in MuJoCo, the robot standing on free feet with nothing holding it, tracking the",
+        "plan with its own inverse-dynamics torques plus joint PD at 1 ms (`docs/method.md`,",
+        "*Execution in a physics engine*). The numbers below are this script's output.",
+        "",
+        environment,
+        "",
+    ]
+    if "fig3" in by_config:
+        lines += _fig3_text(dict(by_config["fig3"]))
+    lines += [
+        "## Every executed plan",
+        "",
+        "| config | plan | Q_peak [N m] | max effort ratio | MuJoCo | hand final error [mm] | "
+        "hand tracking max [mm] | foot slip [mm] | foot tilt [deg] | saturated [s] | "
+        "saturated joints |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for config, items in by_config.items():
+        for _, row in items:
+            label = row["plan"] if row["run"] == config else f"{row['run']}: {row['plan']}"
+            lines.append(
+                f"| {config} | {label} | {row['q_peak_nm']:.1f} | {row['effort_max_ratio']:.2f} | "
+                f"{_fell(row)} | {_mm(row['hand_final_error_m'])} | "
+                f"{_mm(row['hand_max_tracking_error_m'])} | {_mm(row['foot_max_slip_m'])} | "
+                f"{row['foot_max_tilt_deg']:.2f} | {row['torque_saturated_s']:.3f} | "
+                f"{', '.join(row['saturated_joints']) or '-'} |"
+            )
+    lines += [
+        "",
+        "*Max effort ratio*: the plan's largest `|tau_i| / tau_max,i` (URDF effort limits); above 1",
+        "the actuators cannot apply the plan's torques and MuJoCo clamps them. *Fell*: a foot tilted",
+        "more than 10 deg (`tilt`) or the CoM dropped below half its height (`com`); the execution",
+        "stops there.",
+        "",
+    ]
+    if "talos" in by_config:
+        lines += _talos_text(dict(by_config["talos"]))
+    for config, items in by_config.items():
+        if config not in FIGURES:
+            continue
+        lines += [f"## Figures: {config}", ""]
+        for key, row in items:
+            if row["plan"] == "uniform Cvec":
+                continue  # one figure per run holds both of its plans
+            name = _figure_name(row)
+            lines += [f"![{key}](figures/execution/{name})", ""]
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def _figure_name(row) -> str:
+    return f"{row['config']}_{row['run']}.png".replace("fig3_fig3", "fig3")
+
+
+def _fig3_text(rows: dict) -> list[str]:
+    uni = next((r for r in rows.values() if r["plan"] == "uniform Cvec"), None)
+    ada = next((r for r in rows.values() if r["plan"] == "adapted Cvec"), None)
+    if uni is None or ada is None:
+        return []
+    lo, hi = uni["foot_m"]
+    u_lo, u_hi = uni["planned_cop_m"]
+    a_lo, a_hi = ada["planned_cop_m"]
+    text = (
+        f"The planar body is fixed at the ankle in the paper (and in Pinocchio). In MuJoCo its foot "
+        f"rests on the ground, free. The foot spans y = {lo:.2f} to {hi:.2f} m about the ankle. The "
+        f"**uniform** plan needs its centre of pressure from {u_lo:.3f} to {u_hi:.3f} m: behind the "
+        f"heel early on, past the toe later. Executed, the robot {_fell(uni)}, "
+        f"the foot tilted by {uni['foot_max_tilt_deg']:.1f} deg, the hand "
+        f"{_mm(uni['hand_final_error_m'])} mm from the goal. The **adapted** plan "
+        f"(Q_peak {uni['q_peak_nm']:.0f} -> {ada['q_peak_nm']:.0f} N m) keeps its CoP within "
+        f"{a_lo:.3f} to {a_hi:.3f} m, inside the foot: the robot {_fell(ada)}, its foot slipping "
+        f"{_mm(ada['foot_max_slip_m'])} mm and tilting {ada['foot_max_tilt_deg']:.2f} deg, the hand "
+        f"{_mm(ada['hand_final_error_m'])} mm from the goal after the hold (tracking within "
+        f"{_mm(ada['hand_max_tracking_error_m'])} mm of the plan)."
+    )
+    return ["## The paper's Fig. 3 with a free foot", "", text, ""]
+
+
+def _talos_text(rows: dict) -> list[str]:
+    items = list(rows.values())
+    fell = [r["run"] for r in items if r["fell"]]
+    up = [r["run"] for r in items if not r["fell"]]
+    parts = [f"Talos stays up in {', '.join(up) or 'no variant'}"]
+    parts.append(f"and falls in {', '.join(fell) or 'none'}.")
+    cops = ", ".join(f"{r['run']} {_mm(r['foot_cop_outside_m'])} mm" for r in items)
+    parts.append(
+        "The plan's contact split (`torque_profile`) gives each foot a wrench whose centre of "
+        f"pressure lies outside that foot's sole by up to: {cops} (0: inside). Such a foot must "
+        "roll, whatever the total ZMP does."
+    )
+    over = [f"{r['run']} {r['effort_max_ratio']:.2f}" for r in items if r["effort_max_ratio"] > 1]
+    if over:
+        parts.append(
+            "Some plans also need more torque than the URDF effort limits (max effort ratio: "
+            f"{', '.join(over)}), which MuJoCo clamps."
+        )
+    return ["## Talos", "", " ".join(parts), ""]
+
+
+def environment() -> str:
+    import platform
+
+    import mujoco
+
+    return (
+        f"Run with MuJoCo {mujoco.__version__}, Pinocchio {pin.__version__}, numpy "
+        f"{np.__version__}, Python {platform.python_version()}."
+    )
+
+
+# ---------------------------------------------------------------------- check
+def _close(a, b, key: str) -> bool:
+    if isinstance(a, bool) or isinstance(b, bool) or isinstance(a, str | type(None) | list):
+        return a == b
+    if key == "fell_at_s":
+        return abs(a - b) <= 0.02
+    scale = {"foot_max_tilt_deg": 0.05, "torque_saturated_s": 0.005, "min_normal_force_n": 5.0}
+    return abs(a - b) <= max(scale.get(key, 2e-4), 0.05 * abs(b))
+
+
+def check(fresh: dict[str, dict], stored: dict[str, dict]) -> list[str]:
+    """Differences between fresh rows and the stored ones (empty when the page is current)."""
+    problems = []
+    for key, row in fresh.items():
+        old = stored.get(key)
+        if old is None:
+            problems.append(f"{key}: not on the page")
+            continue
+        for k in (*KEYS, "q_peak_nm", "foot_cop_outside_m"):
+            if k not in row and k not in old:
+                continue
+            if not _close(row.get(k), old.get(k), k):
+                problems.append(f"{key}: {k} is {row[k]!r}, the page has {old[k]!r}")
+    return problems
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="+", choices=sorted(CONFIGS), help="configs to run")
+    parser.add_argument("--check", action="store_true", help="compare with docs/execution.json")
+    args = parser.parse_args(argv)
+    names = args.only or list(CONFIGS)
+    stored = json.loads(DATA.read_text()) if DATA.exists() else {}
+    fresh: dict[str, dict] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in names:
+            rows = run_config(name, Path(tmp), figures=not args.check)
+            fresh.update({f"{name} {k}": v for k, v in rows.items()})
+        if args.check:
+            problems = check(fresh, stored)
+            for p in problems:
+                print(f"make_execution: stale: {p}", file=sys.stderr)
+            return 1 if problems else 0
+        rows = {k: v for k, v in stored.items() if v["config"] not in names}
+        rows.update(fresh)
+        rows = dict(sorted(rows.items(), key=lambda kv: list(CONFIGS).index(kv[1]["config"])))
+        FIGURE_DIR.mkdir(parents=True, exist_ok=True)
+        for row in fresh.values():
+            figure = Path(row.pop("_figure"))
+            if row["config"] in FIGURES and figure.exists() and row["plan"] != "uniform Cvec":
+                shutil.copyfile(figure, FIGURE_DIR / _figure_name(row))
+        for row in rows.values():
+            row.pop("_figure", None)
+        clean = json.loads(json.dumps(rows, default=float))
+        assert all(_finite(v) for v in clean.values())
+        DATA.write_text(json.dumps(clean, indent=1) + "\n")
+        PAGE.write_text(render(clean, environment()))
+    print(f"make_execution: wrote {PAGE}", file=sys.stderr)
+    return 0
+
+
+def _finite(row: dict) -> bool:
+    return all(not isinstance(v, float) or math.isfinite(v) for v in row.values())
+
+
+if __name__ == "__main__":
+    sys.exit(main())
