@@ -370,3 +370,40 @@ def test_execution_page_is_current_for_fig3():
     stored = json.loads((ROOT / "docs" / "execution.json").read_text())
     uniform = stored["fig3 fig3: uniform Cvec"]
     assert uniform["fell"] and f"at {uniform['fell_at_s']:.2f} s" in page
+
+
+# ---------------------------------------------------------------------- the scene's ghost
+def test_ghost_nodes_follow_the_root_pose_and_the_configuration(planar):
+    pytest.importorskip("meshcat")
+    from pmp_pin.viewer.frames import animation_frames
+    from pmp_pin.viewer.ghost import GhostData, add_ghost
+    from pmp_pin.viewer.recorder import RecordingWindow
+
+    n = 11
+    t = np.linspace(0.0, 1.0, n)
+    q = np.tile(planar.q0, (n, 1))
+    q[:, 0] += np.linspace(0.0, 0.3, n)  # the ankle moves
+    roots = [pin.SE3(pin.exp3(np.array([a, 0.0, 0.0])), np.array([0.0, a, 0.0])) for a in t / 10]
+    ghost = GhostData(
+        t,
+        q,
+        np.array([pin.SE3ToXYZQUAT(r) for r in roots]),
+        feet=("foot",),
+        sole_min=np.array([[-0.06, -0.05, -0.03]]),
+        sole_max=np.array([[0.06, 0.25, -0.03]]),
+    )
+    window = RecordingWindow()
+    frames = animation_frames(t, 10.0)  # one frame per sample
+    layer = add_ghost(window.visualizer(), window, planar, ghost, frames, 1.0)
+    geometry = layer.nodes.geometry
+    assert any(obj.name == "foot_sole" for obj in geometry.geometryObjects)  # the sole plate
+    data, gdata = planar.model.createData(), geometry.createData()
+    for k in (0, 5, 10):
+        pin.forwardKinematics(planar.model, data, q[k])
+        pin.updateGeometryPlacements(planar.model, data, geometry, gdata)
+        for i, path in layer.nodes.paths.items():
+            expected = roots[k] * gdata.oMg[i]
+            positions, quaternions = layer.clips[path]
+            assert np.abs(positions[k] - expected.translation).max() < 1e-12
+            rot = pin.Quaternion(np.array(quaternions[k])).normalized().matrix()
+            assert np.abs(rot - expected.rotation).max() < 1e-9
