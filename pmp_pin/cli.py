@@ -154,10 +154,6 @@ def cmd_validate(args) -> int:
                 if robot is not None and sub.spec.robot == config.spec.robot
                 else load_robot(sub)
             )
-            if sub.spec.execution is not None:
-                from .execution import check_engine
-
-                check_engine(sub.spec.execution.engine)
             scenario = build_scenario(sub, robot)
             if sub.spec.execution is not None:
                 from .execution.run import check_execution

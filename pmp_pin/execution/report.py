@@ -22,7 +22,8 @@
 
 Extra keys: ``fell_at_s`` and ``fell_because`` (``tilt``, ``com``, ``unstable``; null when it did
 not fall), ``saturated_joints`` (the joints that reached their limit), ``simulated_s``, ``dt_s``,
-``min_normal_force_n`` (the smallest total vertical ground reaction), ``wall_time_s``.
+``min_normal_force_n`` (the smallest total vertical ground reaction), ``wall_time_s``, ``notes``
+(what the model builder adjusted: raised inertias, lowered soles).
 """
 
 from __future__ import annotations
@@ -78,6 +79,7 @@ def execution_metrics(
         "simulated_s": float(ex.t[-1]),
         "dt_s": ex.dt,
         "wall_time_s": ex.wall_time,
+        "notes": list(ex.notes),
     }
 
 
