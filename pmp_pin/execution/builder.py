@@ -18,10 +18,11 @@
   the sagittal-plane joints), otherwise it gets a free joint. Its mass is ``foot_mass`` (Pinocchio's
   root link has none);
 * contact: each foot's sole outline (:mod:`pmp_pin.soles`, or ``support.foot_polygon``), made flat
-  and horizontal at the start posture, as small spheres at the vertices of its convex hull, resting
-  on a ground plane at the sole's height. A convex sole's contact wrenches are those of its
-  vertices, and spheres put every vertex in contact (MuJoCo's plane-mesh collision keeps only four
-  points). No other link has contact geometry.
+  and horizontal at the start posture, as small spheres along the boundary of its convex hull (the
+  vertices, and at most :data:`SOLE_SPACING` apart on each edge), resting on a ground plane at the
+  sole's height. A convex sole's contact wrenches are those of its boundary, and spheres keep every
+  point in contact (MuJoCo's plane-mesh collision keeps only four). No other link has contact
+  geometry.
 
 The MuJoCo world frame is Pinocchio's: positions, frames and the CoM compare directly.
 """
@@ -126,6 +127,7 @@ class MujocoModel:
         root_dof: Addresses of the root joint(s) in ``qvel``.
         foot_mass: Mass [kg] of the added foot body (fixed base), 0 for a floating base.
         root_axes: Sagittal root: world axes of the two slides and of the hinge.
+        notes: What the builder adjusted (raised inertias, lowered soles).
     """
 
     robot: Robot
