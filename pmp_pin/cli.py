@@ -55,6 +55,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--quiet", action="store_true", help="no progress bars, no summary")
     _max_steps_option(run)
+    run.add_argument(
+        "--execute",
+        action="store_true",
+        help="also execute the plan in MuJoCo (execution: in the config; needs pmp-pin[sim])",
+    )
 
     val = sub.add_parser("validate", help="check a config without running it")
     val.add_argument("config", type=Path)
@@ -107,7 +112,10 @@ def cmd_run(args) -> int:
     from .output import write_run
     from .runner import run
 
-    config = load_config(args.config, args.set, max_steps=args.max_steps)
+    overrides = list(args.set)
+    if args.execute:  # the config's own execution: section, or the defaults
+        overrides.append("execution.engine=mujoco")
+    config = load_config(args.config, overrides, max_steps=args.max_steps)
     out = args.out or Path("runs") / config.name
     if out.exists() and not out.is_dir():
         raise ConfigError(f"{out} exists and is not a folder", key="--out", file=config.file_label)
@@ -137,6 +145,13 @@ def _report(result, folder: Path) -> str:
             )
         if m.get("limiting"):
             text += f", limited by {m['limiting']}"
+        adapted = "initial_execution" in m
+        for key, label in (("initial_execution", "initial"), ("execution", "adapted")):
+            if key in m:
+                label = label if adapted else "plan"
+                e = m[key]
+                state = f"fell at {e['fell_at_s']:.2f} s" if e["fell"] else "stayed up"
+                text += f"; {e['engine']} ({label}): {state}"
         lines.append(text)
     lines.append(f"wrote {folder}")
     return "\n".join(lines)
@@ -164,6 +179,10 @@ def cmd_validate(args) -> int:
                 else load_robot(sub)
             )
             scenario = build_scenario(sub, robot)
+            if sub.spec.execution is not None:
+                from .execution.run import check_execution
+
+                check_execution(scenario)
             scenario.composer.start(scenario.robot.q0)
             check_start(scenario.composer, scenario.robot.q0)
             if sub.spec.adaptation is not None:
