@@ -12,51 +12,91 @@ The layout is the architecture:
 - :mod:`pmp_pin.adaptation` -- compliance adaptation on the peak torque;
 - :mod:`pmp_pin.config` / :mod:`pmp_pin.scenario` / :mod:`pmp_pin.runner` -- YAML task runs;
 - :mod:`pmp_pin.output`, :mod:`pmp_pin.plots`, :mod:`pmp_pin.viewer` -- run folders, figures, scene;
+- :mod:`pmp_pin.inspect` -- what a model offers: frames, joints, suggested feet and hands;
 - :mod:`pmp_pin.cli` -- the ``pmp-pin`` command.
+
+The public names below are imported on first use (PEP 562), so ``import pmp_pin`` and the
+commands that need no compiled kernels (``pmp-pin --help``, ``inspect``) do not pay for numba.
 """
 
-from .compliance import compliance_vector
-from .composer import Composer
-from .config import Config, load_config
-from .errors import ConfigError, DivergenceError, ModelError, PmpError, TaskError
-from .fields import ComField, Field, FocalField, FootAnchorField, RomField
-from .integrator import Integrator
-from .limits import joint_ranges
-from .metrics import reach_metrics
-from .moving_target import MovingTarget
-from .robot import Robot
-from .runner import RunResult, run
-from .simulate import Trajectory, simulate
-from .state import RobotState
-from .support import Support
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "ComField",
-    "Composer",
-    "Config",
-    "ConfigError",
-    "DivergenceError",
-    "Field",
-    "FocalField",
-    "FootAnchorField",
-    "Integrator",
-    "ModelError",
-    "MovingTarget",
-    "PmpError",
-    "Robot",
-    "RobotState",
-    "RomField",
-    "RunResult",
-    "Support",
-    "TaskError",
-    "Trajectory",
-    "__version__",
-    "compliance_vector",
-    "joint_ranges",
-    "load_config",
-    "reach_metrics",
-    "run",
-    "simulate",
-]
+_PUBLIC = {
+    "ComField": ".fields",
+    "Composer": ".composer",
+    "Config": ".config",
+    "ConfigError": ".errors",
+    "DivergenceError": ".errors",
+    "Field": ".fields",
+    "FocalField": ".fields",
+    "FootAnchorField": ".fields",
+    "Integrator": ".integrator",
+    "ModelError": ".errors",
+    "MovingTarget": ".moving_target",
+    "OrientationField": ".fields.orientation",
+    "PmpError": ".errors",
+    "Robot": ".robot",
+    "RobotState": ".state",
+    "RomField": ".fields",
+    "RunResult": ".runner",
+    "SceneData": ".viewer",
+    "Support": ".support",
+    "TaskError": ".errors",
+    "TorqueProfile": ".dynamics",
+    "Trajectory": ".simulate",
+    "compliance_vector": ".compliance",
+    "joint_ranges": ".limits",
+    "load_config": ".config",
+    "reach_metrics": ".metrics",
+    "run": ".runner",
+    "simulate": ".simulate",
+    "torque_profile": ".dynamics",
+}
+"""Each public name and the module it comes from."""
+
+__all__ = sorted([*_PUBLIC, "__version__"])
+
+
+def __getattr__(name: str):
+    """Import a public name (or a submodule) on first use."""
+    module = _PUBLIC.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(module, __name__), name)
+    else:
+        try:
+            value = importlib.import_module(f".{name}", __name__)
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_PUBLIC})
+
+
+if TYPE_CHECKING:  # the same names, for type checkers and editors
+    from .compliance import compliance_vector
+    from .composer import Composer
+    from .config import Config, load_config
+    from .dynamics import TorqueProfile, torque_profile
+    from .errors import ConfigError, DivergenceError, ModelError, PmpError, TaskError
+    from .fields import ComField, Field, FocalField, FootAnchorField, RomField
+    from .fields.orientation import OrientationField
+    from .integrator import Integrator
+    from .limits import joint_ranges
+    from .metrics import reach_metrics
+    from .moving_target import MovingTarget
+    from .robot import Robot
+    from .runner import RunResult, run
+    from .simulate import Trajectory, simulate
+    from .state import RobotState
+    from .support import Support
+    from .viewer import SceneData
