@@ -59,7 +59,38 @@ _PUBLIC = {
 }
 """Each public name and the module it comes from."""
 
-__all__ = sorted([*_PUBLIC, "__version__"])
+__all__ = [
+    "ComField",
+    "Composer",
+    "Config",
+    "ConfigError",
+    "DivergenceError",
+    "Field",
+    "FocalField",
+    "FootAnchorField",
+    "Integrator",
+    "ModelError",
+    "MovingTarget",
+    "OrientationField",
+    "PmpError",
+    "Robot",
+    "RobotState",
+    "RomField",
+    "RunResult",
+    "SceneData",
+    "Support",
+    "TaskError",
+    "TorqueProfile",
+    "Trajectory",
+    "__version__",
+    "compliance_vector",
+    "joint_ranges",
+    "load_config",
+    "reach_metrics",
+    "run",
+    "simulate",
+    "torque_profile",
+]
 
 
 def __getattr__(name: str):

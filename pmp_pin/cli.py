@@ -59,10 +59,30 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("config", type=Path)
     val.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
 
-    sub.add_parser("robots", help="list the example-robot-data models")
+    sub.add_parser(
+        "robots", help="list the example-robot-data models (humanoids and the tested ones marked)"
+    )
+
+    ins = sub.add_parser(
+        "inspect", help="show a robot's frames, joints, limits and suggested feet and hands"
+    )
+    ins.add_argument(
+        "target",
+        metavar="ROBOT|URDF|CONFIG",
+        help="an example-robot-data name (see pmp-pin robots), a URDF file or a YAML config",
+    )
+    ins.add_argument("--json", action="store_true", help="print one JSON object")
+    ins.add_argument(
+        "--floating-base", action="store_true", help="URDF only: add a free-flyer root joint"
+    )
 
     view = sub.add_parser("view", help="re-export scene.html from a saved run folder")
-    view.add_argument("run_dir", type=Path)
+    view.add_argument(
+        "run_dir",
+        type=Path,
+        metavar="RUN_DIR",
+        help="a folder written by pmp-pin run (for a suite, its top folder: one page per variant)",
+    )
     view.add_argument("--out", type=Path, help="HTML file (default: RUN_DIR/scene.html)")
     return parser
 
@@ -151,10 +171,21 @@ def cmd_validate(args) -> int:
 
 
 def cmd_robots(args) -> int:
-    """``pmp-pin robots``."""
-    from .robot import example_robot_data_names
+    """``pmp-pin robots``: one model a line, humanoids and the models tested here marked."""
+    from .inspect import catalogue
 
-    print("\n".join(example_robot_data_names()))
+    print(catalogue())
+    return 0
+
+
+def cmd_inspect(args) -> int:
+    """``pmp-pin inspect``: what a model offers a config (no kernels are loaded)."""
+    import json
+
+    from .inspect import inspect_target
+
+    report = inspect_target(args.target, floating_base=args.floating_base)
+    print(json.dumps(report.to_dict(), indent=2, allow_nan=False) if args.json else report.text())
     return 0
 
 
@@ -181,9 +212,13 @@ def main(argv: list[str] | None = None) -> int:
     for s in previous:
         signal.signal(s, _on_signal)
     try:
-        return {"run": cmd_run, "validate": cmd_validate, "robots": cmd_robots, "view": cmd_view}[
-            args.command
-        ](args)
+        return {
+            "run": cmd_run,
+            "validate": cmd_validate,
+            "robots": cmd_robots,
+            "view": cmd_view,
+            "inspect": cmd_inspect,
+        }[args.command](args)
     except PmpError as exc:
         return _error(str(exc))
     except (Interrupted, KeyboardInterrupt) as exc:

@@ -13,6 +13,9 @@ import numpy as np
 from .errors import ModelError
 from .robot import Robot
 
+WALL_SHARPNESS = 50.0
+"""``k`` of the range-of-motion walls (paper): a wall's length is 1/k of the joint's range."""
+
 
 @dataclass(frozen=True)
 class JointRanges:

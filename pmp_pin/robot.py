@@ -22,6 +22,10 @@ import pinocchio as pin
 
 from .errors import ModelError, suggestion
 
+PLANAR7_URDF = Path(__file__).resolve().parent / "data" / "planar7.urdf"
+"""The paper's planar body shipped with the package (the same file as the repository's
+``urdf/planar7.urdf``, both written by ``tools/generate_planar7.py``)."""
+
 AXES = {"x": 0, "y": 1, "z": 2}
 """World axis letters and their indices."""
 
@@ -228,6 +232,33 @@ class Robot:
             task_axes=task_axes,
             name=name or path.stem,
             source=source,
+        )
+
+    @classmethod
+    def planar7(
+        cls,
+        end_effector: str = "hand_tip",
+        *,
+        posture: Mapping[str, float] | None = None,
+        locked_joints: Iterable[str] = (),
+    ) -> Robot:
+        """The paper's planar 7-joint body (shipped with the package), moving in the y-z plane.
+
+        Args:
+            end_effector: Name of the end-effector frame (``hand_tip``, the end of the hand).
+            posture: Start posture per joint name [deg] (``ankle`` ... ``wrist``).
+            locked_joints: Joints removed from the model, fixed at the start posture.
+
+        Returns:
+            The robot, with task axes ``yz``.
+        """
+        return cls.from_urdf(
+            PLANAR7_URDF,
+            end_effector,
+            posture=posture,
+            locked_joints=locked_joints,
+            task_axes="yz",
+            name="planar7",
         )
 
     @classmethod
@@ -447,12 +478,26 @@ def frame_id(model: pin.Model, name: str) -> int:
     """Id of the frame ``name`` in ``model``.
 
     Raises:
-        ModelError: naming the frame and suggesting close names.
+        ModelError: naming the frame and suggesting close link frames.
     """
     if not isinstance(name, str) or not model.existFrame(name):
-        names = [f.name for f in model.frames]
-        raise ModelError(f"unknown frame {name!r}{suggestion(str(name), names)}")
+        hint = suggestion(str(name), link_frame_names(model))
+        raise ModelError(f"unknown frame {name!r}{hint}; pmp-pin inspect lists the frames")
     return model.getFrameId(name)
+
+
+LINK_FRAME_TYPES = (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
+"""Frames of links (and operational frames): what an end-effector, a foot or a CoM frame names."""
+
+
+def link_frame_names(model: pin.Model) -> list[str]:
+    """Names of the link frames (``BODY``, ``OP_FRAME``), or of every frame if there are none.
+
+    Suggestions for a frame name offer these: a joint's frame (``JOINT``, ``FIXED_JOINT``) sits
+    at the joint, not on the body a config means.
+    """
+    names = [f.name for f in model.frames if f.type in LINK_FRAME_TYPES]
+    return names or [f.name for f in model.frames]
 
 
 def joint_id(model: pin.Model, name: str, what: str = "joint") -> int:
@@ -494,7 +539,7 @@ def apply_posture(model: pin.Model, q: np.ndarray, posture: Mapping[str, float])
             raise ModelError(
                 f"posture of joint {name!r}: {kind} has {joint.nv} dofs; set it in code"
             )
-        if "Prismatic" in kind:
+        if is_prismatic(joint):
             q[joint.idx_q] = value
         elif joint.nq == 2:  # continuous joint: (cos, sin)
             q[joint.idx_q : joint.idx_q + 2] = (
@@ -506,6 +551,24 @@ def apply_posture(model: pin.Model, q: np.ndarray, posture: Mapping[str, float])
     return q
 
 
+def is_prismatic(joint) -> bool:
+    """Whether a Pinocchio joint model translates (``PX``/``PY``/``PZ``, prismatic unaligned)."""
+    short = joint.shortname()
+    return "Prismatic" in short or short in ("JointModelPX", "JointModelPY", "JointModelPZ")
+
+
+def joint_value_text(joint, value: float) -> str:
+    """A 1-dof joint coordinate in the unit a config gives it: ``"-12.5 deg"`` or ``"0.1200 m"``.
+
+    Args:
+        joint: The Pinocchio joint model.
+        value: The coordinate [rad or m].
+    """
+    if is_prismatic(joint):
+        return f"{value:.4f} m"
+    return f"{math.degrees(value):.1f} deg"
+
+
 def posture_degrees(robot: Robot, q: np.ndarray) -> dict[str, float]:
     """The actuated 1-dof joints of ``q`` in degrees (revolute) or metres (prismatic)."""
     out = {}
@@ -513,8 +576,7 @@ def posture_degrees(robot: Robot, q: np.ndarray) -> dict[str, float]:
         joint = robot.model.joints[j]
         if joint.nv != 1:
             continue
-        kind = joint.shortname()
-        if "Prismatic" in kind:
+        if is_prismatic(joint):
             out[robot.model.names[j]] = float(q[joint.idx_q])
         elif joint.nq == 2:
             out[robot.model.names[j]] = math.degrees(math.atan2(q[joint.idx_q + 1], q[joint.idx_q]))

@@ -29,6 +29,7 @@ from .fields.focal import FocalField
 from .integrator import MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
 from .moving_target import rho
+from .robot import joint_value_text
 
 RELAX_DT = 1.0e-3
 """[s] first step of the (linearly-implicit) relaxation; each next step is 1.5 times longer."""
@@ -260,9 +261,12 @@ def check_start(composer: Composer, q: np.ndarray) -> None:
             depth = -r.margins(q) / f.delta
             if np.any(depth > MAX_BEYOND_WALLS):
                 i = int(np.argmax(depth))
+                joint = composer.robot.model.joints[composer.robot.joint_id(r.names[i])]
                 raise TaskError(
-                    f"start posture puts joint {r.names[i]!r} at {q[r.idx_q[i]]:.4f}, beyond its "
-                    f"range [{r.lower[i]:.4f}, {r.upper[i]:.4f}]; change robot.posture or lock it",
+                    f"start posture puts joint {r.names[i]!r} at "
+                    f"{joint_value_text(joint, q[r.idx_q[i]])}, beyond its range "
+                    f"[{joint_value_text(joint, r.lower[i])}, {joint_value_text(joint, r.upper[i])}]"
+                    "; change robot.posture or lock it",
                     key="robot.posture",
                 )
 

@@ -11,12 +11,16 @@ the foot's pose, projected on the ground (world xy).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .errors import ModelError
 from .robot import Robot
-from .state import RobotState
 from .support import Support
+
+if TYPE_CHECKING:  # the state brings the compiled kernels: imported where a state is built
+    from .state import RobotState
 
 SOLE_SLAB = 0.005
 """[m] points this close to the lowest point of a foot's geometry belong to the sole."""
@@ -88,7 +92,10 @@ def sole_outline(
             f"foot {frame!r}: no collision geometry on its link; give support.foot_polygon"
         )
     pts = np.vstack(clouds)
-    state = state or RobotState(robot)
+    if state is None:
+        from .state import RobotState
+
+        state = RobotState(robot)
     rotation = state.frame_rotation(fid)
     height = pts @ rotation[2]  # world z of each point, up to the frame's own height
     sole = pts[height <= height.min() + slab]

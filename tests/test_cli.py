@@ -153,9 +153,13 @@ def test_version(capsys):
 
 def test_robots_lists_the_humanoids(capsys):
     assert main(["robots"]) == 0
-    names = capsys.readouterr().out.split()
+    lines = capsys.readouterr().out.splitlines()
+    names = [line.split()[0] for line in lines]
     assert {"talos", "g1", "icub"} <= set(names)
     assert names == sorted(names)
+    marks = dict(zip(names, lines, strict=True))
+    for name in ("talos", "g1", "icub"):
+        assert "humanoid" in marks[name] and "tested here" in marks[name], marks[name]
 
 
 def test_validate_the_paper_config(capsys):

@@ -1,9 +1,12 @@
 """Generate ``urdf/planar7.urdf`` from ``urdf/planar7_tables.yaml`` with yourdfpy.
 
+The same bytes go to ``pmp_pin/data/planar7.urdf``, the copy shipped in the package
+(``pmp_pin.Robot.planar7()``); configs and tests keep using ``urdf/planar7.urdf``.
+
 Usage::
 
-    python tools/generate_planar7.py            # rewrite urdf/planar7.urdf
-    python tools/generate_planar7.py --check    # exit 1 if the file is not up to date
+    python tools/generate_planar7.py            # rewrite both files
+    python tools/generate_planar7.py --check    # exit 1 if either is not up to date
 
 The links are thin boxes along +y; the transverse inertia (about y) is set to a small fraction of the
 given one so the inertia tensor stays physically valid (triangle inequality) while the planar dynamics
@@ -25,6 +28,7 @@ from lxml import etree
 ROOT = Path(__file__).resolve().parents[1]
 TABLES = ROOT / "urdf" / "planar7_tables.yaml"
 URDF = ROOT / "urdf" / "planar7.urdf"
+PACKAGED = ROOT / "pmp_pin" / "data" / "planar7.urdf"
 AXIAL_INERTIA_FRACTION = 1e-3  # I_yy / I_xx of a slender link
 
 COLORS = {
@@ -165,15 +169,17 @@ def generate(tables_path: Path = TABLES) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="fail if the URDF is out of date")
-    parser.add_argument("--out", type=Path, default=URDF)
+    parser.add_argument("--out", type=Path, nargs="+", default=[URDF, PACKAGED])
     args = parser.parse_args(argv)
     text = generate()
     if args.check:
-        same = args.out.exists() and args.out.read_text() == text
-        print("up to date" if same else f"{args.out} is out of date")
-        return 0 if same else 1
-    args.out.write_text(text)
-    print(f"wrote {args.out}")
+        stale = [p for p in args.out if not (p.exists() and p.read_text() == text)]
+        print("up to date" if not stale else " ".join(f"{p} is out of date" for p in stale))
+        return 0 if not stale else 1
+    for path in args.out:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+        print(f"wrote {path}")
     return 0
 
 

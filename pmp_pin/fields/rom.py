@@ -13,14 +13,14 @@ import numpy as np
 
 from .. import program
 from ..errors import ModelError
-from ..limits import joint_ranges
+from ..limits import WALL_SHARPNESS, joint_ranges
 from ..robot import Robot
 from ..state import RobotState
 from .base import TermField
 
 DEFAULT_GAIN = 300.0
 """``K_rom`` [N m] (paper)."""
-DEFAULT_SHARPNESS = 50.0
+DEFAULT_SHARPNESS = WALL_SHARPNESS
 """``k`` (paper): ``D_i`` is 1/k of the joint's range."""
 
 
