@@ -22,6 +22,8 @@ commands that need no compiled kernels (``pmp-pin --help``, ``inspect``) do not 
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
@@ -111,6 +113,22 @@ def __getattr__(name: str):
 
 def __dir__() -> list[str]:
     return sorted({*globals(), *_PUBLIC})
+
+
+class _Package(types.ModuleType):
+    """The package module: a public name keeps its object when a submodule of that name loads.
+
+    Importing ``pmp_pin.simulate`` makes Python set the package attribute ``simulate`` to the
+    submodule; the public name ``pmp_pin.simulate`` is the function, as with an eager import.
+    """
+
+    def __setattr__(self, name: str, value) -> None:
+        if isinstance(value, types.ModuleType) and name in _PUBLIC and hasattr(value, name):
+            value = getattr(value, name)
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 if TYPE_CHECKING:  # the same names, for type checkers and editors

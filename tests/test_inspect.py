@@ -234,3 +234,13 @@ def test_joint_values_follow_the_units_of_robot_posture():
     assert q == pytest.approx([0.25, math.radians(30)])
     assert joint_value_text(model.joints[1], 0.25) == "0.2500 m"
     assert joint_value_text(model.joints[2], math.radians(-12.5)) == "-12.5 deg"
+
+
+def test_the_readme_shows_what_inspect_prints_for_g1(g1_report):
+    readme = (ROOT / "README.md").read_text()
+    block = readme.split("<!-- inspect:g1 -->", 1)[1].split("```", 2)[1]
+    shown = [line for line in block.splitlines() if line.startswith("suggested")]
+    assert len(shown) == 2
+    printed = g1_report.text().splitlines()
+    for line in shown:
+        assert line in printed
