@@ -18,7 +18,10 @@ Measured:
    reference's 2e3 N/m anchors), and the default (stiff anchors) for the feet drift;
 4. the same Talos reach with Pink (pin-pink + daqp, ``pip install -e ".[bench]"``): feet, CoM and
    posture tasks, configuration and velocity limits, dt = 1 ms, 1000 steps; hand error, feet drift,
-   CoM margin and joint-limit margin for both.
+   CoM margin and joint-limit margin for both;
+5. the cold start: ``pmp-pin run`` of the planar reach (no page, no figures) as a fresh process
+   against ``benchmarks/plain_reach.py`` (the same reach as a plain numpy + Pinocchio script with
+   explicit Euler at 0.1 ms), and ``pmp-pin --help``; interleaved, medians of wall and CPU time.
 """
 
 from __future__ import annotations
@@ -27,7 +30,11 @@ import argparse
 import json
 import os
 import platform
+import resource
+import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -292,6 +299,69 @@ def bench_pink(fast_case: dict, repeat: int) -> dict:
     }
 
 
+PLAIN_REACH = ROOT / "benchmarks" / "plain_reach.py"
+
+
+def _cli() -> list[str]:
+    """The ``pmp-pin`` console script next to this interpreter, else ``python -m pmp_pin.cli``."""
+    script = Path(sys.executable).with_name("pmp-pin")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "pmp_pin.cli"]
+
+
+def _timed(cmd: list[str]) -> tuple[float, float, str]:
+    """Wall and CPU time [s] of a fresh process (its own and its children's CPU), and its output."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    done = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, done.stdout
+
+
+def bench_cold_cli(repeat: int) -> dict:
+    """Fresh processes, interleaved: the plain script, ``pmp-pin run``, ``pmp-pin --help``.
+
+    One untimed round first (numba's disk cache and the OS's file cache warm, as for a user's
+    second run); then ``repeat`` rounds; medians.
+    """
+    out_root = Path(tempfile.mkdtemp(prefix="pmp_pin_cold_"))
+    run_args = [*_cli(), "run", str(FIG3), "--no-html", "--no-plots", "--set", "adaptation=null"]
+    cases = {
+        "plain_script": lambda i: [sys.executable, str(PLAIN_REACH)],
+        "pmp_pin_run": lambda i: [*run_args, "--out", str(out_root / f"run{i}")],
+        "pmp_pin_help": lambda i: [*_cli(), "--help"],
+        "python_startup": lambda i: [sys.executable, "-c", "pass"],
+    }
+    samples: dict[str, dict[str, list[float]]] = {k: {"wall": [], "cpu": []} for k in cases}
+    outputs = {}
+    for i in range(-1, repeat):
+        for name, cmd in cases.items():
+            wall, cpu, stdout = _timed(cmd(i))
+            outputs[name] = stdout
+            if i >= 0:
+                samples[name]["wall"].append(wall)
+                samples[name]["cpu"].append(cpu)
+    result = {
+        name: {
+            "wall_s": statistics.median(v["wall"]),
+            "cpu_s": statistics.median(v["cpu"]),
+            "wall_samples_s": v["wall"],
+        }
+        for name, v in samples.items()
+    }
+    metrics = json.loads((out_root / "run0" / "metrics.json").read_text())
+    plain = outputs["plain_script"].split()  # "final error X mm, Q_peak Y N m"
+    result["repeat"] = repeat
+    result["run_vs_plain_wall"] = result["pmp_pin_run"]["wall_s"] / result["plain_script"]["wall_s"]
+    result["run_vs_plain_cpu"] = result["pmp_pin_run"]["cpu_s"] / result["plain_script"]["cpu_s"]
+    result["plain_final_error_mm"] = float(plain[2])
+    result["plain_q_peak_nm"] = float(plain[5])
+    result["run_final_error_mm"] = 1000 * metrics["final_error_m"]
+    result["run_q_peak_nm"] = metrics["q_peak_nm"]
+    return result
+
+
 def machine() -> dict:
     try:
         cpu = next(
@@ -369,6 +439,20 @@ def targets(results: dict) -> list[str]:
         ),
         ("feet drift <= 0.05 mm", f"{feet:.4f} mm (Talos, default anchors)", feet <= 0.05),
     ]
+    c = results.get("cold")
+    if c is not None:
+        rows += [
+            (
+                "cold `pmp-pin run` (planar, no page/figures) no slower than the plain script",
+                f"{c['run_vs_plain_wall']:.2f}x its wall time, {c['run_vs_plain_cpu']:.2f}x its CPU",
+                c["run_vs_plain_wall"] <= 1.0,
+            ),
+            (
+                "`pmp-pin --help` <= 0.3 s",
+                f"{c['pmp_pin_help']['wall_s']:.2f} s",
+                c["pmp_pin_help"]["wall_s"] <= 0.3,
+            ),
+        ]
     lines = ["## Targets", "", "| target | this run | |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {'met' if ok else 'NOT met'} |" for name, value, ok in rows]
     return [*lines, ""]
@@ -483,7 +567,51 @@ def report(results: dict) -> str:
             "joint velocities directly for control; pmp_pin plans the whole motion offline, its feet",
             "are held by stiff springs (a drift of micrometres), and its limits are soft walls.",
         ]
+    if "cold" in results:
+        lines += cold_report(results["cold"])
     return "\n".join(lines) + "\n"
+
+
+def cold_report(c: dict) -> list[str]:
+    """The cold-start section of the page."""
+    rows = [
+        ("`python benchmarks/plain_reach.py`", "plain_script"),
+        (
+            "`pmp-pin run configs/paper/fig3.yaml --no-html --no-plots --set adaptation=null`",
+            "pmp_pin_run",
+        ),
+        ("`pmp-pin --help`", "pmp_pin_help"),
+        ("`python -c pass` (the interpreter alone)", "python_startup"),
+    ]
+    lines = [
+        "",
+        "## Cold start: a planar reach as a fresh process",
+        "",
+        "The Fig. 3 reach without adaptation, from the command line, against the same reach as a",
+        "plain numpy + Pinocchio script (`benchmarks/plain_reach.py`: the same three fields and",
+        "constants, a relaxation of the start posture, explicit Euler at 0.1 ms, RNEA torques).",
+        f"Fresh processes, interleaved, after one untimed round; medians of {c['repeat']} rounds.",
+        "CPU time is the process's own (user + system): the machine is shared, so the wall time",
+        "includes waiting for a core.",
+        "",
+        "| command | wall [s] | CPU [s] |",
+        "|---|---|---|",
+    ]
+    for title, key in rows:
+        lines.append(f"| {title} | {c[key]['wall_s']:.2f} | {c[key]['cpu_s']:.2f} |")
+    lines += [
+        "",
+        f"`pmp-pin run` takes **{c['run_vs_plain_wall']:.2f}x** the plain script's wall time and "
+        f"{c['run_vs_plain_cpu']:.2f}x its CPU time, and writes `metrics.json`, `trajectory.npz` and",
+        f"`config.yaml`. Same reach: final error {c['run_final_error_mm']:.3f} mm and Q_peak "
+        f"{c['run_q_peak_nm']:.1f} N m (plain script: {c['plain_final_error_mm']:.3f} mm, "
+        f"{c['plain_q_peak_nm']:.1f} N m). Where the cold run's time goes: importing numba, pydantic",
+        "and pmp_pin, and loading the cached kernels; numba's first-dispatch setup of its whole CPU",
+        "target is skipped for kernels found in the cache (`pmp_pin/numba_cache.py`), and the",
+        "command exits without a final garbage collection (`gc.freeze()`). `--help` and `inspect`",
+        "import no kernels (`pmp_pin/__init__.py` imports its public names on first use).",
+    ]
+    return lines
 
 
 def main(argv=None) -> int:
@@ -512,6 +640,8 @@ def main(argv=None) -> int:
         else:
             print("pink ...", flush=True)
             results["pink"] = bench_pink(fast_case, max(1, repeat // 2))
+    print("cold start ...", flush=True)
+    results["cold"] = bench_cold_cli(3 if args.quick else 7)
     args.out.write_text(report(results))
     (ROOT / "benchmarks" / "results.json").write_text(
         json.dumps(results, indent=2, default=float) + "\n"

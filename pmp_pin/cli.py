@@ -239,6 +239,20 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+        if argv is None:  # the command line: the process exits next
+            _before_exit()
+
+
+def _before_exit() -> None:
+    """Let the interpreter exit without a cyclic garbage collection of everything still alive.
+
+    At exit Python collects every module's objects (numba's and pydantic's registries): ~0.2 s of
+    a planar run's cold start. The process ends right after, so nothing is lost: atexit handlers
+    and finalizers still run, memory goes back with the process.
+    """
+    import gc
+
+    gc.freeze()
 
 
 if __name__ == "__main__":  # pragma: no cover

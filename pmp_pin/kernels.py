@@ -12,12 +12,24 @@ import math
 import numba
 import numpy as np
 
-_jit = numba.njit(cache=True, nogil=True)
-_jit_reassoc = numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+from .numba_cache import load_from_cache_first
+
+
+def _compiled(**options):
+    """``numba.njit(cache=True, nogil=True, **options)``, loading cached code faster.
+
+    A cached kernel skips numba's first-dispatch setup (:mod:`pmp_pin.numba_cache`).
+    """
+    njit = numba.njit(cache=True, nogil=True, **options)
+    return lambda fn: load_from_cache_first(njit(fn))
+
+
+_jit = _compiled()
+_jit_reassoc = _compiled(fastmath={"reassoc", "contract"})
 """For dot-product loops: reassociation lets them vectorise (NaN and inf semantics are kept)."""
 
 
-@numba.njit(cache=True, nogil=True, inline="never")
+@_compiled(inline="never")
 def _runtime(flag):
     """``flag`` as a run-time bool.
 

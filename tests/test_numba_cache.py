@@ -1,0 +1,86 @@
+"""pmp_pin.numba_cache: a cached kernel loads without numba's target refresh, with the same code."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from pmp_pin.numba_cache import ENV_SWITCH
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PLAN = """
+import json, sys
+import numpy as np
+from pmp_pin.config import load_config
+from pmp_pin.runner import run
+r = run(load_config("configs/paper/fig3.yaml", ["adaptation=null"]), progress=False)
+np.savez(sys.argv[1], q=r.trajectory.q, p_ee=r.trajectory.p_ee, tau=r.torques.tau)
+print(json.dumps({"refreshed": "numba.np.arraymath" in sys.modules}))
+"""
+
+
+def _plan(tmp_path, name, fast):
+    env = {**os.environ, ENV_SWITCH: "1" if fast else "0"}
+    out = tmp_path / f"{name}.npz"
+    done = subprocess.run(
+        [sys.executable, "-c", PLAN, str(out)],
+        cwd=ROOT,
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    return np.load(out), json.loads(done.stdout.splitlines()[-1])
+
+
+def test_a_cached_plan_skips_the_refresh_and_gives_the_same_bits(tmp_path):
+    _plan(tmp_path, "warm", fast=True)  # fills the cache if this checkout never planned
+    fast, fast_info = _plan(tmp_path, "fast", fast=True)
+    slow, slow_info = _plan(tmp_path, "slow", fast=False)
+    assert not fast_info["refreshed"]  # numba's numpy implementations were never imported
+    assert slow_info["refreshed"]  # numba's own path (the switch works)
+    for key in ("q", "p_ee", "tau"):
+        assert np.array_equal(fast[key], slow[key]), key
+
+
+KERNEL = """
+import numba
+from pmp_pin.numba_cache import load_from_cache_first
+
+@load_from_cache_first
+@numba.njit(cache=True)
+def add_one(x):
+    return x + 1
+"""
+
+CALL = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+from kernel import add_one
+value = add_one(json.loads(sys.argv[2]))
+print(json.dumps({"value": value, "refreshed": "numba.np.arraymath" in sys.modules}))
+"""
+
+
+def test_a_miss_compiles_and_the_next_process_loads_it_without_the_refresh(tmp_path):
+    (tmp_path / "kernel.py").write_text(KERNEL)
+
+    def call(arg):
+        done = subprocess.run(
+            [sys.executable, "-c", CALL, str(tmp_path), json.dumps(arg)],
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        return json.loads(done.stdout.splitlines()[-1])
+
+    assert call(1) == {"value": 2, "refreshed": True}  # a new cache: numba compiles
+    assert call(1) == {"value": 2, "refreshed": False}  # cached: loaded without the refresh
+    assert call(1.5) == {"value": 2.5, "refreshed": True}  # another signature: compiled
+    assert call(1.5)["refreshed"] is False
