@@ -602,12 +602,16 @@ def cold_report(c: dict) -> list[str]:
     lines += [
         "",
         f"`pmp-pin run` takes **{c['run_vs_plain_wall']:.2f}x** the plain script's wall time and "
-        f"{c['run_vs_plain_cpu']:.2f}x its CPU time, and writes `metrics.json`, `trajectory.npz` and",
-        f"`config.yaml`. Same reach: final error {c['run_final_error_mm']:.3f} mm and Q_peak "
-        f"{c['run_q_peak_nm']:.1f} N m (plain script: {c['plain_final_error_mm']:.3f} mm, "
-        f"{c['plain_q_peak_nm']:.1f} N m). Where the cold run's time goes: importing numba, pydantic",
-        "and pmp_pin, and loading the cached kernels; numba's first-dispatch setup of its whole CPU",
-        "target is skipped for kernels found in the cache (`pmp_pin/numba_cache.py`), and the",
+        f"{c['run_vs_plain_cpu']:.2f}x its CPU time,",
+        "and writes `metrics.json`, `trajectory.npz` and `config.yaml`. The same reach: final error "
+        f"{c['run_final_error_mm']:.3f} mm,",
+        f"Q_peak {c['run_q_peak_nm']:.1f} N m (plain script: {c['plain_final_error_mm']:.3f} mm, "
+        f"{c['plain_q_peak_nm']:.1f} N m).",
+        "",
+        "Where a cold run's time goes: importing numba, pydantic and pmp_pin, and loading the",
+        "cached kernels. numba's first-dispatch setup of its whole CPU target (its numpy, random",
+        "and linear-algebra implementations, SciPy with them) is skipped for kernels found in the",
+        "cache (`pmp_pin/numba_cache.py`: the same machine code, plans bit-identical), and the",
         "command exits without a final garbage collection (`gc.freeze()`). `--help` and `inspect`",
         "import no kernels (`pmp_pin/__init__.py` imports its public names on first use).",
     ]
