@@ -645,7 +645,7 @@ def main(argv=None) -> int:
             print("pink ...", flush=True)
             results["pink"] = bench_pink(fast_case, max(1, repeat // 2))
     print("cold start ...", flush=True)
-    results["cold"] = bench_cold_cli(3 if args.quick else 7)
+    results["cold"] = bench_cold_cli(3 if args.quick else 9)
     args.out.write_text(report(results))
     (ROOT / "benchmarks" / "results.json").write_text(
         json.dumps(results, indent=2, default=float) + "\n"
