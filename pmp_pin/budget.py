@@ -15,6 +15,7 @@ import math
 from collections.abc import Mapping
 
 from .errors import LimitError
+from .grid import RELAX_DT, RELAX_GROWTH, RELAX_MAX_TIME, SETTLE_TIME
 
 MAX_STEPS = 5_000_000
 """Integration steps a run may take in all (each plan's relaxation included, and every plan of an
@@ -59,8 +60,6 @@ def relaxation_steps(dt: float) -> int:
     come back down to ``dt``, then at least 5 steps (and ``SETTLE_TIME``) of the run's own method
     settle the fast modes (see :func:`pmp_pin.simulate.relax`).
     """
-    from .simulate import RELAX_DT, RELAX_GROWTH, RELAX_MAX_TIME, SETTLE_TIME
-
     growth = math.ceil(math.log(RELAX_MAX_TIME / RELAX_DT + 1, RELAX_GROWTH))
     down = max(0, math.ceil(math.log(max(RELAX_MAX_TIME / dt, 1.0), RELAX_GROWTH)))
     return growth + down + max(5, math.ceil(SETTLE_TIME / dt))

@@ -209,7 +209,7 @@ class IntegratorSpec(_Spec):
     @field_validator("method")
     @classmethod
     def _known(cls, value: str) -> str:
-        from .integrator import METHODS
+        from .grid import METHODS
 
         if value not in METHODS:
             raise ValueError(
@@ -583,8 +583,7 @@ def check_length(spec: RunSpec, max_steps: int = MAX_STEPS) -> int:
             ``integrator.record_dt``.
     """
     from .budget import check_plan
-    from .integrator import DEFAULT_DT
-    from .scenario import DEFAULT_RECORD_DT
+    from .grid import DEFAULT_DT, DEFAULT_RECORD_DT
 
     task, integ = spec.task, spec.integrator
     dt = integ.dt or DEFAULT_DT[integ.method]

@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from .composer import Composer
+from .errors import TaskError
 from .kernels import contact_split, frame_jacobian_into
 from .robot import Robot
 from .simulate import Trajectory
@@ -119,6 +120,16 @@ def torque_profile(
     Returns:
         The actuated joint torques.
     """
+    if not isinstance(composer, Composer):
+        raise TaskError(
+            f"torque_profile needs the Composer that planned the motion, got {type(composer).__name__}"
+        )
+    missing = [k for k in ("t", "q", "v", "a") if not hasattr(traj, k)]
+    if missing:  # a Trajectory, or anything with its samples (a standing still plan)
+        raise TaskError(
+            f"torque_profile needs a Trajectory (simulate()), got {type(traj).__name__} "
+            f"without {', '.join(missing)}"
+        )
     robot = composer.robot
     model = robot.model
     state = composer.scratch_state

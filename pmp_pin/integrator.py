@@ -33,13 +33,8 @@ import pinocchio as pin
 
 from .composer import Composer
 from .errors import ConfigError, DivergenceError
+from .grid import DEFAULT_DT, METHODS
 from .kernels import largest_abs
-
-METHODS = ("implicit", "euler", "rk4")
-"""Available methods; the first is the default."""
-
-DEFAULT_DT = {"implicit": 5.0e-3, "euler": 1.0e-4, "rk4": 1.0e-4}
-"""Default step [s] per method (the explicit ones at the paper's 0.1 ms)."""
 
 MAX_STEP_RAD = 1.0
 """A step that moves any coordinate by more than this [rad or m] is a runaway."""

@@ -28,21 +28,15 @@ from .errors import DivergenceError, TaskError
 from .fields.com import ComField
 from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
-from .integrator import DEFAULT_DT, MAX_STEP_RAD, Integrator, check_step
+from .grid import DEFAULT_DT, RELAX_DT, RELAX_GROWTH, RELAX_MAX_TIME, SETTLE_TIME
+from .integrator import MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
 from .moving_target import rho
-from .robot import checked_configuration
+from .robot import checked_configuration, joint_value_text
 
-RELAX_DT = 1.0e-3
-"""[s] first step of the (linearly-implicit) relaxation; each next step is 1.5 times longer."""
 RELAX_TOLERANCE = 1.0e-2
 """[rad/s] the start posture is relaxed when every joint moves slower than this (1 % of a reach's
 joint speeds: the drift that remains adds no measurable torque)."""
-RELAX_MAX_TIME = 2.0
-"""[s] longest relaxation (flow time): a joint released from a wall then drifts at ~ D / 2 s."""
-RELAX_GROWTH = 2.0
-SETTLE_TIME = 5.0e-3
-"""[s] final relaxation with the run's own integrator (at least 5 of its steps)."""
 MAX_BEYOND_WALLS = 10.0
 """A start posture deeper than this many wall lengths into a wall is refused (exp(10) K)."""
 
@@ -292,9 +286,12 @@ def check_start(composer: Composer, q: np.ndarray) -> None:
             depth = -r.margins(q) / f.delta
             if np.any(depth > MAX_BEYOND_WALLS):
                 i = int(np.argmax(depth))
+                joint = composer.robot.model.joints[composer.robot.joint_id(r.names[i])]
                 raise TaskError(
-                    f"start posture puts joint {r.names[i]!r} at {q[r.idx_q[i]]:.4f}, beyond its "
-                    f"range [{r.lower[i]:.4f}, {r.upper[i]:.4f}]; change robot.posture or lock it",
+                    f"start posture puts joint {r.names[i]!r} at "
+                    f"{joint_value_text(joint, q[r.idx_q[i]])}, beyond its range "
+                    f"[{joint_value_text(joint, r.lower[i])}, {joint_value_text(joint, r.upper[i])}]"
+                    "; change robot.posture or lock it",
                     key="robot.posture",
                 )
 

@@ -826,6 +826,36 @@ API_CASES = [
         pp.TaskError,
         "reach_metrics needs a Trajectory",
     ),
+    (
+        "torque_profile composer",
+        lambda r: pp.torque_profile(None, None),
+        pp.TaskError,
+        "torque_profile needs the Composer that planned the motion, got NoneType",
+    ),
+    (
+        "torque_profile trajectory",
+        lambda r: pp.torque_profile(_composer(r, 0.5), "trajectory"),
+        pp.TaskError,
+        "torque_profile needs a Trajectory (simulate()), got str without t, q, v, a",
+    ),
+    (
+        "OrientationField rpy_deg",
+        lambda r: pp.OrientationField(r, 1.0, rpy_deg=[0.0, 0.0]),
+        pp.ModelError,
+        "rpy_deg must be 3 numbers",
+    ),
+    (
+        "OrientationField stiffness",
+        lambda r: pp.OrientationField(r, 1.0, rpy_deg=[0.0, 0.0, 10.0], stiffness=-1),
+        pp.ModelError,
+        "orientation stiffness must be > 0 N m/rad, got -1",
+    ),
+    (
+        "SceneData.from_trajectory",
+        lambda r: pp.SceneData.from_trajectory(None, "yz"),
+        pp.PmpError,
+        "SceneData.from_trajectory needs a Trajectory (simulate()), got NoneType without t, q",
+    ),
 ]
 
 
@@ -841,7 +871,7 @@ def test_the_python_api_refuses_bad_arguments_with_a_pmp_error(planar, what, cal
 
 def test_every_public_callable_of_the_api_is_covered():
     covered = " ".join(c[0] for c in API_CASES)
-    skip = {"Config", "Field", "RunResult", "Trajectory", "__version__"}  # data and a base class
+    skip = {"Config", "Field", "RunResult", "TorqueProfile", "Trajectory", "__version__"}  # data
     public = [n for n in pp.__all__ if n not in skip and not n.endswith("Error")]
     missing = [n for n in public if n not in covered.replace("Robot.", "Robot ")]
     assert not missing, f"no bad-argument case for {missing}"

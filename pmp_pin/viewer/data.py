@@ -107,7 +107,16 @@ class SceneData:
             task_axes: World axes of the task coordinates (``robot.task_axes``).
             support: A :class:`pmp_pin.support.Support`, or None.
             name: Title of the scene.
+
+        Raises:
+            ViewerError: for a ``trajectory`` without those arrays.
         """
+        missing = [k for k in ("t", "q", "p_ee", "p_target", "com") if not hasattr(trajectory, k)]
+        if missing:
+            raise ViewerError(
+                f"SceneData.from_trajectory needs a Trajectory (simulate()), got "
+                f"{type(trajectory).__name__} without {', '.join(missing)}"
+            )
         return cls(
             t=trajectory.t,
             q=trajectory.q,

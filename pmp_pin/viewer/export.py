@@ -133,7 +133,7 @@ def export_scene(result, path: str | Path, *, notes: list[str] | None = None, **
     try:
         report = export(robot, data, path, **options)
     except MeshPathError as exc:  # a mesh coal cannot load: the config's model is at fault
-        from ..scenario import robot_source_key
+        from ..loading import robot_source_key
 
         raise exc.at(key=robot_source_key(result.config), file=result.config.file_label) from None
     if notes is not None:
@@ -189,7 +189,7 @@ def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
     try:
         return export(robot, data, out, **options).path
     except MeshPathError as exc:
-        from ..scenario import robot_source_key
+        from ..loading import robot_source_key
 
         raise exc.at(key=robot_source_key(config), file=config.file_label) from None
 
