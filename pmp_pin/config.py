@@ -96,6 +96,7 @@ class SupportSpec(_Spec):
     feet: list[str] = []
     foot_polygon: list[tuple[FiniteFloat, FiniteFloat]] | None = None
     margin: NonNegativeFloat = 0.0
+    friction: PositiveFloat = 0.7
 
     @model_validator(mode="after")
     def _consistent(self):

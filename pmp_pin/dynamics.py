@@ -8,20 +8,25 @@ The paper turns the planned ``q(t)`` into generalised forces with the Lagrange e
 * the load is a point mass inside the model (:meth:`pmp_pin.Robot.with_load`), so RNEA and the CoM
   both see it (the paper's eq. 14 keeps only its potential and rotational terms at link 7).
 
-For a floating base, RNEA's base rows are the wrench the ground must supply; it is shared between the
-held feet by the rule of :func:`contact_wrenches`.
+The ground wrench (what the floor must push with, moments about the world origin) comes from the
+same RNEA pass: the spatial force each child joint of the world transmits (``data.f``, moved to the
+world by ``data.liMi``), plus, for a fixed base, the weight of the root link (the paper body's
+foot). For a floating base it is shared between the held feet inside their contact wrench cones
+(:mod:`pmp_pin.contact`); the joint torques are then ``tau = rnea - sum_i J_i^T w_i``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from .composer import Composer
-from .kernels import contact_split, frame_jacobian_into
-from .robot import Robot
+from .contact import DEFAULT_FRICTION, ContactSolution, ContactSurface, WrenchDistributor
+from .kernels import frame_jacobian_into
+from .robot import Robot, has_free_flyer
 from .simulate import Trajectory
 
 
@@ -35,8 +40,14 @@ class TorqueProfile:
         names: Actuated dof names.
         tau_static: Gravity part ``g(q)`` of ``tau``, shape (N, n_actuated), or None when not
             computed (``torque_profile(..., static=False)``).
-        contact_wrenches: Per held foot, the ground wrench [N, N m], shape (N, n_feet, 6), or None.
-        base_residual: Largest base-row residual after the contact wrenches [N or N m] (floating base).
+        contact_wrenches: Per held foot, the ground wrench at the foot frame's origin, world
+            axes [N, N m], shape (N, n_feet, 6), or None.
+        base_residual: Largest base-row residual after the contact wrenches [N or N m] (floating
+            base): zero where the feet's cones can balance the base, else what they cannot.
+        ground_wrench: Total ground wrench ``[F; M]`` the motion needs, moments about the world
+            origin, world axes [N, N m], shape (N, 6).
+        contacts: The feet's wrench distribution (floating base with held feet), or None.
+        surfaces: The feet's contact surfaces (with ``contacts``).
     """
 
     t: np.ndarray
@@ -45,6 +56,9 @@ class TorqueProfile:
     tau_static: np.ndarray | None
     contact_wrenches: np.ndarray | None = None
     base_residual: float = 0.0
+    ground_wrench: np.ndarray | None = None
+    contacts: ContactSolution | None = None
+    surfaces: tuple[ContactSurface, ...] = ()
 
     @property
     def q_peak(self) -> float:
@@ -66,35 +80,65 @@ class TorqueProfile:
         return {n: float(v) for n, v in zip(self.names, np.abs(self.tau).max(axis=0), strict=True)}
 
 
-def contact_wrenches(
-    robot: Robot, data: pin.Data, foot_ids: list[int], base_wrench: np.ndarray
-) -> np.ndarray:
-    """Share the base wrench RNEA reports between the held feet.
+class GroundWrench:
+    """The ground wrench of a model: what the world joint's children transmit, plus the root's weight.
 
-    Rule: the minimum-norm set of foot wrenches ``w_i`` (each [F; M] at the foot frame's origin,
-    world-aligned axes) with ``sum_i J_i,base^T w_i = tau_base``, i.e. the feet supply exactly what
-    the floating base needs: ``w = J_b (J_b^T J_b)^-1 tau_b``. With one foot the solution is unique
-    (single support); with two it splits the load between them. (Friction cones and unilateral
-    contact are not modelled.)
+    After ``rnea`` (or ``computeGeneralizedGravity``), ``data.f[j]`` is the spatial force the
+    parent passes to joint ``j``'s subtree, in ``j``'s frame; for the children of the world it is
+    moved to the world by ``data.liMi[j]``. A fixed base's root link (on joint 0: the paper body's
+    foot) adds its own weight. A free-flyer root transmits exactly its RNEA base rows, so for a
+    floating base the wrench is formed from those rows after the loop, all samples at once
+    (:meth:`from_base_rows`).
 
     Args:
-        robot: The robot (floating base).
-        data: Pinocchio data with joint Jacobians computed at the sample.
-        foot_ids: Frame ids of the feet.
-        base_wrench: RNEA's base rows, shape (6,).
-
-    Returns:
-        Foot wrenches, shape (n_feet, 6).
+        model: The model (fixed or floating base).
     """
-    jac = np.vstack(
-        [pin.getFrameJacobian(robot.model, data, f, pin.LOCAL_WORLD_ALIGNED) for f in foot_ids]
-    )
-    base = np.ascontiguousarray(robot.base_v_idx, dtype=np.int64)
-    full = np.zeros(robot.nv)
-    full[base] = base_wrench
-    wrench = np.zeros((1, 6 * len(foot_ids)))
-    contact_split(jac[None], base, full[None], np.zeros((1, robot.nv)), wrench)
-    return wrench.reshape(len(foot_ids), 6)
+
+    def __init__(self, model: pin.Model):
+        self.model = model
+        self.roots = [j for j in range(1, model.njoints) if model.parents[j] == 0]
+        self.root_weight = (model.inertias[0] * (-model.gravity)).vector.copy()
+        self.free_flyer = self.roots == [1] and has_free_flyer(model)
+
+    def __call__(self, data: pin.Data) -> np.ndarray:
+        """``[F; M]`` [N, N m] about the world origin, world axes, from ``data``'s last pass."""
+        out = self.root_weight.copy()
+        for j in self.roots:
+            out += data.liMi[j].act(data.f[j]).vector
+        return out
+
+    def from_base_rows(self, q: np.ndarray, tau_base: np.ndarray) -> np.ndarray:
+        """The same for a free-flyer root, from its configurations (N, nq) and RNEA base rows.
+
+        ``tau_base`` (N, 6) is the base wrench in the base frame: rotated and moved to the world
+        by the root's placement ``jointPlacement * (x, y, z, quaternion)``.
+        """
+        joint = self.model.joints[1]
+        x, y, z, w = (q[:, joint.idx_q + 3 + i] for i in range(4))
+        rot = np.stack(
+            [
+                np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+                np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+                np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+            ],
+            axis=1,
+        )
+        placement = self.model.jointPlacements[1]
+        rot = placement.rotation @ rot
+        pos = placement.translation + q[:, joint.idx_q : joint.idx_q + 3] @ placement.rotation.T
+        force = np.einsum("kab,kb->ka", rot, tau_base[:, :3])
+        moment = np.einsum("kab,kb->ka", rot, tau_base[:, 3:]) + np.cross(pos, force)
+        return np.concatenate([force, moment], axis=1) + self.root_weight
+
+
+def foot_surfaces(
+    robot: Robot, feet: Sequence[str], friction: float = DEFAULT_FRICTION
+) -> tuple[ContactSurface, ...]:
+    """Contact surfaces of feet whose soles are read from their collision geometry."""
+    from .contact import contact_surface
+    from .soles import sole_outline
+
+    return tuple(contact_surface(robot, f, sole_outline(robot, f), friction) for f in feet)
 
 
 def torque_profile(
@@ -104,6 +148,7 @@ def torque_profile(
     feet: list[str] | None = None,
     acceleration: np.ndarray | None = None,
     static: bool = True,
+    surfaces: Sequence[ContactSurface] | None = None,
 ) -> TorqueProfile:
     """Inverse dynamics of a planned motion.
 
@@ -111,10 +156,12 @@ def torque_profile(
         composer: The composer that planned ``traj`` (its robot carries the load).
         traj: The planned motion.
         feet: Floating base: frames in contact with the ground (default: the composer's foot
-            anchors). Their wrenches absorb the base rows (see :func:`contact_wrenches`).
+            anchors, or the frames of ``surfaces``). Their wrenches absorb the base rows.
         acceleration: ``q_ddot`` per sample (default: the trajectory's own).
         static: Also compute the gravity torques ``tau_static`` (the adaptation's plans, which
             read only ``tau``, skip them).
+        surfaces: The feet's contact surfaces (default: from their collision geometry, with
+            friction :data:`~pmp_pin.contact.DEFAULT_FRICTION`).
 
     Returns:
         The actuated joint torques.
@@ -126,39 +173,71 @@ def torque_profile(
     acc = traj.a if acceleration is None else acceleration
     act = robot.actuated_v_idx
     n = len(traj.t)
-    wrenches = None
-    residual = 0.0
-    foot_ids: list[int] = []
-    if robot.floating_base:
+    ground = GroundWrench(model)
+    if robot.floating_base and surfaces is None:
         if feet is None:
             from .fields.feet import FootAnchorField
 
             anchors = [f for f in composer.fields if isinstance(f, FootAnchorField)]
             feet = anchors[0].frames if anchors else []
-        foot_ids = [robot.frame_id(f) for f in feet]
-    base = np.ascontiguousarray(robot.base_v_idx, dtype=np.int64)
+        surfaces = foot_surfaces(robot, feet) if feet else ()
+    surfaces = tuple(surfaces or ()) if robot.floating_base else ()
     full = np.zeros((n, model.nv))
     grav = np.zeros((n, model.nv))
-    split = robot.floating_base and bool(foot_ids)
+    wrench = np.zeros((n, 6))
+    wrench_static = np.zeros((n, 6))
+    split = bool(surfaces)
     if split:  # the feet Jacobians, formed from the joint Jacobians (the state's live views)
-        feet_views = [state.frame(f) for f in foot_ids]
-        jac = np.zeros((n, 6 * len(foot_ids), model.nv))
+        nf = len(surfaces)
+        feet_views = [state.frame(s.frame_id) for s in surfaces]
+        jac = np.zeros((n, 6 * nf, model.nv))
+        foot_rotation = np.zeros((n, nf, 3, 3))
+        foot_position = np.zeros((n, nf, 3))
+    per_sample = not ground.free_flyer
     for k in range(n):
         q = traj.q[k]
         full[k] = pin.rnea(model, data, q, traj.v[k], acc[k])
+        if per_sample:
+            wrench[k] = ground(data)
         if static:
             grav[k] = pin.computeGeneralizedGravity(model, data, q)
+            if per_sample:
+                wrench_static[k] = ground(data)
         if split:
             state.update(q)
             for i, view in enumerate(feet_views):
                 frame_jacobian_into(
                     state.joint_jacobians, view.columns, view.translation, jac[k, 6 * i : 6 * i + 6]
                 )
+                foot_rotation[k, i] = view.rotation
+                foot_position[k, i] = view.translation
+    if not per_sample:  # both wrenches at once: [full; static] rows
+        base = robot.base_v_idx
+        rows = np.vstack([full[:, base], grav[:, base]]) if static else full[:, base]
+        both = ground.from_base_rows(np.vstack([traj.q, traj.q]) if static else traj.q, rows)
+        wrench, wrench_static = both[:n], both[n:] if static else wrench_static
+    contacts = None
+    wrenches = None
+    residual = 0.0
     if split:
-        flat = np.zeros((n, 6 * len(foot_ids)))
-        residual = contact_split(jac, base, full, grav, flat)
-        wrenches = flat.reshape(n, len(foot_ids), 6)
+        distributor = WrenchDistributor(surfaces)
+        geometry = distributor.geometry(foot_rotation, foot_position)
+        contacts = distributor.distribute(wrench, geometry)
+        wrenches = contacts.wrench_world
+        full -= np.einsum("kmv,km->kv", jac, wrenches.reshape(n, -1))
+        if static:
+            still = distributor.distribute(wrench_static, geometry)
+            grav -= np.einsum("kmv,km->kv", jac, still.wrench_world.reshape(n, -1))
+        residual = float(np.abs(full[:, robot.base_v_idx]).max())
     tau_static = grav[:, act] if static else None
     return TorqueProfile(
-        traj.t.copy(), full[:, act], robot.actuated_dof_names, tau_static, wrenches, residual
+        traj.t.copy(),
+        full[:, act],
+        robot.actuated_dof_names,
+        tau_static,
+        wrenches,
+        residual,
+        ground_wrench=wrench,
+        contacts=contacts,
+        surfaces=surfaces,
     )

@@ -418,52 +418,28 @@ def implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, dq):
     return largest
 
 
-@_jit
-def contact_split(jac, base, full, grav, wrench):
-    """Minimum-norm contact wrenches for the base rows of ``full`` and ``grav`` (in place).
+@_jit_reassoc
+def cone_violation(wrench, faces, foot):
+    """Largest ``faces[r] @ wrench[k, foot[r]]`` over the rows ``r``, per sample ``k``.
 
-    For each sample ``k``, ``jac[k]`` (m, nv) stacks the feet's world-aligned Jacobians; with
-    ``J_b = jac[k][:, base]`` the wrenches ``w = J_b (J_b^T J_b)^-1 tau_b`` are subtracted as
-    ``tau -= jac^T w`` from both torque vectors ``full[k]`` and ``grav[k]`` (nv,); ``wrench[k]`` (m,)
-    receives the one of ``full``. Returns the largest base residual left (NaN if ``J_b`` is
-    rank-deficient).
+    ``wrench`` (N, n_feet, 6) are contact-frame wrenches, ``faces`` (M, 6) the stacked face normals
+    of the feet's wrench cones and ``foot`` (M,) the foot of each row; returns (N,) (> 0: outside a
+    cone). A kernel rather than a (N, 6) x (6, M) product, which a threaded BLAS would spread over
+    threads that cost more than they save.
     """
-    n, m, nv = jac.shape
-    nb = base.shape[0]
-    normal = np.empty((nb, nb))
-    x = np.empty(nb)
-    w = np.empty(m)
-    largest = 0.0
+    n = wrench.shape[0]
+    out = np.empty(n)
     for k in range(n):
-        for a in range(nb):  # J_b^T J_b (SPD when the feet hold the base), factored once
-            for b in range(a + 1):
-                acc = 0.0
-                for i in range(m):
-                    acc += jac[k, i, base[a]] * jac[k, i, base[b]]
-                normal[a, b] = acc
-        if not _cholesky_factor(normal):
-            return math.nan
-        for vec in range(2):
-            tau = full[k] if vec == 0 else grav[k]
-            for a in range(nb):
-                x[a] = tau[base[a]]
-            _cholesky_substitute(normal, x)
-            for i in range(m):
-                acc = 0.0
-                for a in range(nb):
-                    acc += jac[k, i, base[a]] * x[a]
-                w[i] = acc
-            for c in range(nv):
-                acc = 0.0
-                for i in range(m):
-                    acc += jac[k, i, c] * w[i]
-                tau[c] -= acc
-            if vec == 0:
-                for i in range(m):
-                    wrench[k, i] = w[i]
-                for a in range(nb):
-                    largest = max(largest, abs(tau[base[a]]))
-    return largest
+        top = -np.inf
+        for r in range(faces.shape[0]):
+            i = foot[r]
+            acc = 0.0
+            for c in range(6):
+                acc += faces[r, c] * wrench[k, i, c]
+            if acc > top:
+                top = acc
+        out[k] = top
+    return out
 
 
 @_jit

@@ -16,6 +16,7 @@ from .adaptation import AdaptationResult, Adapter, Outcome, soft_peak
 from .config import Config
 from .dynamics import TorqueProfile, torque_profile
 from .errors import ConfigError, DivergenceError, PmpError
+from .feasibility import DYNAMICS_KEYS, Dynamics, dynamics_profile
 from .fields import ComField, FocalField, FootAnchorField, RomField
 from .fields.orientation import OrientationField
 from .integrator import Integrator
@@ -34,12 +35,13 @@ LIMIT_SHARE = 0.05
 
 @dataclass
 class Plan:
-    """One planned motion with its torques and metrics."""
+    """One planned motion with its torques, metrics and dynamic feasibility."""
 
     trajectory: Trajectory
     torques: TorqueProfile
     metrics: dict
     compliance: np.ndarray
+    dynamics: Dynamics | None = None
 
 
 @dataclass
@@ -130,8 +132,10 @@ def plan(
         if isinstance(f, OrientationField):
             metrics["orientation_error_deg"] = float(np.degrees(f.error(comp.state, traj.t[-1])))
     metrics.update(torque_metrics(torques))
+    dynamics = dynamics_profile(scenario, torques)
+    metrics.update(dynamics.metrics())
     metrics["limiting"] = limiting(scenario, traj, metrics)
-    return Plan(traj, torques, metrics, comp.compliance.copy())
+    return Plan(traj, torques, metrics, comp.compliance.copy(), dynamics)
 
 
 def _motion(scenario, compliance, progress, relaxed, record_fields, static=True):
@@ -150,7 +154,11 @@ def _motion(scenario, compliance, progress, relaxed, record_fields, static=True)
         relaxed=relaxed,
         record_fields=record_fields,
     )
-    return traj, torque_profile(comp, traj, feet=scenario.feet or None, static=static)
+    surfaces = scenario.surfaces if comp.robot.floating_base else None
+    torques = torque_profile(
+        comp, traj, feet=scenario.feet or None, static=static, surfaces=surfaces
+    )
+    return traj, torques
 
 
 def torque_metrics(torques: TorqueProfile) -> dict:
@@ -174,10 +182,14 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
     it takes power ``-(C tau_focal) . tau_field``. The field (or, for the range walls, the joint)
     taking the largest share names the limit: ``com``, ``rom:<joint>``, ``feet``. When none takes
     more than :data:`LIMIT_SHARE` of the pull's power the target is simply out of reach: ``reach``.
-    None when the reach arrived.
+
+    A reach that arrived is limited by what makes it dynamically infeasible, the first of
+    ``metrics["dynamic_violations"]`` (``normal_force``, ``zmp``, ``friction``, ``contact``,
+    ``effort:<dof>``, see :mod:`pmp_pin.feasibility`); None when it is also feasible.
     """
     if metrics["reached"]:
-        return None
+        violations = metrics.get("dynamic_violations") or []
+        return violations[0] if violations else None
     comp = scenario.composer
     c = comp.compliance
     torques = traj.final_torques
@@ -224,6 +236,7 @@ def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
     metrics = dict(result.plan.metrics)
     if result.adaptation is not None:
         metrics.update(adaptation_metrics(result.adaptation, first, result.plan))
+        metrics["initial_dynamics"] = {k: first.metrics.get(k) for k in DYNAMICS_KEYS}
     metrics["notes"] = list(scenario.notes)
     metrics["wall_time_s"] = time.perf_counter() - start
     result.metrics = metrics

@@ -11,6 +11,7 @@ import re
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from .compliance import compliance_vector
 from .composer import Composer
@@ -44,6 +45,9 @@ class Scenario:
         record_dt: Sample spacing [s].
         ranges: Ranges of the limited actuated joints.
         feet: Frames held on the ground (floating base), possibly empty.
+        surfaces: Contact surfaces of the held feet (floating base), or of the root link standing
+            on the ground (fixed base with ``support``), with their wrench cones.
+        friction: Coulomb friction coefficient of the ground (``support.friction``).
         support: The support (None without a CoM field), known after the first plan for feet.
         notes: What was adjusted while building.
         compliance: The config's compliance (nv,), the one the start posture is relaxed with.
@@ -62,6 +66,8 @@ class Scenario:
     feet: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     compliance: np.ndarray | None = None
+    surfaces: tuple = ()
+    friction: float = 0.7
 
     @property
     def support(self) -> Support | None:
@@ -215,6 +221,7 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         with _context(config, "robot.locked_joints"):
             fields.append(RomField(robot, gain=fs.rom.gain, sharpness=fs.rom.sharpness))
     feet: list[str] = []
+    surfaces: tuple = ()
     sup = spec.support
     if sup is not None:
         feet = list(sup.feet)
@@ -224,8 +231,10 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         if sup.com_frame is not None:
             with _context(config, "support.com_frame"):
                 robot.frame_id(sup.com_frame)
+        outlines = _outlines(config, robot, feet) if feet else {}
         with _context(config, "support"):
-            support = _support(config, robot, feet)
+            support = _support(config, robot, feet, outlines)
+            surfaces = _surfaces(robot, feet, outlines, sup.friction)
         with _context(config, "fields.com"):
             fields.append(
                 ComField(
@@ -271,6 +280,8 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         ranges=ranges,
         feet=feet,
         notes=notes,
+        surfaces=surfaces,
+        friction=sup.friction if sup is not None else 0.7,
     )
 
 
@@ -297,7 +308,7 @@ def _check_compliance(config: Config, robot: Robot) -> None:
         )
 
 
-def _support(config: Config, robot: Robot, feet: list[str]):
+def _support(config: Config, robot: Robot, feet: list[str], outlines: dict):
     """The support region: an interval (planar) or the feet's polygon (built at the start)."""
     sup = config.spec.support
     label = config.file_label
@@ -316,17 +327,8 @@ def _support(config: Config, robot: Robot, feet: list[str]):
         raise ConfigError(
             "needs com_interval (planar) or feet (support polygon)", key="support", file=label
         )
-    from .soles import sole_outline, support_polygon
-    from .state import RobotState
+    from .soles import support_polygon
 
-    start = RobotState(robot)
-    outlines = {}
-    for i, foot in enumerate(feet):
-        if sup.foot_polygon is not None:
-            outlines[foot] = np.array(sup.foot_polygon, dtype=float)
-        else:
-            with _context(config, f"support.feet[{i}]"):
-                outlines[foot] = sole_outline(robot, foot, start)
     margin = sup.margin
 
     def polygon(state):
@@ -337,6 +339,54 @@ def _support(config: Config, robot: Robot, feet: list[str]):
         return poly
 
     return polygon
+
+
+def _outlines(config: Config, robot: Robot, feet: list[str]) -> dict[str, np.ndarray]:
+    """Each foot's sole outline in its frame: ``support.foot_polygon`` or its collision geometry."""
+    from .soles import sole_outline
+    from .state import RobotState
+
+    sup = config.spec.support
+    start = RobotState(robot)
+    outlines = {}
+    for i, foot in enumerate(feet):
+        if sup.foot_polygon is not None:
+            outlines[foot] = np.array(sup.foot_polygon, dtype=float)
+        else:
+            with _context(config, f"support.feet[{i}]"):
+                outlines[foot] = sole_outline(robot, foot, start)
+    return outlines
+
+
+def _surfaces(robot: Robot, feet: list[str], outlines: dict, friction: float) -> tuple:
+    """Contact surfaces: the held feet (floating base), or the root link resting on the ground.
+
+    A fixed-base robot with a support stands on its root link (the paper body's foot): its sole,
+    when it has collision geometry, gives the ground plane and the cone of the single contact.
+    """
+    from .contact import contact_surface
+    from .errors import ModelError
+
+    if robot.floating_base:
+        return tuple(contact_surface(robot, f, outlines[f], friction) for f in feet)
+    root = root_frame(robot)
+    if root is None:
+        return ()
+    from .soles import sole_outline
+
+    try:
+        outline = sole_outline(robot, root)
+    except ModelError:  # no geometry on the root link: the ground is z = 0 under it
+        return ()
+    return (contact_surface(robot, root, outline, friction),)
+
+
+def root_frame(robot: Robot) -> str | None:
+    """The body frame of a fixed-base robot's root link (on the world joint), or None."""
+    for frame in robot.model.frames:
+        if frame.parentJoint == 0 and frame.type == pin.FrameType.BODY:
+            return frame.name
+    return None
 
 
 def _vertex_normals(poly: Support) -> np.ndarray:

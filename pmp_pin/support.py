@@ -98,21 +98,21 @@ class Support:
         outside = d < 0
         if np.any(outside):
             pts = np.atleast_2d(p)[np.atleast_1d(outside)]
-            dist = np.array([self._distance_to_boundary(x) for x in pts])
+            dist = self._distance_to_boundary(pts)
             d = np.array(d, dtype=float, copy=True)
             if d.ndim == 0:
                 return -dist[0]
             d[outside] = -dist
         return d
 
-    def _distance_to_boundary(self, x: np.ndarray) -> float:
-        best = np.inf
-        verts = self.vertices
-        for a, b in zip(verts, np.roll(verts, -1, axis=0), strict=True):
-            ab = b - a
-            s = np.clip((x - a) @ ab / (ab @ ab), 0.0, 1.0)
-            best = min(best, float(np.linalg.norm(x - (a + s * ab))))
-        return best
+    def _distance_to_boundary(self, x: np.ndarray) -> np.ndarray:
+        """Euclidean distance of points (M, 2) to the polygon's edges, shape (M,)."""
+        a = self.vertices
+        ab = np.roll(a, -1, axis=0) - a  # (E, 2)
+        rel = x[:, None, :] - a[None, :, :]  # (M, E, 2)
+        s = np.clip(np.sum(rel * ab, axis=2) / np.sum(ab * ab, axis=1), 0.0, 1.0)
+        gap = rel - s[..., None] * ab
+        return np.sqrt(np.sum(gap * gap, axis=2)).min(axis=1)
 
     @property
     def width(self) -> float:

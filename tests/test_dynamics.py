@@ -6,7 +6,8 @@ import pytest
 from test_planar7_urdf import L, M
 
 import pmp_pin as pp
-from pmp_pin.dynamics import contact_wrenches, torque_profile
+from pmp_pin.contact import contact_surface
+from pmp_pin.dynamics import GroundWrench, torque_profile
 from pmp_pin.simulate import Trajectory
 
 G = 9.81
@@ -123,27 +124,71 @@ def test_planned_motion_torques_obey_the_equations_of_motion(planar):
     assert np.abs(dq - mid_v).max() < 1e-4
 
 
-def test_contact_wrenches_balance_the_base_and_split_between_feet(humanoid):
-    robot = humanoid
+SOLE = np.array([[0.1, 0.05], [-0.1, 0.05], [-0.1, -0.05], [0.1, -0.05]])  # [m] a 20 x 10 cm sole
+SAMPLE_FEET = ("lleg_effector_body", "rleg_effector_body")
+# The sample humanoid's foot frames point their x axis down: the sole (world x, y) is (0, -y, x).
+SAMPLE_SOLE = np.column_stack([np.zeros(4), -SOLE[:, 1], SOLE[:, 0]])
+
+
+def sample_humanoid_motion(robot, n=6, scale=0.1, seed=8):
+    """A standing sample humanoid (feet on z = 0) moving slightly: random v and a."""
+    rng = np.random.default_rng(seed)
     model, data = robot.model, robot.model.createData()
-    feet = [robot.frame_id("lleg_effector_body"), robot.frame_id("rleg_effector_body")]
-    rng = np.random.default_rng(8)
-    q = robot.q0
-    v, a = rng.normal(scale=0.3, size=model.nv), rng.normal(scale=0.5, size=model.nv)
-    tau = pin.rnea(model, data, q, v, a).copy()
-    pin.computeJointJacobians(model, data, q)
-    w = contact_wrenches(robot, data, feet, tau[:6])
-    residual = tau.copy()
-    for i, f in enumerate(feet):
-        residual -= pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED).T @ w[i]
-    np.testing.assert_allclose(residual[:6], 0.0, atol=1e-9)  # Newton-Euler on the base
-    # minimum norm: no other split has a smaller norm (perturb along the null space)
-    jac = np.vstack(
-        [pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:, :6] for f in feet]
-    )
-    null = np.linalg.svd(jac.T)[2][6:]
-    for z in null[:3]:
-        assert np.linalg.norm(w.ravel() + 0.1 * z) > np.linalg.norm(w.ravel())
+    q = robot.q0.copy()
+    pin.framesForwardKinematics(model, data, q)
+    q[2] -= np.mean([data.oMf[robot.frame_id(f)].translation[2] for f in SAMPLE_FEET])
+    traj = static_trajectory(robot, q, n)
+    traj.v = rng.normal(scale=scale, size=(n, model.nv))
+    traj.a = rng.normal(scale=scale, size=(n, model.nv))
+    traj.v[:, :6] = traj.a[:, :6] = 0.0  # the pelvis still: the feet stay on the ground
+    return traj
+
+
+def test_ground_wrench_is_the_rate_of_momentum_minus_gravity(humanoid, planar):
+    # The RNEA pass's ground wrench equals the centroidal balance d(h)/dt - m g (both robots).
+    for robot in (humanoid, planar):
+        model, data, check = robot.model, robot.model.createData(), robot.model.createData()
+        rng = np.random.default_rng(3)
+        ground = GroundWrench(model)
+        for _ in range(4):
+            q = pin.integrate(model, robot.q0, rng.normal(scale=0.3, size=model.nv))
+            v, a = rng.normal(size=model.nv), rng.normal(size=model.nv)
+            pin.rnea(model, data, q, v, a)
+            pin.computeCentroidalMomentumTimeVariation(model, check, q, v, a)
+            mass = pin.computeTotalMass(model)
+            force = check.dhg.linear - mass * model.gravity.linear
+            moment = check.dhg.angular + np.cross(check.com[0], force)
+            np.testing.assert_allclose(ground(data), np.r_[force, moment], atol=1e-9)
+            if robot.floating_base:  # the batched free-flyer form gives the same
+                tau = pin.rnea(model, data, q, v, a)
+                batched = ground.from_base_rows(q[None], tau[None, :6])[0]
+                np.testing.assert_allclose(batched, np.r_[force, moment], atol=1e-9)
+
+
+def test_contact_split_torques_and_wrenches_reproduce_rnea(humanoid):
+    # tau + sum_i J_i^T w_i == rnea on every row: zero base rows (the feet balance the base),
+    # the actuated rows the profile's torques; and the feet's wrenches lie in their cones.
+    robot = humanoid
+    surfaces = [contact_surface(robot, f, SAMPLE_SOLE, 0.7) for f in SAMPLE_FEET]
+    traj = sample_humanoid_motion(robot)
+    composer = pp.Composer(robot, [pp.RomField(robot)], pp.compliance_vector(robot))
+    prof = torque_profile(composer, traj, surfaces=surfaces)
+    assert prof.contacts.feasible.all()
+    model, data = robot.model, robot.model.createData()
+    for k in range(len(traj.t)):
+        tau = pin.rnea(model, data, traj.q[k], traj.v[k], traj.a[k])
+        pin.computeJointJacobians(model, data, traj.q[k])
+        pin.updateFramePlacements(model, data)
+        supplied = sum(
+            pin.getFrameJacobian(model, data, s.frame_id, pin.LOCAL_WORLD_ALIGNED).T
+            @ prof.contact_wrenches[k, i]
+            for i, s in enumerate(surfaces)
+        )
+        np.testing.assert_allclose(supplied[:6], tau[:6], atol=1e-7 * np.abs(tau[:6]).max())
+        np.testing.assert_allclose(prof.tau[k], (tau - supplied)[robot.actuated_v_idx], atol=1e-9)
+        for i, s in enumerate(surfaces):
+            assert s.contains(prof.contacts.wrench_contact[k, i], tolerance=1e-6)
+    assert prof.base_residual < 1e-7 * np.abs(prof.ground_wrench).max()
 
 
 def test_single_support_reduces_to_the_fixed_base_answer(planar):
