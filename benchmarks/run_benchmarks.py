@@ -16,7 +16,11 @@ Measured:
 3. a 1 s Talos reach (right hand +0.3 m forward, both soles held): implicit against the reference
    (explicit Euler needs soft foot anchors to be stable at 0.1 ms, so both are also run with the
    reference's 2e3 N/m anchors), and the default (stiff anchors) for the feet drift;
-4. the same Talos reach with Pink (pin-pink + daqp, ``pip install -e ".[bench]"``): feet, CoM and
+4. the cost of the dynamic feasibility on Talos plans (:mod:`pmp_pin.feasibility`): the contact
+   split in the feet's wrench cones (the QP of :mod:`pmp_pin.contact`, for the plan's torques and
+   their static part) and the feasibility metrics, each timed alone on the plan's own data,
+   against the rest of the plan;
+5. the same Talos reach with Pink (pin-pink + daqp, ``pip install -e ".[bench]"``): feet, CoM and
    posture tasks, configuration and velocity limits, dt = 1 ms, 1000 steps; hand error, feet drift,
    CoM margin and joint-limit margin for both.
 """
@@ -211,6 +215,60 @@ def bench_talos(repeat: int) -> dict:
     }
 
 
+def bench_feasibility(repeat: int) -> dict:
+    """The contact split and the feasibility metrics against the rest of a Talos plan.
+
+    ``plan`` does both; here each is also timed alone on the plan's data (the feet's placements
+    and the ground wrenches of the motion and of its static part), and the ratio is their time
+    over the plan's time without them.
+    """
+    from pmp_pin.contact import WrenchDistributor
+    from pmp_pin.dynamics import GroundWrench
+    from pmp_pin.feasibility import dynamics_profile
+
+    out = {}
+    config = load_config(TALOS)
+    for name in ("forward", "low"):
+        scenario = build_scenario(config.variant(name))
+        seconds, p = best_time(lambda s=scenario: plan(s), repeat)
+        robot, torques = scenario.robot, p.torques
+        model, data = robot.model, robot.model.createData()
+        ids = [s.frame_id for s in scenario.surfaces]
+        n = len(p.trajectory.t)
+        rot, pos = np.zeros((n, len(ids), 3, 3)), np.zeros((n, len(ids), 3))
+        static = np.zeros((n, 6))
+        ground = GroundWrench(model)
+        for k, q in enumerate(p.trajectory.q):
+            pin.framesForwardKinematics(model, data, q)
+            for i, fid in enumerate(ids):
+                rot[k, i], pos[k, i] = data.oMf[fid].rotation, data.oMf[fid].translation
+            pin.computeGeneralizedGravity(model, data, q)
+            static[k] = ground(data)
+
+        def split(rot=rot, pos=pos, static=static, torques=torques, scenario=scenario):
+            distributor = WrenchDistributor(scenario.surfaces)
+            geometry = distributor.geometry(rot, pos)
+            distributor.distribute(torques.ground_wrench, geometry)
+            distributor.distribute(static, geometry)
+
+        split_s, _ = best_time(split, repeat)
+        metrics_s, _ = best_time(
+            lambda s=scenario, t=torques: dynamics_profile(s, t).metrics(), repeat
+        )
+        added = split_s + metrics_s
+        m = p.metrics
+        out[name] = {
+            "plan_s": seconds,
+            "split_s": split_s,
+            "metrics_s": metrics_s,
+            "added_ratio": added / (seconds - added),
+            "samples": n,
+            "contact_infeasible_samples": m["contact_infeasible_samples"],
+            "dynamically_feasible": m["dynamically_feasible"],
+        }
+    return out
+
+
 def bench_pink(fast_case: dict, repeat: int) -> dict:
     """The same Talos reach with Pink, timed in this process."""
     import pink
@@ -369,6 +427,15 @@ def targets(results: dict) -> list[str]:
         ),
         ("feet drift <= 0.05 mm", f"{feet:.4f} mm (Talos, default anchors)", feet <= 0.05),
     ]
+    if "feasibility" in results:
+        f = results["feasibility"]["forward"]
+        rows.append(
+            (
+                "feasibility metrics and QP contact split add <= 30 % to a Talos plan",
+                f"+{100 * f['added_ratio']:.0f} % (forward reach)",
+                f["added_ratio"] <= 0.30,
+            )
+        )
     lines = ["## Targets", "", "| target | this run | |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {'met' if ok else 'NOT met'} |" for name, value, ok in rows]
     return [*lines, ""]
@@ -459,6 +526,30 @@ def report(results: dict) -> str:
         f"Implicit vs reference (same anchors): hand path within {t['hand_path_vs_reference_mm']:.3f} mm, "
         f"Q_peak {t['q_peak_vs_reference_pct']:+.2f} %.",
     ]
+    if "feasibility" in results:
+        lines += [
+            "",
+            "## Dynamic feasibility on Talos (contact split in the wrench cones, metrics)",
+            "",
+            "`plan` shares each sample's ground wrench between the soles with a small QP (DAQP)",
+            "where the closed-form split leaves a cone, twice (the torques and their static part),",
+            "and computes the feasibility metrics. Each part timed alone on the plan's data:",
+            "",
+            "| reach | plan [ms] | contact split [ms] | metrics [ms] | added to the rest | "
+            "samples | infeasible samples |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for name, f in results["feasibility"].items():
+            lines.append(
+                f"| {name} | {1000 * f['plan_s']:.1f} | {1000 * f['split_s']:.2f} | "
+                f"{1000 * f['metrics_s']:.2f} | +{100 * f['added_ratio']:.0f} % | {f['samples']} | "
+                f"{f['contact_infeasible_samples']} |"
+            )
+        lines += [
+            "",
+            "The split costs most where the plan leaves the feet's cones (a QP per sample that",
+            "fails, or is on a cone's boundary); a feasible plan mostly takes the closed form.",
+        ]
     if "pink" in results:
         k = results["pink"]
         pk, ours = k["pink"], k["pmp_pin"]
@@ -504,6 +595,8 @@ def main(argv=None) -> int:
     talos = bench_talos(repeat)
     fast_case = talos.pop("_fast_case")
     results["talos"] = talos
+    print("talos feasibility ...", flush=True)
+    results["feasibility"] = bench_feasibility(repeat)
     if not args.no_pink:
         try:
             import pink  # noqa: F401

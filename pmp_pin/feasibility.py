@@ -65,6 +65,25 @@ CAUSES = ("normal_force", "zmp", "friction", "contact", "effort")
 """Order of the causes in ``dynamic_violations`` (the first names ``limiting``)."""
 
 
+def zmp_on_ground(wrench: np.ndarray, height: np.ndarray | float) -> np.ndarray:
+    """Points of the plane ``z = height`` where ground wrenches have no horizontal moment.
+
+    Args:
+        wrench: ``[F; M]`` [N, N m], moments about the world origin, shape (N, 6).
+        height: The plane's height [m], scalar or shape (N,).
+
+    Returns:
+        ``(x, y, z)`` [m], shape (N, 3): ``x = (h F_x - M_y) / F_z``, ``y = (M_x + h F_y) / F_z``
+        (non-finite where ``F_z = 0``).
+    """
+    w = np.atleast_2d(np.asarray(wrench, dtype=float))
+    h = np.broadcast_to(np.asarray(height, dtype=float), (len(w),))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = (h * w[:, 0] - w[:, 4]) / w[:, 2]
+        y = (w[:, 3] + h * w[:, 1]) / w[:, 2]
+    return np.column_stack([x, y, h])
+
+
 def _nanmax(x: np.ndarray) -> tuple[float | None, int]:
     """Largest finite value and its index (None, -1 when there is none)."""
     x = np.asarray(x, dtype=float)
@@ -235,7 +254,7 @@ def dynamics_profile(scenario, torques: TorqueProfile) -> Dynamics:
     if not has_ground or torques.ground_wrench is None:
         return dyn
     wrench = torques.ground_wrench
-    force, moment = wrench[:, :3], wrench[:, 3:]
+    force = wrench[:, :3]
     f_n = force[:, 2]
     up = f_n > 0
     if torques.contacts is not None:
@@ -246,13 +265,7 @@ def dynamics_profile(scenario, torques: TorqueProfile) -> Dynamics:
     dyn.normal_force = f_n
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.hypot(force[:, 0], force[:, 1]) / f_n
-        zmp = np.column_stack(
-            [
-                (height * force[:, 0] - moment[:, 1]) / f_n,
-                (moment[:, 0] + height * force[:, 1]) / f_n,
-                height,
-            ]
-        )
+    zmp = zmp_on_ground(wrench, height)
     dyn.friction_ratio = np.where(up, ratio, np.nan)
     support = zmp_support(scenario, torques)
     dyn.support = support

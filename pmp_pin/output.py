@@ -32,6 +32,10 @@ SUMMARY_KEYS = (
     "q_peak_joint",
     "cvec_adapted",
     "limiting",
+    "dynamically_feasible",
+    "zmp_min_margin_m",
+    "friction_max_ratio",
+    "effort_max_ratio",
     "wall_time_s",
 )
 
@@ -89,6 +93,14 @@ def trajectory_arrays(result: RunResult) -> dict[str, np.ndarray]:
             out[f"{prefix}foot_drift"] = tr.foot_drift
         if tq.contact_wrenches is not None:
             out[f"{prefix}contact_wrenches"] = tq.contact_wrenches
+        if tq.ground_wrench is not None:
+            out[f"{prefix}ground_wrench"] = tq.ground_wrench
+        if tq.contacts is not None:
+            out[f"{prefix}contact_feasible"] = tq.contacts.feasible
+        dyn = p.dynamics
+        if dyn is not None and dyn.zmp_margin is not None:
+            out[f"{prefix}zmp"] = dyn.zmp
+            out[f"{prefix}zmp_margin"] = dyn.zmp_margin
     out["joint_names"] = np.array(robot.actuated_dof_names)
     out["goal"] = result.plan.trajectory.goal
     out["start"] = result.plan.trajectory.start

@@ -17,6 +17,12 @@ same bytes) into a run's ``figures/`` folder:
 ``speed.png``
     Hand speed [m/s] with the minimum-jerk bell (peak ``1.875 d / T`` at ``T / 2``), and the hand's
     distance from the straight start-target segment [mm].
+``dynamics.png``
+    Whether a robot could perform each plan (:mod:`pmp_pin.feasibility`): the ZMP's margin to the
+    support boundary [mm], the friction ratio ``|F_t| / F_n`` of the total reaction and of each
+    foot against ``mu``, the normal force [N] against 0 and the weight, and the largest
+    ``|tau_i| / tau_max,i`` against 1, over time; samples where the feet's cones cannot balance
+    the base are shaded.
 ``cvec.png`` (adaptation only)
     ``Cvec`` per adapted group before (blue) and after (red) adaptation, log scale, largest = 1.
 ``qpeak.png`` (adaptation only)
@@ -111,6 +117,8 @@ def write_figures(result, folder: Path) -> list[Path]:
             _save(joints_figure(result), folder / "joints.png"),
             _save(speed_figure(result), folder / "speed.png"),
         ]
+        if any(c.plan.dynamics is not None for c in _curves(result)):
+            written.append(_save(dynamics_figure(result), folder / "dynamics.png"))
         if result.adaptation is not None:
             written.append(_save(cvec_figure(result), folder / "cvec.png"))
             written.append(_save(qpeak_figure(result), folder / "qpeak.png"))
@@ -615,6 +623,99 @@ def _note(ax, text: str, handle=None) -> None:
         fontsize=8,
         framealpha=0.85,
     )
+
+
+# ---------------------------------------------------------------------------------- dynamics
+LIMIT_COLOR = "tab:red"
+"""Colour of the feasibility limits in ``dynamics.png``."""
+FOOT_COLORS = ("tab:purple", "tab:olive", "tab:cyan", "tab:brown")
+
+
+def dynamics_figure(result) -> Figure:
+    """ZMP margin, friction, normal force and effort over time, per plan (``dynamics.png``)."""
+    curves = [c for c in _curves(result) if c.plan.dynamics is not None]
+    fig = Figure(figsize=(5.6 * len(curves) + 0.6, 9.0), layout="constrained")
+    axes = fig.subplots(4, len(curves), sharex=True, sharey="row", squeeze=False)
+    for col, curve in enumerate(curves):
+        _dynamics_column([row[col] for row in axes], curve, result)
+        if col:
+            for ax in axes[:, col]:
+                ax.set_ylabel("")
+    for ax in axes[-1]:
+        ax.set_xlabel("time t [s]")
+    fig.suptitle(f"{result.name}: could a robot perform the plan? (limits in red)")
+    return fig
+
+
+def _shade_infeasible(ax, t: np.ndarray, feasible: np.ndarray | None) -> None:
+    """Grey spans over the samples where no contact split in the cones exists."""
+    if feasible is None or feasible.all():
+        return
+    half = 0.5 * (t[1] - t[0]) if len(t) > 1 else 0.005
+    bad = ~np.asarray(feasible)
+    start = None
+    for k in range(len(t) + 1):
+        if k < len(t) and bad[k]:
+            start = k if start is None else start
+        elif start is not None:
+            ax.axvspan(t[start] - half, t[k - 1] + half, color="0.85", lw=0, zorder=0)
+            start = None
+
+
+def _dynamics_column(axes, curve: _Curve, result) -> None:
+    dyn = curve.plan.dynamics
+    m = curve.plan.metrics
+    t = _time(curve.plan)
+    duration = _duration(result)
+    margin_ax, friction_ax, normal_ax, effort_ax = axes
+    margin_ax.set_title(curve.label, color=curve.color)
+    for ax in axes:
+        _shade_infeasible(ax, t, dyn.contact_feasible)
+        if t[-1] > duration + 1e-9:
+            ax.axvline(duration, color="0.4", lw=0.8, ls=":")
+    # ZMP margin
+    if dyn.zmp_margin is not None:
+        margin_ax.plot(t, 1000 * dyn.zmp_margin, color=curve.color, lw=1.5, label="ZMP margin")
+        margin_ax.axhline(0, color=LIMIT_COLOR, lw=1.0, ls="--", label="support boundary")
+        verdict = "feasible" if m["dynamically_feasible"] else ", ".join(m["dynamic_violations"])
+        _note(margin_ax, f"min {_mm(m['zmp_min_margin_m'])}: {verdict}")
+    else:
+        _note(margin_ax, "no support: no ZMP")
+    margin_ax.set_ylabel("ZMP margin [mm]\n(< 0: the feet tip)")
+    # friction
+    if dyn.friction_ratio is not None:
+        friction_ax.plot(t, dyn.friction_ratio, color="black", lw=1.5, label="total reaction")
+        for (name, ratio), color in zip(dyn.feet_friction_ratio.items(), FOOT_COLORS, strict=False):
+            if len(dyn.feet_friction_ratio) > 1:
+                friction_ax.plot(t, ratio, color=color, lw=0.9, label=name)
+        friction_ax.axhline(dyn.friction, color=LIMIT_COLOR, lw=1.0, ls="--", label="mu")
+        friction_ax.legend(loc="upper left", fontsize=7, framealpha=0.85)
+    friction_ax.set_ylabel("|F_t| / F_n")
+    # normal force
+    if dyn.normal_force is not None:
+        normal_ax.plot(t, dyn.normal_force, color="black", lw=1.5, label="total F_z")
+        for (name, force), color in zip(dyn.feet_normal_force.items(), FOOT_COLORS, strict=False):
+            if len(dyn.feet_normal_force) > 1:
+                normal_ax.plot(t, force, color=color, lw=0.9, label=name)
+        weight = result.scenario.robot.total_mass() * 9.81
+        normal_ax.axhline(weight, color="0.4", lw=0.8, ls=":", label="weight")
+        normal_ax.axhline(0, color=LIMIT_COLOR, lw=1.0, ls="--")
+        normal_ax.legend(loc="lower left", fontsize=7, framealpha=0.85)
+    normal_ax.set_ylabel("normal force [N]")
+    # effort
+    if dyn.effort_ratio is not None:
+        peaks = dyn.effort_ratio.max(axis=0)
+        top = np.argsort(peaks)[::-1][:3]
+        effort_ax.plot(t, dyn.effort_ratio.max(axis=1), color="black", lw=1.5, label="largest")
+        for i, color in zip(top, _joint_colors(len(top)), strict=True):
+            effort_ax.plot(
+                t, dyn.effort_ratio[:, i], color=color, lw=0.9, label=dyn.effort_names[i]
+            )
+        effort_ax.axhline(1.0, color=LIMIT_COLOR, lw=1.0, ls="--", label="effort limit")
+        effort_ax.legend(loc="upper left", fontsize=7, framealpha=0.85)
+    else:
+        _note(effort_ax, "no effort limits in the URDF")
+    effort_ax.set_ylabel("|tau| / tau_max")
 
 
 # ---------------------------------------------------------------------------------- joints

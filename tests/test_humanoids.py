@@ -33,7 +33,8 @@ def test_every_reach_meets_the_acceptance(reaches):
         assert m["foot_max_drift_m"] <= 0.5e-3, where
         assert m["com_min_margin_m"] > 0, where
         assert m["rom_min_margin_rad"] >= 0, where
-        assert m["limiting"] is None, where
+        # a reach that arrived is limited only by what makes it dynamically infeasible
+        assert m["limiting"] == (m["dynamic_violations"] or [None])[0], where
         traj = r.trajectory
         for arr in (traj.q, traj.v, traj.a, traj.com, r.torques.tau):
             assert np.all(np.isfinite(arr)), where

@@ -16,7 +16,7 @@ from pmp_pin.runner import RunResult, run
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG = b"\x89PNG\r\n\x1a\n"
-SINGLE = {"posture.png", "torques.png", "joints.png", "speed.png"}
+SINGLE = {"posture.png", "torques.png", "joints.png", "speed.png", "dynamics.png"}
 ADAPTED = SINGLE | {"cvec.png", "qpeak.png"}
 
 
@@ -147,3 +147,25 @@ def test_floating_base_robot_is_drawn_in_three_views(tmp_path):
     )
     plots._save(joints, tmp_path / "joints.png")
     assert (tmp_path / "joints.png").stat().st_size > 10_000
+
+
+def test_dynamics_figure_draws_each_series_against_its_limit(adapted_run):
+    fig = plots.dynamics_figure(adapted_run)
+    axes = fig.axes
+    assert len(axes) == 8  # 4 rows x (default, adapted)
+    for col, plan in enumerate((adapted_run.initial, adapted_run.plan)):
+        margin, friction, normal, effort = axes[col::2]
+        dyn = plan.dynamics
+
+        def limits(ax):
+            return {
+                round(float(line.get_ydata()[0]), 6)
+                for line in ax.get_lines()
+                if len(set(line.get_ydata())) == 1
+            }
+
+        assert 0.0 in limits(margin) and dyn.friction in limits(friction)
+        assert 0.0 in limits(normal) and 1.0 in limits(effort)
+        # the plotted margin is the metric's series [mm]
+        drawn = margin.get_lines()[0].get_ydata()
+        np.testing.assert_allclose(np.nanmin(drawn), 1000 * plan.metrics["zmp_min_margin_m"])

@@ -50,9 +50,18 @@ def test_infeasible_tasks_complete_balanced_and_say_what_stopped_them(
         assert m["foot_max_drift_m"] < 0.5e-3
 
 
-def test_a_reached_task_names_no_limit():
-    result = run(load_config(FIG3, ["adaptation=null"]), progress=False)
-    assert result.metrics["reached"] and result.metrics["limiting"] is None
+def test_a_reached_and_dynamically_feasible_task_names_no_limit():
+    short = run(load_config(FIG3, ["adaptation=null", "task.offset=[0.1, -0.1]"]), progress=False)
+    assert short.metrics["reached"] and short.metrics["dynamically_feasible"]
+    assert short.metrics["limiting"] is None
+
+
+def test_a_reached_task_that_would_tip_the_foot_names_zmp():
+    # Fig. 3 with Cvec = 1 arrives, but its CoP leaves the foot (heel at t = 0.27 s, toe at 0.83 s).
+    m = run(load_config(FIG3, ["adaptation=null"]), progress=False).metrics
+    assert m["reached"] and not m["dynamically_feasible"]
+    assert m["limiting"] == "zmp" and m["dynamic_violations"] == ["zmp"]
+    assert m["zmp_min_margin_m"] < -0.02
 
 
 def _interrupt(sig, tmp_path):
