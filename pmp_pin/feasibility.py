@@ -17,12 +17,12 @@ a robot could actually perform it, from the inverse dynamics of the plan
     Largest ``|F_t| / F_n`` of the total ground reaction (horizontal over vertical force).
 ``friction_max_ratio_feet``
     ``{foot frame: largest |f_t| / f_n}`` of each foot's wrench after the distribution in the
-    contact wrench cones (:mod:`pmp_pin.contact`), in the foot's contact frame; a foot that
-    carries no load counts 0, a foot that would have to pull (``f_n < 0``, only at samples where
-    the split is infeasible) is left out. For a fixed-base body, its root link with the total
-    reaction.
+    contact wrench cones (:mod:`pmp_pin.contact`), in the foot's contact frame, over the samples
+    where that distribution exists (None if none); an unloaded foot counts 0. For a fixed-base
+    body, its root link with the total reaction.
 ``normal_force_min_n``
-    Smallest vertical ground reaction ``F_z`` [N] (``normal_force_min_n_feet`` per foot).
+    Smallest vertical ground reaction ``F_z`` [N] (``normal_force_min_n_feet``: per foot, over the
+    same samples as ``friction_max_ratio_feet``).
 ``effort_max_ratio``, ``effort_limiting_joint``
     Largest ``|tau_i| / tau_max,i`` over the actuated dofs with a URDF effort limit
     (``model.effortLimit``: finite and > 0; others are skipped), and the dof where it occurs.
@@ -150,7 +150,8 @@ class Dynamics:
         for name, ratio in self.feet_friction_ratio.items():
             out["friction_max_ratio_feet"][name] = _nanmax(ratio)[0]
         for name, force in self.feet_normal_force.items():
-            out["normal_force_min_n_feet"][name] = float(np.min(force))
+            low, _ = _nanmax(-force)
+            out["normal_force_min_n_feet"][name] = None if low is None else -low
         if self.contact_feasible is not None:
             out["contact_infeasible_samples"] = int(np.count_nonzero(~self.contact_feasible))
         if self.effort_ratio is not None:
@@ -279,12 +280,13 @@ def dynamics_profile(scenario, torques: TorqueProfile) -> Dynamics:
         w = torques.contacts.wrench_contact
         dyn.contact_feasible = torques.contacts.feasible
         scale = 1e-9 * max(float(np.abs(f_n).max()), 1.0)
-        for i, s in enumerate(torques.surfaces):
+        ok = torques.contacts.feasible
+        for i, s in enumerate(torques.surfaces):  # over the samples with a split in the cones
             fn, ft = w[:, i, 2], np.hypot(w[:, i, 0], w[:, i, 1])
-            dyn.feet_normal_force[s.frame] = fn
-            with np.errstate(divide="ignore", invalid="ignore"):  # unloaded: 0; pulling: NaN
-                free = np.where(ft <= scale, 0.0, np.nan)
-                dyn.feet_friction_ratio[s.frame] = np.where(fn > scale, ft / fn, free)
+            dyn.feet_normal_force[s.frame] = np.where(ok, fn, np.nan)
+            with np.errstate(divide="ignore", invalid="ignore"):  # an unloaded foot counts 0
+                ratio = np.where(fn > scale, ft / fn, 0.0)
+            dyn.feet_friction_ratio[s.frame] = np.where(ok, ratio, np.nan)
     elif scenario.surfaces:  # a fixed base on its root link: the foot carries everything
         name = scenario.surfaces[0].frame
         dyn.feet_normal_force[name] = f_n

@@ -149,8 +149,8 @@ def test_metrics_name_every_cause_in_order_and_never_hold_nan():
         normal_force=np.array([800.0, 700.0, -5.0, 800.0]),
         friction_ratio=np.array([0.1, 0.9, np.nan, 0.1]),
         zmp_margin=np.array([0.01, -0.02, np.nan, 0.01]),
-        feet_friction_ratio={"l": np.array([0.1, np.nan, 0.2, 0.0])},
-        feet_normal_force={"l": np.array([400.0, -10.0, 0.0, 400.0])},
+        feet_friction_ratio={"l": np.array([0.1, np.nan, np.nan, 0.2])},
+        feet_normal_force={"l": np.array([400.0, np.nan, np.nan, 300.0])},
         contact_feasible=np.array([True, False, False, True]),
         effort_ratio=np.array([[0.5, 1.2], [0.2, 0.1], [0.3, 0.3], [0.1, 0.1]]),
         effort_names=("a", "b"),
@@ -160,6 +160,7 @@ def test_metrics_name_every_cause_in_order_and_never_hold_nan():
     assert not m["dynamically_feasible"]
     assert m["zmp_min_margin_m"] == -0.02 and m["zmp_min_margin_time_s"] == pytest.approx(1 / 3)
     assert m["friction_max_ratio"] == 0.9 and m["friction_max_ratio_feet"] == {"l": 0.2}
+    assert m["normal_force_min_n_feet"] == {"l": 300.0}
     assert m["effort_max_ratio"] == 1.2 and m["effort_limiting_joint"] == "b"
     assert m["contact_infeasible_samples"] == 2
     values = [v for v in m.values() if isinstance(v, float)]
@@ -337,9 +338,7 @@ def test_contact_surfaces_of_the_shipped_robots():
     assert [s.frame for s in scenario.surfaces] == ["left_sole_link", "right_sole_link"]
     for s in scenario.surfaces:
         assert isinstance(s, ContactSurface) and s.friction == 0.7
-        assert 4 <= len(s.corners) <= len(s.outline)
+        assert (len(s.outline), len(s.corners)) == (13, 7)  # docs/method.md: "Talos 13 -> 7"
         # the contact frame's z is the world's up at the start posture
-        oMf = pin.SE3(np.eye(3), np.zeros(3))
-        state = pp.RobotState(scenario.robot)
-        oMf = state.frame_placement(s.frame_id)
+        oMf = pp.RobotState(scenario.robot).frame_placement(s.frame_id)
         np.testing.assert_allclose((oMf * s.foot_M_contact).rotation[:, 2], [0, 0, 1], atol=1e-6)
