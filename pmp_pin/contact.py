@@ -286,6 +286,16 @@ def _hull_equations(points: bytes) -> np.ndarray:
     return ConvexHull(np.frombuffer(points).reshape(-1, 2)).equations
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` over the last axis (3), broadcast (``np.cross`` costs ~0.1 ms a call)."""
+    a, b = np.broadcast_arrays(a, b)
+    out = np.empty(a.shape)
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def _skew(v: np.ndarray) -> np.ndarray:
     """Cross-product matrices of vectors (..., 3) -> (..., 3, 3)."""
     out = np.zeros((*v.shape[:-1], 3, 3))
@@ -347,10 +357,8 @@ class WrenchDistributor:
             cones[row : row + len(s.faces), 6 * i : 6 * i + 6] = s.faces
             row += len(s.faces)
         self.cones = cones
-        self.cones_local = np.ascontiguousarray(np.vstack([s.faces for s in self.surfaces]))
-        self.cone_foot = np.concatenate(
-            [np.full(len(s.faces), i, dtype=np.int64) for i, s in enumerate(self.surfaces)]
-        )
+        self.cones_stacked = np.ascontiguousarray(np.vstack([s.faces for s in self.surfaces]))
+        self.cone_start = np.cumsum([0] + [len(s.faces) for s in self.surfaces]).astype(np.int64)
         self.friction = min(s.friction for s in self.surfaces)
         self._qp = None
         self._reference: np.ndarray | None = None
@@ -411,7 +419,7 @@ class WrenchDistributor:
         wrench = np.asarray(wrench, dtype=float)
         count, n = len(wrench), len(self.surfaces)
         rhs = wrench.copy()
-        rhs[:, 3:] -= np.cross(g.center, wrench[:, :3])
+        rhs[:, 3:] -= _cross(g.center, wrench[:, :3])
         # closed form without the cones: w = D^-1 X^T (X D^-1 X^T)^-1 W
         dual = np.linalg.solve(g.gram, rhs[..., None])[..., 0]
         solution = np.einsum("krv,kr->kv", g.scaled, dual)
@@ -435,7 +443,7 @@ class WrenchDistributor:
         w_contact = solution.reshape(count, n, 6)
         f_world = np.einsum("kiab,kib->kia", g.rotation, w_contact[..., :3])
         t_world = np.einsum("kiab,kib->kia", g.rotation, w_contact[..., 3:])
-        t_world += np.cross(g.origin - g.foot_position, f_world)
+        t_world += _cross(g.origin - g.foot_position, f_world)
         return ContactSolution(
             wrench_contact=w_contact,
             wrench_world=np.concatenate([f_world, t_world], axis=2),
@@ -449,7 +457,7 @@ class WrenchDistributor:
         from .kernels import cone_violation
 
         return cone_violation(
-            np.ascontiguousarray(wrench_contact), self.cones_local, self.cone_foot
+            np.ascontiguousarray(wrench_contact), self.cones_stacked, self.cone_start
         )
 
     def may_balance(
@@ -474,7 +482,7 @@ class WrenchDistributor:
         """
         ground_r, ground_p = geometry.rotation[0, 0], geometry.origin[0, 0]
         force = wrench[:, :3] @ ground_r  # ground axes
-        moment = (wrench[:, 3:] - np.cross(ground_p, wrench[:, :3])) @ ground_r
+        moment = (wrench[:, 3:] - _cross(ground_p, wrench[:, :3])) @ ground_r
         f_n = force[:, 2]
         f_t = np.hypot(force[:, 0], force[:, 1])
         eq = geometry.hull  # n . p + d <= 0 inside

@@ -419,25 +419,32 @@ def implicit_solve(stiff, compliance, tau, dt, lhs, symmetric, dq):
 
 
 @_jit_reassoc
-def cone_violation(wrench, faces, foot):
-    """Largest ``faces[r] @ wrench[k, foot[r]]`` over the rows ``r``, per sample ``k``.
+def cone_violation(wrench, faces, start):
+    """Largest ``A_i @ wrench[k, i]`` over the feet ``i`` and their faces, per sample ``k``.
 
-    ``wrench`` (N, n_feet, 6) are contact-frame wrenches, ``faces`` (M, 6) the stacked face normals
-    of the feet's wrench cones and ``foot`` (M,) the foot of each row; returns (N,) (> 0: outside a
-    cone). A kernel rather than a (N, 6) x (6, M) product, which a threaded BLAS would spread over
-    threads that cost more than they save.
+    ``wrench`` (N, n_feet, 6) are contact-frame wrenches; ``faces`` (M, 6) the feet's face normals
+    stacked, foot ``i`` in rows ``start[i]:start[i + 1]``. Returns (N,) (> 0: outside a cone). A
+    kernel rather than a (N, 6) x (6, M) product, which a threaded BLAS would spread over threads
+    that cost more than they save.
     """
-    n = wrench.shape[0]
+    n, feet = wrench.shape[0], wrench.shape[1]
     out = np.empty(n)
     for k in range(n):
         top = -np.inf
-        for r in range(faces.shape[0]):
-            i = foot[r]
-            acc = 0.0
-            for c in range(6):
-                acc += faces[r, c] * wrench[k, i, c]
-            if acc > top:
-                top = acc
+        for i in range(feet):
+            w0, w1, w2 = wrench[k, i, 0], wrench[k, i, 1], wrench[k, i, 2]
+            w3, w4, w5 = wrench[k, i, 3], wrench[k, i, 4], wrench[k, i, 5]
+            for r in range(start[i], start[i + 1]):
+                acc = (
+                    faces[r, 0] * w0
+                    + faces[r, 1] * w1
+                    + faces[r, 2] * w2
+                    + faces[r, 3] * w3
+                    + faces[r, 4] * w4
+                    + faces[r, 5] * w5
+                )
+                if acc > top:
+                    top = acc
         out[k] = top
     return out
 
