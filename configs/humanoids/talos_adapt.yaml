@@ -1,6 +1,6 @@
 # Torque-aware tuning on a humanoid: the paper's compliance adaptation (eq. 16) on Talos, with one
-# compliance per joint group. Joint torques come from RNEA with the base wrench shared between the
-# two soles (minimum-norm contact wrenches, pmp_pin.dynamics.contact_wrenches).
+# compliance per joint group. Joint torques come from RNEA with the ground wrench shared between the
+# two soles inside their contact wrench cones (pmp_pin.contact).
 name: talos_adapt
 description: "Talos, right hand 0.3 m forward in 1 s, Cvec adapted per group (legs, torso, arms)"
 robot:
