@@ -4,7 +4,7 @@ The layout is the architecture:
 
 - :mod:`pmp_pin.robot` -- a URDF or example-robot-data model prepared for PMP;
 - :mod:`pmp_pin.state` -- one kinematics pass per configuration, shared by all fields;
-- :mod:`pmp_pin.fields` -- focal attractor, range of motion, balance, foot anchors;
+- :mod:`pmp_pin.fields` -- focal attractor, range of motion, balance, foot anchors, gaze;
 - :mod:`pmp_pin.composer` -- ``tau = sum of fields``, ``q_dot = C tau``;
 - :mod:`pmp_pin.integrator` / :mod:`pmp_pin.simulate` -- time stepping and the planned motion;
 - :mod:`pmp_pin.metrics` -- reach metrics;
@@ -21,11 +21,11 @@ from .compliance import compliance_vector
 from .composer import Composer
 from .config import Config, load_config
 from .errors import ConfigError, DivergenceError, LimitError, ModelError, PmpError, TaskError
-from .fields import ComField, Field, FocalField, FootAnchorField, RomField
+from .fields import ComField, Field, FocalField, FootAnchorField, GazeField, RomField
 from .integrator import Integrator
 from .limits import joint_ranges
 from .metrics import reach_metrics
-from .moving_target import MovingTarget
+from .moving_target import MovingTarget, Segment, SequenceTarget
 from .robot import Robot
 from .runner import RunResult, run
 from .simulate import Trajectory, simulate
@@ -43,6 +43,7 @@ __all__ = [
     "Field",
     "FocalField",
     "FootAnchorField",
+    "GazeField",
     "Integrator",
     "LimitError",
     "ModelError",
@@ -52,6 +53,8 @@ __all__ = [
     "RobotState",
     "RomField",
     "RunResult",
+    "Segment",
+    "SequenceTarget",
     "Support",
     "TaskError",
     "Trajectory",

@@ -128,22 +128,121 @@ class OrientationSpec(_Spec):
     stiffness: PositiveFloat = 200.0
 
 
+class SegmentSpec(_Spec):
+    """One entry of ``task.sequence`` (or ``task.effectors[i].sequence``): a move, then a hold."""
+
+    offset: list[FiniteFloat] | None = None
+    target: list[FiniteFloat] | None = None
+    duration: PositiveFloat
+    hold: NonNegativeFloat = 0.0
+
+    @model_validator(mode="after")
+    def _one_goal(self):
+        if (self.offset is None) == (self.target is None):
+            raise ValueError(
+                "give exactly one of 'offset' (relative to the previous segment's target) and "
+                "'target'"
+            )
+        return self
+
+
+def _one_move(spec) -> None:
+    """Exactly one of offset, target and sequence; no duration with a sequence."""
+    if spec.sequence is not None and (spec.offset is not None or spec.target is not None):
+        both = "offset" if spec.offset is not None else "target"
+        raise _AtKey(both, "goes without 'sequence' (the segments give the targets): give one")
+    if spec.sequence is None and (spec.offset is None) == (spec.target is None):
+        raise ValueError("give exactly one of 'offset' (relative to the start) and 'target'")
+    if spec.sequence is not None and "duration" in spec.model_fields_set:
+        raise _AtKey("duration", "goes with offset or target: each sequence segment has its own")
+    if spec.sequence is not None and not spec.sequence:
+        raise _AtKey("sequence", "is empty: list at least one segment")
+
+
+class EffectorSpec(_Spec):
+    """One entry of ``task.effectors``: a frame and where it goes (a focal field of its own)."""
+
+    frame: str
+    offset: list[FiniteFloat] | None = None
+    target: list[FiniteFloat] | None = None
+    sequence: list[SegmentSpec] | None = None
+    duration: PositiveFloat | None = None
+    orientation: OrientationSpec | None = None
+    weight: PositiveFloat = 1.0
+
+    @model_validator(mode="after")
+    def _one_goal(self):
+        _one_move(self)
+        return self
+
+
+class GazeSpec(_Spec):
+    """``task.gaze:`` a camera axis of a (head) frame kept pointing at the target."""
+
+    frame: str
+    axis: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = (1.0, 0.0, 0.0)
+    target: str | tuple[FiniteFloat, FiniteFloat, FiniteFloat] = "effector"
+    stiffness: PositiveFloat = 50.0
+
+    @field_validator("axis")
+    @classmethod
+    def _not_zero(cls, value):
+        if math.hypot(*value) < 1e-9:
+            raise ValueError(f"must be a non-zero direction, got {list(value)}")
+        return value
+
+
 class TaskSpec(_Spec):
     """``task:`` where the end-effector goes, how fast, with which load."""
 
     offset: list[FiniteFloat] | None = None
     target: list[FiniteFloat] | None = None
+    sequence: list[SegmentSpec] | None = None
+    effectors: list[EffectorSpec] | None = None
     duration: PositiveFloat = 1.0
     load: NonNegativeFloat = 0.0
     settle: NonNegativeFloat = 0.0
     tolerance: PositiveFloat = 1.0e-3
     orientation: OrientationSpec | None = None
+    gaze: GazeSpec | None = None
 
     @model_validator(mode="after")
     def _one_goal(self):
-        if (self.offset is None) == (self.target is None):
-            raise ValueError("give exactly one of 'offset' (relative to the start) and 'target'")
+        if self.effectors is None:
+            _one_move(self)
+            return self
+        if not self.effectors:
+            raise _AtKey("effectors", "is empty: list at least one effector")
+        for key in ("offset", "target", "sequence", "orientation"):
+            if getattr(self, key) is not None:
+                raise _AtKey(
+                    key,
+                    f"goes with the single-effector form: with 'effectors' give each effector "
+                    f"its own (task.effectors[i].{key})",
+                )
+        frames = [e.frame for e in self.effectors]
+        for i, frame in enumerate(frames):
+            if frame in frames[:i]:
+                raise _AtKey(
+                    f"effectors[{i}].frame",
+                    f"frame {frame!r} is already effectors[{frames.index(frame)}]: one entry "
+                    "per frame",
+                )
         return self
+
+    def motion_duration(self) -> float:
+        """From the Go signal to the end of the last move (and hold) [s], before ``settle``."""
+        if self.effectors is not None:
+            return max(_move_duration(e, self.duration) for e in self.effectors)
+        return _move_duration(self, self.duration)
+
+
+def _move_duration(spec, default: float) -> float:
+    """Duration of one effector's move: its sequence's total, its own duration or the task's."""
+    if spec.sequence is not None:
+        return float(sum(seg.duration + seg.hold for seg in spec.sequence))
+    own = getattr(spec, "duration", None)
+    return float(default if own is None else own)
 
 
 class FocalSpec(_Spec):
@@ -573,7 +672,7 @@ def check_length(spec: RunSpec, max_steps: int = MAX_STEPS) -> int:
     task, integ = spec.task, spec.integrator
     dt = integ.dt or DEFAULT_DT[integ.method]
     return check_plan(
-        task.duration,
+        task.motion_duration(),
         task.settle,
         dt,
         integ.record_dt or max(dt, DEFAULT_RECORD_DT),
@@ -960,6 +1059,13 @@ _UNITS = {
     "task.load": " kg",
     "task.tolerance": " m",
     "task.orientation.stiffness": " N m/rad",
+    "task.sequence.duration": " s",
+    "task.sequence.hold": " s",
+    "task.effectors.duration": " s",
+    "task.effectors.orientation.stiffness": " N m/rad",
+    "task.effectors.sequence.duration": " s",
+    "task.effectors.sequence.hold": " s",
+    "task.gaze.stiffness": " N m",
     "support.margin": " m",
     "integrator.dt": " s",
     "integrator.record_dt": " s",

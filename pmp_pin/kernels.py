@@ -572,8 +572,10 @@ def record_sample(i, t, q, com, frames, out_t, out_q, out_com, out_frames):
 # step evaluates them all, and solves, in one call: the per-call cost of a kernel (~0.1 us per array
 # argument) and of the Python around it, paid once per step instead of once per field.
 ATTRACT = 0
-"""ints: kind, frame slot, k, axis 0..2; floats: start (3), delta (3), stiffness, saturation |e|^2,
-max force, t0, T (the moving target ``start + rho((t - t0) / T) delta``)."""
+"""ints: kind, frame slot, k, axis 0..2, pieces after the first; floats: start (3), delta (3),
+stiffness, saturation |e|^2, max force, t0, T (the moving target ``start + rho((t - t0) / T)
+delta``). The next ``pieces`` rows are PIECE rows: a sequence's later segments, whose displacements
+add to the target."""
 WALL = 1
 """ints: kind, q index, v index; floats: mid, 1 / D, gain scale, stiffness scale, lookahead T [s]."""
 SUPPORT = 2
@@ -583,6 +585,8 @@ EDGE = 3
 """floats: normal (dim values in columns 0..1), offset (column 2)."""
 ANCHOR = 4
 """ints: kind, frame slot; floats: p0 (3), R0 (9, row-major), K_p, K_r."""
+PIECE = 5
+"""floats: delta (3), t0, T: ``rho((t - t0) / T) delta`` added to its ATTRACT row's target."""
 INT_WIDTH = 7
 FLOAT_WIDTH = 14
 
@@ -625,13 +629,20 @@ def program_accumulate(
     while r < ints.shape[0]:
         kind = ints[r, 0]
         if kind == ATTRACT:
-            slot, k = ints[r, 1], ints[r, 2]
+            slot, k, pieces = ints[r, 1], ints[r, 2], ints[r, 6]
+            start = floats[r, 0:k]
+            if pieces > 0:  # a sequence: the later segments' displacements move the start
+                start = start.copy()
+                for e in range(r + 1, r + 1 + pieces):
+                    rho_e = rho_at((t - floats[e, 3]) / floats[e, 4])
+                    for i in range(k):
+                        start[i] += rho_e * floats[e, i]
             frame_attractor(
                 joint_jacobians,
                 cols[col_ptr[slot] : col_ptr[slot + 1]],
                 translations[slot],
                 ints[r, 3 : 3 + k],
-                floats[r, 0:k],
+                start,
                 floats[r, 3 : 3 + k],
                 rho_at((t - floats[r, 9]) / floats[r, 10]),
                 floats[r, 6],
@@ -641,7 +652,7 @@ def program_accumulate(
                 stiff,
                 with_stiffness,
             )
-            r += 1
+            r += 1 + pieces
         elif kind == WALL:
             joint_wall(
                 q,
@@ -731,7 +742,7 @@ def program_accumulate(
                 with_stiffness,
             )
             r += 1
-        else:  # EDGE rows are consumed by their SUPPORT row
+        else:  # EDGE rows are consumed by their SUPPORT row, PIECE rows by their ATTRACT row
             r += 1
 
 

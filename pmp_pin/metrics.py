@@ -13,6 +13,10 @@
     Largest distance of a held foot frame from its anchor [m] (floating base); None otherwise.
 ``reached``
     ``final_error_m <= tolerance`` (default 1 mm).
+
+With ``task.effectors`` or a ``sequence`` (:func:`effector_metrics`) each effector gets these
+metrics under ``effectors.<frame>`` (and a sequence's segments under ``segments``), and the
+top-level ones become the worst over the effectors (:func:`worst_over_effectors`).
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from .checks import number
 from .errors import ModelError, TaskError
 from .limits import JointRanges
 from .moving_target import PEAK_SPEED_FACTOR
-from .simulate import Trajectory
+from .simulate import EffectorPath, Trajectory, path_speed
 
 REACH_TOLERANCE = 1.0e-3
 """[m] a reach is ``reached`` when the final error is at most this."""
@@ -108,3 +112,124 @@ def reach_metrics(
         "relaxation": traj.relaxation.as_dict(),
     }
     return out
+
+
+def _at(t: np.ndarray, p: np.ndarray, time: float) -> np.ndarray:
+    """``p`` (N, k) linearly interpolated at ``time`` [s] (clamped to the samples)."""
+    return np.array([np.interp(time, t, p[:, j]) for j in range(p.shape[1])])
+
+
+def segment_metrics(path: EffectorPath, t: np.ndarray, tolerance: float) -> list[dict]:
+    """Per-segment metrics of a sequence (one entry for a single move).
+
+    Segment ``i`` runs from its Go time ``t_i`` to the end of its hold (the last one: to the end
+    of the samples). ``final_error_m`` is the distance to the segment's target at the end of its
+    hold (positions interpolated between samples), ``end_speed_m_s`` the effector's speed when the
+    segment's bell ends (``t_i + T_i``: ~0, the bell starts and ends at rest).
+    """
+    target = path.target
+    pieces = target.pieces
+    ends = getattr(target, "ends", [pieces[-1].t0 + pieces[-1].duration])
+    speed = path_speed(path.p, t)
+    t0 = float(t[0])
+    out = []
+    for i, (piece, end) in enumerate(zip(pieces, ends, strict=True)):
+        last = i == len(pieces) - 1
+        inside = (t >= piece.t0 - 1e-12) & ((t <= end + 1e-12) | last)
+        a = path.start if i == 0 else pieces[i - 1].goal
+        p_end = _at(t, path.p, end)
+        error = float(np.linalg.norm(p_end - piece.goal))
+        dev = segment_distance(path.p[inside], a, piece.goal) if inside.any() else np.zeros(1)
+        out.append(
+            {
+                "target_m": [float(x) for x in piece.goal],
+                "start_time_s": float(piece.t0 - t0),
+                "duration_s": float(piece.duration),
+                "hold_s": float(end - piece.t0 - piece.duration),
+                "final_error_m": error,
+                "reached": bool(error <= tolerance),
+                "path_max_deviation_m": float(dev.max()),
+                "distance_m": float(np.linalg.norm(piece.goal - a)),
+                "peak_speed_m_s": float(speed[inside].max()) if inside.any() else 0.0,
+                "peak_speed_expected_m_s": PEAK_SPEED_FACTOR
+                * float(np.linalg.norm(piece.goal - a))
+                / piece.duration,
+                "end_speed_m_s": float(np.interp(piece.t0 + piece.duration, t, speed)),
+            }
+        )
+    return out
+
+
+def effector_metrics(path: EffectorPath, t: np.ndarray, tolerance: float) -> dict:
+    """The reach metrics of one effector (``effectors.<frame>``), segments included.
+
+    ``final_error_m`` is at the last sample; ``reached`` needs it and every segment's
+    ``final_error_m`` within ``tolerance``. ``path_max_deviation_m`` is the largest of the
+    segments' (each from its own straight line), ``distance_m`` the length of the target's path.
+    """
+    final_error = float(np.linalg.norm(path.p[-1] - path.goal))
+    speed = path_speed(path.p, t)
+    i_peak = int(np.argmax(speed))
+    sequence = len(path.target.pieces) > 1
+    segments = segment_metrics(path, t, tolerance) if sequence else []
+    if sequence:
+        deviation = max(s["path_max_deviation_m"] for s in segments)
+        distance = float(sum(s["distance_m"] for s in segments))
+        expected = max(s["peak_speed_expected_m_s"] for s in segments)
+    else:
+        deviation = float(segment_distance(path.p, path.start, path.goal).max())
+        distance = float(np.linalg.norm(path.goal - path.start))
+        expected = PEAK_SPEED_FACTOR * distance / path.target.duration
+    out = {
+        "final_error_m": final_error,
+        "path_max_deviation_m": deviation,
+        "reached": bool(final_error <= tolerance and all(s["reached"] for s in segments)),
+        "distance_m": distance,
+        "peak_speed_m_s": float(speed[i_peak]),
+        "peak_speed_time_s": float(t[i_peak] - t[0]),
+        "peak_speed_expected_m_s": expected,
+        "max_tracking_lag_m": float(np.linalg.norm(path.p - path.p_target, axis=1).max()),
+        "target_m": [float(x) for x in path.goal],
+    }
+    if sequence:
+        out["segments"] = segments
+    return out
+
+
+WORST_KEYS = (
+    "final_error_m",
+    "path_max_deviation_m",
+    "distance_m",
+    "peak_speed_expected_m_s",
+    "max_tracking_lag_m",
+)
+"""Top-level metrics that become the largest over the effectors (``reached``: all of them;
+``peak_speed_m_s`` / ``peak_speed_time_s``: the fastest effector's)."""
+
+
+def worst_over_effectors(per_effector: dict[str, dict]) -> dict:
+    """The top-level reach metrics from the per-effector ones (see :data:`WORST_KEYS`)."""
+    values = list(per_effector.values())
+    out = {k: max(v[k] for v in values) for k in WORST_KEYS}
+    fastest = max(values, key=lambda v: v["peak_speed_m_s"])
+    out["peak_speed_m_s"] = fastest["peak_speed_m_s"]
+    out["peak_speed_time_s"] = fastest["peak_speed_time_s"]
+    out["reached"] = all(v["reached"] for v in values)
+    return out
+
+
+def worst_reach_error(traj: Trajectory) -> float:
+    """The largest distance of an effector to its target [m], at the end and at each segment's.
+
+    What the adaptation keeps within the reach tolerance (one effector, one move: the final error).
+    """
+    if not traj.effectors:
+        return float(np.linalg.norm(traj.p_ee[-1] - traj.goal))
+    worst = 0.0
+    for path in traj.effectors:
+        worst = max(worst, float(np.linalg.norm(path.p[-1] - path.goal)))
+        target = path.target
+        if len(target.pieces) > 1:
+            for piece, end in zip(target.pieces, target.ends, strict=True):
+                worst = max(worst, float(np.linalg.norm(_at(traj.t, path.p, end) - piece.goal)))
+    return worst

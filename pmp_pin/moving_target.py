@@ -11,6 +11,9 @@ a straight minimum-jerk path that arrives at exactly ``t0 + T`` whatever the dis
 bell-shaped speed that peaks at ``T/2`` with ``1.875 |target - p0| / T``. (The printed
 ``Go = rho / (1 - rho)`` lost the dot; it does not arrive at T.) The closed form also avoids
 integrating the ``1 / (T - t)`` singularity of Go.
+
+A :class:`SequenceTarget` chains such moves end to end (``task.sequence``): one bell per segment,
+each starting where the previous one's target ended.
 """
 
 from __future__ import annotations
@@ -118,3 +121,147 @@ class MovingTarget:
     def peak_speed(self) -> float:
         """Peak speed of the target, reached at ``t0 + T/2`` [m/s]."""
         return PEAK_SPEED_FACTOR * self.distance / self.duration
+
+    @property
+    def pieces(self) -> tuple[MovingTarget, ...]:
+        """The minimum-jerk pieces the target is the sum of: itself (see :class:`SequenceTarget`)."""
+        return (self,)
+
+    def positions(self, t: np.ndarray) -> np.ndarray:
+        """Target positions at the times ``t`` (N,) [m], shape (N, k) (vectorised)."""
+        return self.start + np.outer(rho(self.phase(np.asarray(t, dtype=float))), self.delta)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One segment of a sequence: a minimum-jerk move to ``goal`` (or by ``offset``), then a hold.
+
+    Attributes:
+        duration: Movement time of the segment [s] (> 0).
+        goal: Absolute target [m], shape (k,), or None to use ``offset``.
+        offset: Target relative to the previous segment's target (the first: to the start) [m].
+        hold: Time the target stays at the segment's goal before the next segment starts [s].
+    """
+
+    duration: float
+    goal: np.ndarray | None = None
+    offset: np.ndarray | None = None
+    hold: float = 0.0
+
+    def __post_init__(self):
+        if (self.goal is None) == (self.offset is None):
+            raise TaskError("a segment needs exactly one of goal (absolute target) and offset")
+        for label in ("goal", "offset"):
+            value = getattr(self, label)
+            if value is not None:
+                object.__setattr__(self, label, vector(f"segment {label}", value, error=TaskError))
+        duration = number("segment duration", self.duration, "s", positive=True, error=TaskError)
+        object.__setattr__(self, "duration", duration)
+        hold = number("segment hold", self.hold, "s", error=TaskError)
+        if hold < 0:
+            raise TaskError(f"segment hold must be >= 0 s, got {hold:g}")
+        object.__setattr__(self, "hold", hold)
+
+
+@dataclass(frozen=True)
+class SequenceTarget:
+    """A piecewise minimum-jerk moving target: one bell per segment, end to end.
+
+    Segment ``i`` moves from goal ``i - 1`` (the first: from ``start``) to goal ``i`` in ``T_i``,
+    starting at ``t_i = t0 + sum_{j < i} (T_j + hold_j)``, so the target is the sum of the pieces'
+    displacements ``p_mt(t) = start + sum_i (g_i - g_{i-1}) rho((t - t_i) / T_i)``: continuous, with
+    a speed that is zero at every boundary (each bell starts and ends at rest).
+
+    Attributes:
+        start: Start position [m], shape (k,).
+        pieces: One :class:`MovingTarget` per segment (``pieces[i].start`` is goal ``i - 1``).
+        holds: Hold after each segment [s].
+    """
+
+    start: np.ndarray
+    pieces: tuple[MovingTarget, ...]
+    holds: tuple[float, ...]
+
+    @classmethod
+    def build(cls, start: np.ndarray, segments: list[Segment], t0: float) -> SequenceTarget:
+        """The target through ``segments`` from ``start`` [m], the first starting at ``t0`` [s]."""
+        start = vector("sequence start", start, error=TaskError)
+        if not segments:
+            raise TaskError("a sequence needs at least one segment")
+        pieces, p, t = [], start, float(t0)
+        for i, seg in enumerate(segments):
+            goal = seg.goal if seg.goal is not None else p + seg.offset
+            if len(goal) != len(start):
+                raise TaskError(
+                    f"segment {i} has {len(goal)} values, the start {len(start)} (one per task axis)"
+                )
+            pieces.append(MovingTarget(p, goal, t, seg.duration))
+            p, t = pieces[-1].goal, t + seg.duration + seg.hold
+        return cls(start, tuple(pieces), tuple(seg.hold for seg in segments))
+
+    @property
+    def goal(self) -> np.ndarray:
+        """The last segment's goal [m]."""
+        return self.pieces[-1].goal
+
+    @property
+    def goals(self) -> list[np.ndarray]:
+        """Each segment's goal [m]."""
+        return [p.goal for p in self.pieces]
+
+    @property
+    def t0(self) -> float:
+        """Go signal of the first segment [s]."""
+        return self.pieces[0].t0
+
+    @property
+    def delta(self) -> np.ndarray:
+        """``goal - start`` [m]."""
+        return self.goal - self.start
+
+    @property
+    def duration(self) -> float:
+        """From the Go signal to the end of the last segment's hold [s]."""
+        return self.pieces[-1].t0 + self.pieces[-1].duration + self.holds[-1] - self.t0
+
+    @property
+    def ends(self) -> list[float]:
+        """Time each segment's hold ends (the next segment starts) [s]."""
+        return [p.t0 + p.duration + h for p, h in zip(self.pieces, self.holds, strict=True)]
+
+    def phase(self, t: float) -> float:
+        """Normalised time of the whole sequence ``(t - t0) / duration``."""
+        return (t - self.t0) / self.duration
+
+    def position(self, t: float) -> np.ndarray:
+        """Target position at time ``t`` [m]."""
+        out = self.start.copy()
+        for p in self.pieces:
+            out += p.delta * p.progress(t)
+        return out
+
+    def positions(self, t: np.ndarray) -> np.ndarray:
+        """Target positions at the times ``t`` (N,) [m], shape (N, k) (vectorised)."""
+        t = np.asarray(t, dtype=float)
+        out = np.broadcast_to(self.start, (len(t), len(self.start))).copy()
+        for p in self.pieces:
+            out += np.outer(rho(p.phase(t)), p.delta)
+        return out
+
+    def velocity(self, t: float) -> np.ndarray:
+        """Target velocity at time ``t`` [m/s] (the pieces' bells do not overlap)."""
+        return sum((p.velocity(t) for p in self.pieces), np.zeros(len(self.start)))
+
+    def acceleration(self, t: float) -> np.ndarray:
+        """Target acceleration at time ``t`` [m/s^2]."""
+        return sum((p.acceleration(t) for p in self.pieces), np.zeros(len(self.start)))
+
+    @property
+    def distance(self) -> float:
+        """Length of the target's path (the segments' straight lines) [m]."""
+        return float(sum(p.distance for p in self.pieces))
+
+    @property
+    def peak_speed(self) -> float:
+        """Largest of the segments' peak speeds [m/s]."""
+        return max(p.peak_speed for p in self.pieces)

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from . import kernels
-from .moving_target import MovingTarget
+from .moving_target import MovingTarget, SequenceTarget
 
 if TYPE_CHECKING:
     from .fields.base import Field
@@ -29,11 +29,15 @@ if TYPE_CHECKING:
 
 
 class Attract(NamedTuple):
-    """A frame pulled along world ``axes`` to a moving target (saturated spring)."""
+    """A frame pulled along world ``axes`` to a moving target (saturated spring).
+
+    ``target`` is a :class:`~pmp_pin.moving_target.MovingTarget` or a
+    :class:`~pmp_pin.moving_target.SequenceTarget` (a sum of minimum-jerk pieces).
+    """
 
     frame_id: int
     axes: np.ndarray
-    target: MovingTarget
+    target: MovingTarget | SequenceTarget
     stiffness: float
     e_sat2: float
     max_force: float
@@ -99,7 +103,7 @@ class Program:
         int_blocks: list[np.ndarray] = []
         float_blocks: list[np.ndarray] = []
         slots: dict[int, int] = {}
-        self._targets: list[tuple[Field, MovingTarget]] = []
+        self._targets: list[tuple[Field, MovingTarget | SequenceTarget]] = []
         lookahead = False
 
         def slot(frame_id: int) -> int:
@@ -117,17 +121,22 @@ class Program:
             for term in field.terms():
                 if isinstance(term, Attract):
                     k, target = len(term.axes), term.target
-                    i, f = block(1, kernels.ATTRACT)
+                    first, *rest = target.pieces  # a sequence: one PIECE row per later segment
+                    i, f = block(1 + len(rest), kernels.ATTRACT)
                     i[0, 1:3] = slot(term.frame_id), k
                     i[0, 3 : 3 + k] = term.axes
-                    f[0, 0:k], f[0, 3 : 3 + k] = target.start, target.delta
+                    i[0, 6] = len(rest)
+                    f[0, 0:k], f[0, 3 : 3 + k] = first.start, first.delta
                     f[0, 6:11] = (
                         term.stiffness,
                         term.e_sat2,
                         term.max_force,
-                        target.t0,
-                        target.duration,
+                        first.t0,
+                        first.duration,
                     )
+                    for row, piece in enumerate(rest, start=1):
+                        i[row, 0] = kernels.PIECE
+                        f[row, 0:k], f[row, 3:5] = piece.delta, (piece.t0, piece.duration)
                     self._targets.append((field, target))
                 elif isinstance(term, Walls):
                     i, f = block(len(term.idx_q), kernels.WALL)

@@ -17,9 +17,16 @@ from .config import Config
 from .dynamics import TorqueProfile, torque_profile
 from .errors import ConfigError, DivergenceError, PmpError
 from .fields import ComField, FocalField, FootAnchorField, RomField
+from .fields.gaze import GazeField
 from .fields.orientation import OrientationField
 from .integrator import Integrator
-from .metrics import joint_travel, reach_metrics
+from .metrics import (
+    effector_metrics,
+    joint_travel,
+    reach_metrics,
+    worst_over_effectors,
+    worst_reach_error,
+)
 from .progress import progress_bar
 from .scenario import Scenario, build_scenario, load_robot
 from .simulate import Trajectory, simulate
@@ -130,12 +137,42 @@ def plan(
         traj, scenario.ranges, tolerance=scenario.tolerance, duration=scenario.duration
     )
     metrics["joint_travel_deg"] = joint_travel(scenario.robot, traj)
+    if scenario.per_effector:
+        per = {p.frame: effector_metrics(p, traj.t, scenario.tolerance) for p in traj.effectors}
+        metrics.update(worst_over_effectors(per))
+        metrics["effectors"] = per
+        if scenario.config.spec.task.sequence is not None:
+            metrics["segments"] = per[traj.effectors[0].frame]["segments"]
     for f in comp.fields:  # the state is at the last sample after simulate()
         if isinstance(f, OrientationField):
-            metrics["orientation_error_deg"] = float(np.degrees(f.error(comp.state, traj.t[-1])))
+            error = float(np.degrees(f.error(comp.state, traj.t[-1])))
+            if scenario.config.spec.task.effectors is None:
+                metrics["orientation_error_deg"] = error
+            else:
+                metrics["effectors"][f.frame]["orientation_error_deg"] = error
+        elif isinstance(f, GazeField):
+            metrics.update(gaze_metrics(scenario, f, traj))
     metrics.update(torque_metrics(torques))
     metrics["limiting"] = limiting(scenario, traj, metrics)
+    if scenario.per_effector:
+        effector_limits(scenario, traj, metrics)
     return Plan(traj, torques, metrics, comp.compliance.copy())
+
+
+def gaze_metrics(scenario: Scenario, gaze: GazeField, traj: Trajectory) -> dict:
+    """The gaze's angle to its point [deg]: ``gaze_error_deg`` and ``gaze_max_error_deg``.
+
+    ``gaze_error_deg`` at the end, to the final point; ``gaze_max_error_deg`` the largest over the
+    samples, each to the point looked at then.
+    """
+    state = RobotState(scenario.robot, with_com=False)
+    worst = 0.0
+    for t, q in zip(traj.t, traj.q, strict=True):
+        worst = max(worst, gaze.error(state.update(q), float(t)))
+    return {
+        "gaze_error_deg": float(np.degrees(gaze.error(state.update(traj.q[-1])))),
+        "gaze_max_error_deg": float(np.degrees(worst)),
+    }
 
 
 def _motion(scenario, compliance, progress, relaxed, record_fields, static=True):
@@ -177,16 +214,42 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
 
     The pull of the focal field moves the robot with velocity ``C tau_focal``; a field that opposes
     it takes power ``-(C tau_focal) . tau_field``. The field (or, for the range walls, the joint)
-    taking the largest share names the limit: ``com``, ``rom:<joint>``, ``feet``. When none takes
-    more than :data:`LIMIT_SHARE` of the pull's power the target is simply out of reach: ``reach``.
-    None when the reach arrived.
+    taking the largest share names the limit: ``com``, ``rom:<joint>``, ``feet`` (another
+    effector's pull: its field's name, ``focal:<frame>``). When none takes more than
+    :data:`LIMIT_SHARE` of the pull's power the target is simply out of reach: ``reach``. None when
+    the reach arrived. With several effectors this is the limit of the one that missed its target
+    by most (see :func:`effector_limits`).
     """
     if metrics["reached"]:
         return None
+    focal = next(f.name for f in scenario.composer.fields if isinstance(f, FocalField))
+    if scenario.per_effector:
+        missed = [p for p in traj.effectors if not metrics["effectors"][p.frame]["reached"]]
+        if missed:
+            focal = max(missed, key=lambda p: metrics["effectors"][p.frame]["final_error_m"]).field
+    return _limit(scenario, traj, focal)
+
+
+def effector_limits(scenario: Scenario, traj: Trajectory, metrics: dict) -> None:
+    """Set ``effectors.<frame>.limiting`` of each effector, and ``limiting_effector``.
+
+    ``limiting_effector`` is the frame the top-level ``limiting`` is about (None when all reached).
+    """
+    per = metrics["effectors"]
+    worst, error = None, -1.0
+    for p in traj.effectors:
+        m = per[p.frame]
+        m["limiting"] = None if m["reached"] else _limit(scenario, traj, p.field)
+        if not m["reached"] and m["final_error_m"] > error:
+            worst, error = p.frame, m["final_error_m"]
+    metrics["limiting_effector"] = worst
+
+
+def _limit(scenario: Scenario, traj: Trajectory, focal: str) -> str:
+    """The field that opposes the pull of the focal field ``focal`` most (see :func:`limiting`)."""
     comp = scenario.composer
     c = comp.compliance
     torques = traj.final_torques
-    focal = next(f.name for f in comp.fields if isinstance(f, FocalField))
     pull = c * torques[focal]
     power = float(pull @ torques[focal])
     if power <= 1e-12:
@@ -295,11 +358,13 @@ def compliance_groups(scenario: Scenario) -> tuple[list[str], list[np.ndarray]]:
 
 
 def mobility_normalizer(scenario: Scenario, base: np.ndarray):
-    """Rescale the actuated compliance to keep ``lambda_min(J C J^T)`` at the start of ``base``."""
+    """Rescale the actuated compliance to keep ``lambda_min(J C J^T)`` at the start of ``base``.
+
+    ``J`` stacks the task rows of every effector's frame Jacobian (one effector: its own).
+    """
     robot = scenario.robot
-    focal = scenario.focal
     state = RobotState(robot)
-    jac = state.frame_jacobian(focal.frame_id)[list(focal.axes)]
+    jac = np.vstack([state.frame_jacobian(f.frame_id)[list(f.axes)] for f in scenario.focals])
     act = robot.actuated_v_idx
 
     def smallest(c):
@@ -346,7 +411,7 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
         return Outcome(
             q_peak=torques.q_peak,
             surrogate=soft_peak(torques.tau, scale, spec.temperature),
-            final_error=float(np.linalg.norm(traj.p_ee[-1] - traj.goal)),
+            final_error=worst_reach_error(traj),
             com_margin=np.inf if traj.com_margin is None else float(traj.com_margin.min()),
             rom_margin=float(rom) if np.isfinite(rom) else np.inf,
         )

@@ -20,6 +20,7 @@ from .fields import ComField, FocalField, FootAnchorField, RomField
 from .fields.base import Field
 from .integrator import Integrator
 from .limits import JointRanges, joint_ranges
+from .moving_target import Segment
 from .robot import Robot
 from .support import Support
 
@@ -73,8 +74,19 @@ class Scenario:
 
     @property
     def focal(self) -> FocalField:
-        """The focal field."""
+        """The focal field (with ``task.effectors``: the first effector's)."""
         return next(f for f in self.composer.fields if isinstance(f, FocalField))
+
+    @property
+    def focals(self) -> list[FocalField]:
+        """Every focal field, one per effector, in the config's order."""
+        return [f for f in self.composer.fields if isinstance(f, FocalField)]
+
+    @property
+    def per_effector(self) -> bool:
+        """Whether the task uses ``task.effectors`` or a sequence (metrics then per effector)."""
+        task = self.config.spec.task
+        return task.effectors is not None or task.sequence is not None
 
 
 def robot_source_key(config: Config) -> str:
@@ -200,42 +212,10 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
     with _context(config, "task.load"):
         robot = base.with_load(spec.task.load)
     task = spec.task
-    k = len(robot.task_axes)
-    for key in ("offset", "target"):
-        value = getattr(task, key)
-        if value is not None and len(value) != k:
-            raise ConfigError(
-                f"needs {k} values (one per task axis {''.join(spec.robot.task_axes)}), "
-                f"got {len(value)}",
-                key=f"task.{key}",
-                file=config.file_label,
-            )
     fs = spec.fields
-    fields: list[Field] = []
-    with _context(config, "fields.focal"):
-        fields.append(
-            FocalField(
-                robot,
-                task.duration,
-                goal=None if task.target is None else np.array(task.target),
-                offset=None if task.offset is None else np.array(task.offset),
-                stiffness=fs.focal.stiffness,
-                max_force=fs.focal.max_force,
-            )
-        )
-    if task.orientation is not None and task.orientation.rpy_deg is not None:
-        from .fields.orientation import OrientationField
-
-        with _context(config, "task.orientation"):
-            fields.append(
-                OrientationField(
-                    robot,
-                    task.duration,
-                    rpy_deg=task.orientation.rpy_deg,
-                    relative=task.orientation.relative,
-                    stiffness=task.orientation.stiffness,
-                )
-            )
+    fields: list[Field] = _effector_fields(config, robot)
+    if task.gaze is not None:
+        fields.append(_gaze_field(config, robot, [f for f in fields if isinstance(f, FocalField)]))
     feet: list[str] = []
     sup = spec.support
     if sup is not None:
@@ -298,7 +278,7 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         config=config,
         robot=robot,
         composer=composer,
-        duration=task.duration,
+        duration=task.motion_duration(),
         settle=task.settle,
         tolerance=task.tolerance,
         integrator=integrator,
@@ -307,6 +287,153 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         feet=feet,
         notes=notes,
     )
+
+
+def _checked_vector(config: Config, robot: Robot, value, key: str) -> np.ndarray | None:
+    """A target or offset of the config as an array, one value per task axis (naming ``key``)."""
+    if value is None:
+        return None
+    k = len(robot.task_axes)
+    if len(value) != k:
+        raise ConfigError(
+            f"needs {k} values (one per task axis {''.join(config.spec.robot.task_axes)}), "
+            f"got {len(value)}",
+            key=key,
+            file=config.file_label,
+        )
+    return np.array(value, dtype=float)
+
+
+def _segments(config: Config, robot: Robot, sequence, key: str) -> list[Segment]:
+    """The segments of a ``sequence`` key (``task.sequence`` or ``task.effectors[i].sequence``)."""
+    return [
+        Segment(
+            seg.duration,
+            goal=_checked_vector(config, robot, seg.target, f"{key}[{i}].target"),
+            offset=_checked_vector(config, robot, seg.offset, f"{key}[{i}].offset"),
+            hold=seg.hold,
+        )
+        for i, seg in enumerate(sequence)
+    ]
+
+
+def _effector_fields(config: Config, robot: Robot) -> list[Field]:
+    """The focal fields (one per effector) and their orientation fields.
+
+    The single-effector form (``task.offset|target|sequence`` on ``robot.end_effector``) is one
+    focal field named ``focal``; ``task.effectors`` gives one named ``focal:<frame>`` per entry,
+    with its own duration (default ``task.duration``), weight (scaling ``fields.focal``'s stiffness
+    and max force) and orientation (``orientation:<frame>``).
+    """
+    from .fields.orientation import OrientationField
+
+    task, focal = config.spec.task, config.spec.fields.focal
+    fields: list[Field] = []
+    if task.effectors is None:
+        goal = _checked_vector(config, robot, task.target, "task.target")
+        offset = _checked_vector(config, robot, task.offset, "task.offset")
+        segments = None
+        if task.sequence is not None:
+            segments = _segments(config, robot, task.sequence, "task.sequence")
+        with _context(config, "fields.focal"):
+            fields.append(
+                FocalField(
+                    robot,
+                    None if segments else task.duration,
+                    goal=goal,
+                    offset=offset,
+                    segments=segments,
+                    stiffness=focal.stiffness,
+                    max_force=focal.max_force,
+                )
+            )
+        if task.orientation is not None and task.orientation.rpy_deg is not None:
+            with _context(config, "task.orientation"):
+                fields.append(
+                    OrientationField(
+                        robot,
+                        task.motion_duration(),
+                        rpy_deg=task.orientation.rpy_deg,
+                        relative=task.orientation.relative,
+                        stiffness=task.orientation.stiffness,
+                    )
+                )
+        return fields
+    orientations: list[Field] = []
+    for i, eff in enumerate(task.effectors):
+        key = f"task.effectors[{i}]"
+        with _context(config, f"{key}.frame"):
+            robot.frame_id(eff.frame)
+        segments = None
+        if eff.sequence is not None:
+            segments = _segments(config, robot, eff.sequence, f"{key}.sequence")
+        duration = eff.duration if eff.duration is not None else task.duration
+        with _context(config, "fields.focal"):
+            fields.append(
+                FocalField(
+                    robot,
+                    None if segments else duration,
+                    goal=_checked_vector(config, robot, eff.target, f"{key}.target"),
+                    offset=_checked_vector(config, robot, eff.offset, f"{key}.offset"),
+                    segments=segments,
+                    stiffness=eff.weight * focal.stiffness,
+                    max_force=None if focal.max_force is None else eff.weight * focal.max_force,
+                    frame=eff.frame,
+                    name=f"focal:{eff.frame}",
+                )
+            )
+        if eff.orientation is not None and eff.orientation.rpy_deg is not None:
+            with _context(config, f"{key}.orientation"):
+                orientations.append(
+                    OrientationField(
+                        robot,
+                        fields[-1].duration,
+                        rpy_deg=eff.orientation.rpy_deg,
+                        relative=eff.orientation.relative,
+                        stiffness=eff.orientation.stiffness,
+                        frame=eff.frame,
+                        name=f"orientation:{eff.frame}",
+                    )
+                )
+    return fields + orientations
+
+
+def _gaze_field(config: Config, robot: Robot, focals: list[FocalField]) -> Field:
+    """``task.gaze``: look at a world point or at an effector's moving target."""
+    from .fields.gaze import GazeField
+
+    gaze = config.spec.task.gaze
+    with _context(config, "task.gaze.frame"):
+        robot.frame_id(gaze.frame)
+    point, follow = None, None
+    if isinstance(gaze.target, str):
+        frames = [f.frame for f in focals]
+        if gaze.target == "effector":
+            follow = focals[0]
+        elif gaze.target in frames and config.spec.task.effectors is not None:
+            follow = focals[frames.index(gaze.target)]
+        else:
+            listed = ", ".join(repr(f) for f in frames) if config.spec.task.effectors else ""
+            raise ConfigError(
+                "must be 'effector', [x, y, z] [m]"
+                + (f" or an effector's frame ({listed})" if listed else "")
+                + f", got {gaze.target!r}{suggestion(gaze.target, ['effector', *frames])}",
+                key="task.gaze.target",
+                file=config.file_label,
+            )
+    else:
+        point = np.array(gaze.target, dtype=float)
+    with _context(config, "task.gaze"):
+        field = GazeField(
+            robot,
+            frame=gaze.frame,
+            axis=gaze.axis,
+            point=point,
+            follow=follow,
+            stiffness=gaze.stiffness,
+        )
+        field.check(robot)
+    return field
 
 
 def _check_adaptation_length(config: Config, robot: Robot, integrator: Integrator) -> None:
@@ -323,8 +450,8 @@ def _check_adaptation_length(config: Config, robot: Robot, integrator: Integrato
     groups = len(ada.groups) if ada.groups else len(robot.actuated_joint_ids)
     with _context(config, "adaptation.steps"):
         check_run(
-            plan_steps(task.duration, task.settle, integrator.dt),
-            plan_steps(task.duration, task.settle, inner_dt, relax=False),
+            plan_steps(task.motion_duration(), task.settle, integrator.dt),
+            plan_steps(task.motion_duration(), task.settle, inner_dt, relax=False),
             ada.steps,
             groups,
             ada.gradient,

@@ -30,7 +30,6 @@ from .fields.feet import FootAnchorField
 from .fields.focal import FocalField
 from .integrator import DEFAULT_DT, MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
-from .moving_target import rho
 from .robot import checked_configuration
 
 RELAX_DT = 1.0e-3
@@ -81,6 +80,35 @@ class Relaxation:
 
 
 @dataclass
+class EffectorPath:
+    """One effector's recorded path and its moving target (``Trajectory.effectors``).
+
+    Attributes:
+        frame: The effector's frame.
+        field: Name of its focal field (``focal``, or ``focal:<frame>`` with ``task.effectors``).
+        p: The frame along its task axes [m], shape (N, k).
+        p_target: Its moving target at the samples [m], shape (N, k).
+        start: ``p[0]`` [m], shape (k,).
+        goal: Its final target [m], shape (k,).
+        target: The moving target (a :class:`~pmp_pin.moving_target.MovingTarget`, or a
+            :class:`~pmp_pin.moving_target.SequenceTarget` whose ``pieces`` are the segments).
+    """
+
+    frame: str
+    field: str
+    p: np.ndarray
+    p_target: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    target: object
+
+    @property
+    def goals(self) -> list[np.ndarray]:
+        """Each segment's target [m] (one for a single move)."""
+        return [piece.goal for piece in self.target.pieces]
+
+
+@dataclass
 class Trajectory:
     """A planned motion, sampled every few integration steps (and at the end).
 
@@ -102,6 +130,8 @@ class Trajectory:
         integrator: The method and step used.
         steps: Number of integration steps.
         relaxation: What relaxing the start posture did.
+        effectors: Each focal field's path and target, in the composer's order (the first is
+            ``p_ee`` / ``p_target`` / ``goal`` / ``start``); empty without a focal field.
     """
 
     t: np.ndarray
@@ -120,6 +150,7 @@ class Trajectory:
     integrator: Integrator
     steps: int
     relaxation: Relaxation = field(default_factory=Relaxation)
+    effectors: tuple[EffectorPath, ...] = ()
 
     @property
     def duration(self) -> float:
@@ -132,18 +163,26 @@ class Trajectory:
         The second-order differences of ``np.gradient`` on the (possibly uneven) sample times,
         first order at the ends, written out (``np.gradient`` costs more than the plan's metrics).
         """
-        p, t = self.p_ee, self.t
-        if len(t) < 2:
-            return np.zeros(len(t))
-        vel = np.empty_like(p)
-        vel[0] = (p[1] - p[0]) / (t[1] - t[0])
-        vel[-1] = (p[-1] - p[-2]) / (t[-1] - t[-2])
-        if len(t) > 2:
-            h0, h1 = (t[1:-1] - t[:-2])[:, None], (t[2:] - t[1:-1])[:, None]
-            vel[1:-1] = (h0**2 * p[2:] - h1**2 * p[:-2] + (h1**2 - h0**2) * p[1:-1]) / (
-                h0 * h1 * (h0 + h1)
-            )
-        return np.sqrt(np.einsum("ij,ij->i", vel, vel))
+        return path_speed(self.p_ee, self.t)
+
+
+def path_speed(p: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Speed [m/s] of sampled positions ``p`` (N, k) [m] at the times ``t`` (N,) [s].
+
+    The second-order differences of ``np.gradient`` on the (possibly uneven) sample times, first
+    order at the ends (see :meth:`Trajectory.hand_speed`).
+    """
+    if len(t) < 2:
+        return np.zeros(len(t))
+    vel = np.empty_like(p)
+    vel[0] = (p[1] - p[0]) / (t[1] - t[0])
+    vel[-1] = (p[-1] - p[-2]) / (t[-1] - t[-2])
+    if len(t) > 2:
+        h0, h1 = (t[1:-1] - t[:-2])[:, None], (t[2:] - t[1:-1])[:, None]
+        vel[1:-1] = (h0**2 * p[2:] - h1**2 * p[:-2] + (h1**2 - h0**2) * p[1:-1]) / (
+            h0 * h1 * (h0 + h1)
+        )
+    return np.sqrt(np.einsum("ij,ij->i", vel, vel))
 
 
 class _Recorder:
@@ -158,12 +197,14 @@ class _Recorder:
         self.composer = composer
         robot = composer.robot
         st = composer.state
-        self.focal = next((f for f in composer.fields if isinstance(f, FocalField)), None)
+        self.focals = [f for f in composer.fields if isinstance(f, FocalField)]
+        self.focal = self.focals[0] if self.focals else None
         self.com_field = next((f for f in composer.fields if isinstance(f, ComField)), None)
         self.feet = next((f for f in composer.fields if isinstance(f, FootAnchorField)), None)
-        ee = self.focal.frame_id if self.focal is not None else robot.ee_frame_id
+        ees = [f.frame_id for f in self.focals] or [robot.ee_frame_id]
+        self._n_ee = len(ees)
         held = [] if self.feet is None else list(self.feet.frame_ids)
-        self._frames = st.frames((ee, *held))[0]  # live translations: the end-effector, the feet
+        self._frames = st.frames((*ees, *held))[0]  # live translations: the effectors, the feet
         self._ee_rows = self.focal._rows if self.focal is not None else slice(None)
         self._com = st.view_com()
         k = len(self.focal.axes) if self.focal is not None else 3
@@ -202,18 +243,30 @@ class _Recorder:
         n = self.n
         p_ee = self.frames[:n, 0][:, self._ee_rows]
         if self.focal is not None:  # the moving target in closed form, all samples at once
-            target = self.focal.target
-            progress = rho(target.phase(self.t[:n]))
-            self.p_mt[:n] = target.start + np.outer(progress, target.delta)
+            self.p_mt[:n] = self.focal.target.positions(self.t[:n])
         else:
             self.p_mt[:n] = p_ee
         margin = None if self.com_field is None else self.com_field.margins(self.com[:n])
-        drift = None if self.feet is None else self.feet.drifts(self.frames[:n, 1:])
+        drift = None if self.feet is None else self.feet.drifts(self.frames[:n, self._n_ee :])
         before, after = self.v[:n], self.a[:n]
         self.v, self.a = (before + after) * (0.5 / dt), (after - before) * (1.0 / dt**2)
         st = self.composer.state
         final = {f.name: f.torque(st, t_end) for f in self.composer.fields}
         goal = self.focal.goal if self.focal is not None else p_ee[n - 1]
+        effectors = []
+        for i, f in enumerate(self.focals):
+            p = p_ee if i == 0 else self.frames[:n, i][:, f._rows]
+            effectors.append(
+                EffectorPath(
+                    frame=f.frame,
+                    field=f.name,
+                    p=p,
+                    p_target=self.p_mt[:n] if i == 0 else f.target.positions(self.t[:n]),
+                    start=p[0].copy(),
+                    goal=np.array(f.goal, dtype=float),
+                    target=f.target,
+                )
+            )
         return Trajectory(
             t=self.t[:n],
             q=self.q[:n],
@@ -233,6 +286,7 @@ class _Recorder:
             integrator=integrator,
             steps=steps,
             relaxation=relaxation,
+            effectors=tuple(effectors),
         )
 
 

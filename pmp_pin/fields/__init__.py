@@ -4,6 +4,7 @@ from .base import Field
 from .com import ComField
 from .feet import FootAnchorField
 from .focal import FocalField
+from .gaze import GazeField
 from .rom import RomField
 
-__all__ = ["ComField", "Field", "FocalField", "FootAnchorField", "RomField"]
+__all__ = ["ComField", "Field", "FocalField", "FootAnchorField", "GazeField", "RomField"]

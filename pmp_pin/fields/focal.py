@@ -10,6 +10,11 @@ the saturation; an unreachable target would otherwise pull with ``K_e`` times it
 drag the CoM through its wall and the joints through theirs. With the default 100 N the balance and
 range walls (400 N at the pelvis, 300 N m per joint) always win, so such a task ends balanced and
 reports what stopped it.
+
+A sequence (``segments``) chains minimum-jerk moves: the moving target is then a
+:class:`~pmp_pin.moving_target.SequenceTarget`, the sum of one bell per segment, and the field is
+still one frame attractor term (one PIECE row per later segment). Several effectors are several
+focal fields, one per frame: the composer sums them.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ import numpy as np
 from .. import program
 from ..checks import number, vector
 from ..errors import ModelError
-from ..moving_target import MovingTarget
+from ..moving_target import MovingTarget, Segment, SequenceTarget
 from ..robot import Robot, task_axes
 from ..state import RobotState
 from .base import TermField
@@ -35,9 +40,11 @@ class FocalField(TermField):
 
     Args:
         robot: The robot.
-        duration: Movement time T [s].
+        duration: Movement time T [s] (None with ``segments``: theirs).
         goal: Absolute target along the task axes [m], or None to use ``offset``.
         offset: Target relative to the frame's start position [m] (used when ``goal`` is None).
+        segments: A sequence of moves instead of ``goal`` / ``offset``: each segment's offset is
+            relative to the previous segment's goal (the first's to the start).
         stiffness: ``K_e`` [N/m].
         max_force: Saturation of the pull [N] (None: a linear spring, as printed).
         frame: Frame to pull (default: the robot's end-effector).
@@ -50,10 +57,11 @@ class FocalField(TermField):
     def __init__(
         self,
         robot: Robot,
-        duration: float,
+        duration: float | None,
         *,
         goal: np.ndarray | None = None,
         offset: np.ndarray | None = None,
+        segments: list[Segment] | None = None,
         stiffness: float = DEFAULT_STIFFNESS,
         max_force: float | None = DEFAULT_MAX_FORCE,
         frame: str | None = None,
@@ -64,9 +72,21 @@ class FocalField(TermField):
         self.frame = frame or robot.end_effector
         self.frame_id = robot.frame_id(self.frame)
         self.axes = robot.task_axes if axes is None else task_axes(axes)
-        if (goal is None) == (offset is None):
-            raise ModelError("give exactly one of goal (absolute target) and offset")
         k = len(self.axes)
+        self.segments: tuple[Segment, ...] | None = None
+        if segments is not None:
+            if goal is not None or offset is not None or duration is not None:
+                raise ModelError("give segments alone (each has its goal or offset and duration)")
+            segments = list(segments)
+            if not segments or not all(isinstance(seg, Segment) for seg in segments):
+                raise ModelError("segments must be a non-empty list of pmp_pin.Segment")
+            for i, seg in enumerate(segments):
+                vec = seg.goal if seg.goal is not None else seg.offset
+                vector(f"segment {i} (one value per task axis)", vec, k)
+            self.segments = tuple(segments)
+            duration = sum(seg.duration + seg.hold for seg in segments)
+        elif (goal is None) == (offset is None):
+            raise ModelError("give exactly one of goal (absolute target) and offset")
         for label, vec in (("goal", goal), ("offset", offset)):
             if vec is not None:
                 vector(f"{label} (one value per task axis)", vec, k)
@@ -86,12 +106,18 @@ class FocalField(TermField):
         self.duration = float(duration)
         self._goal = None if goal is None else np.asarray(goal, float).copy()
         self._offset = None if offset is None else np.asarray(offset, float).copy()
-        self.target: MovingTarget | None = None
+        self._goals: list[np.ndarray] | None = None
+        self.target: MovingTarget | SequenceTarget | None = None
 
     @property
     def goal(self) -> np.ndarray | None:
         """The absolute goal along the task axes [m] (known once the field has started)."""
         return self._goal
+
+    @property
+    def goals(self) -> list[np.ndarray] | None:
+        """Each segment's absolute goal [m] (one for a single move; known once started)."""
+        return None if self._goal is None else (self._goals or [self._goal])
 
     def position(self, state: RobotState) -> np.ndarray:
         """Position of the frame along the task axes [m]."""
@@ -104,6 +130,17 @@ class FocalField(TermField):
         a later call only moves the moving target's start.
         """
         p0 = self.position(state)
+        if self.segments is not None:
+            if self._goals is None:  # offsets chain from the first start's position
+                first = SequenceTarget.build(p0, list(self.segments), t0)
+                self._goals = first.goals
+                self._goal = self._goals[-1]
+            fixed = [
+                Segment(seg.duration, goal=g, hold=seg.hold)
+                for seg, g in zip(self.segments, self._goals, strict=True)
+            ]
+            self.target = SequenceTarget.build(p0, fixed, t0)
+            return
         if self._goal is None:
             self._goal = p0 + self._offset
         self.target = MovingTarget(p0, self._goal, t0, self.duration)

@@ -1,0 +1,157 @@
+"""The gaze field: a camera axis of a frame (the head) kept pointing at a point.
+
+With ``a = R(q) a_local`` the camera axis in the world, ``p(q)`` the frame's origin, ``x(t)`` the
+point looked at and ``u = (x - p) / |x - p|`` the unit vector to it, the potential is
+
+    U = k (1 - a . u) = k |a - u|^2 / 2        (both unit vectors),
+
+zero when the axis points at the point and ``2 k`` when it points away. With the world-aligned
+frame Jacobian ``[J_v; J_w]`` (``da = w x a``, ``du = -(I - u u^T) J_v dq / |x - p|``) the residual
+``r = a - u`` has the Jacobian ``J_r = -[a]_x J_w + (I - u u^T) J_v / |x - p|``, the torque is
+
+    tau = -dU/dq = -k J_r^T r = k J_w^T (a x u) - k J_v^T (a - (a . u) u) / |x - p|,
+
+(the moment ``k a x u`` turns the axis toward the point; the force term moves the head so that the
+point comes onto the axis) and the Gauss-Newton stiffness ``k J_r^T J_r``. The point is fixed in
+the world, or follows a focal field's moving target (the head then turns with the hand's commanded
+path, and ends looking at its goal). ``x`` never depends on ``q``: the gaze pulls on the head's
+joints only, not on the hand.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..checks import number, vector
+from ..errors import ModelError
+from ..robot import Robot
+from ..state import RobotState
+from .base import Field
+from .focal import FocalField
+
+DEFAULT_STIFFNESS = 50.0
+"""[N m] ``k``: the largest gaze moment (the axis at 90 deg from the point) [N m]."""
+MIN_DISTANCE = 1.0e-6
+"""[m] closer than this to the frame's origin, the point has no direction: no gaze torque."""
+
+
+class GazeField(Field):
+    """Point a frame's camera axis at a world point or at an effector's moving target.
+
+    Args:
+        robot: The robot.
+        frame: The frame carrying the camera (e.g. Talos ``head_2_link``).
+        axis: The camera axis in the frame's own coordinates (normalised).
+        point: World point to look at [m], shape (3,); or None to ``follow`` an effector.
+        follow: A focal field whose moving target is looked at (its non-task world coordinates
+            are the effector's at the start).
+        stiffness: ``k`` [N m].
+        name: Field name.
+    """
+
+    symmetric_stiffness = True
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        frame: str,
+        axis=(1.0, 0.0, 0.0),
+        point=None,
+        follow: FocalField | None = None,
+        stiffness: float = DEFAULT_STIFFNESS,
+        name: str = "gaze",
+    ):
+        self.name = name
+        self.frame = frame
+        self.frame_id = robot.frame_id(frame)
+        axis = vector("gaze axis", axis, 3)
+        norm = float(np.linalg.norm(axis))
+        if norm < 1e-9:
+            raise ModelError(f"gaze axis must not be zero, got {list(axis)}")
+        self.axis = axis / norm
+        if (point is None) == (follow is None):
+            raise ModelError("give exactly one of point (a world point) and follow (a focal field)")
+        if follow is not None and not isinstance(follow, FocalField):
+            raise ModelError(f"follow must be a FocalField, got {type(follow).__name__}")
+        self.point = None if point is None else vector("gaze point", point, 3)
+        self.follow = follow
+        self.stiffness = number("gaze stiffness", stiffness, "N m", positive=True)
+        self._fill: np.ndarray | None = None
+
+    def start(self, state: RobotState, t0: float) -> None:
+        """Capture the followed effector's world position (for its non-task coordinates)."""
+        if self.follow is not None:
+            self._fill = state.frame_position(self.follow.frame_id)
+
+    def point_at(self, t: float) -> np.ndarray:
+        """World point looked at, at time ``t`` [m], shape (3,)."""
+        if self.point is not None:
+            return self.point
+        target = self.follow.target
+        if target is None or self._fill is None:
+            raise self.not_started()
+        out = self._fill.copy()
+        out[list(self.follow.axes)] = target.position(t)
+        return out
+
+    def goal_point(self) -> np.ndarray:
+        """The point looked at once the motion is over [m] (the followed effector's goal)."""
+        if self.point is not None:
+            return self.point
+        if self.follow.goal is None or self._fill is None:
+            raise self.not_started()
+        out = self._fill.copy()
+        out[list(self.follow.axes)] = self.follow.goal
+        return out
+
+    def _geometry(self, state: RobotState, x: np.ndarray):
+        """Camera axis ``a``, unit vector ``u`` to ``x`` and the distance (None when too close)."""
+        view = state.frame(self.frame_id)
+        a = view.rotation @ self.axis
+        d = x - view.translation
+        dist = math.sqrt(float(d @ d))
+        if dist < MIN_DISTANCE:
+            return a, None, dist
+        return a, d / dist, dist
+
+    def error(self, state: RobotState, t: float | None = None) -> float:
+        """Angle between the camera axis and the direction to the point [rad].
+
+        At time ``t``, or (None) to the final point.
+        """
+        x = self.goal_point() if t is None else self.point_at(t)
+        a, u, _ = self._geometry(state, x)
+        if u is None:
+            return 0.0
+        return math.atan2(float(np.linalg.norm(np.cross(a, u))), float(a @ u))
+
+    def accumulate(self, state, t, tau, stiffness=None) -> None:
+        """Add ``-k J_r^T (a - u)`` and the Gauss-Newton stiffness ``k J_r^T J_r``."""
+        a, u, dist = self._geometry(state, self.point_at(t))
+        if u is None:
+            return
+        cols = state.frame(self.frame_id).columns
+        jac = state.frame_jacobian(self.frame_id)[:, cols]
+        skew = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        jac_r = -skew @ jac[3:] + (np.eye(3) - np.outer(u, u)) @ jac[:3] / dist
+        k = self.stiffness
+        tau[cols] -= k * (jac_r.T @ (a - u))
+        if stiffness is not None:
+            stiffness[np.ix_(cols, cols)] += k * (jac_r.T @ jac_r)
+
+    def potential(self, state: RobotState, t: float) -> float:
+        """``k (1 - a . u)`` [J]."""
+        a, u, _ = self._geometry(state, self.point_at(t))
+        if u is None:
+            return 0.0
+        return self.stiffness * (1.0 - float(a @ u))
+
+    def check(self, robot: Robot) -> None:
+        """The frame must move with some joint (a camera on the world frame cannot turn)."""
+        from ..state import support_columns
+
+        if len(support_columns(robot.model, self.frame_id)) == 0:
+            raise ModelError(f"gaze frame {self.frame!r} is moved by no joint")
