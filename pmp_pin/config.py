@@ -183,6 +183,7 @@ class GazeSpec(_Spec):
     axis: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = (1.0, 0.0, 0.0)
     target: str | tuple[FiniteFloat, FiniteFloat, FiniteFloat] = "effector"
     stiffness: PositiveFloat = 50.0
+    joints: Literal["all", "neck"] | list[str] = "all"
 
     @field_validator("axis")
     @classmethod

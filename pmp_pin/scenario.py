@@ -400,7 +400,7 @@ def _effector_fields(config: Config, robot: Robot) -> list[Field]:
 
 def _gaze_field(config: Config, robot: Robot, focals: list[FocalField]) -> Field:
     """``task.gaze``: look at a world point or at an effector's moving target."""
-    from .fields.gaze import GazeField
+    from .fields.gaze import GazeField, neck_joints
 
     gaze = config.spec.task.gaze
     with _context(config, "task.gaze.frame"):
@@ -423,17 +423,35 @@ def _gaze_field(config: Config, robot: Robot, focals: list[FocalField]) -> Field
             )
     else:
         point = np.array(gaze.target, dtype=float)
-    with _context(config, "task.gaze"):
-        field = GazeField(
+    joints = gaze.joints
+    if joints == "neck":
+        others = [f.frame for f in focals] + list(
+            config.spec.support.feet if config.spec.support else []
+        )
+        joints = neck_joints(robot, gaze.frame, others)
+        if not joints:
+            raise ConfigError(
+                f"no actuated joint turns {gaze.frame!r} without moving an effector or a foot "
+                "(is the neck in robot.locked_joints?); list the joints instead",
+                key="task.gaze.joints",
+                file=config.file_label,
+            )
+    elif joints == "all":
+        joints = None
+    else:
+        for i, name in enumerate(joints):
+            with _context(config, f"task.gaze.joints[{i}]"):
+                robot.joint_id(name)
+    with _context(config, "task.gaze.joints" if isinstance(gaze.joints, list) else "task.gaze"):
+        return GazeField(
             robot,
             frame=gaze.frame,
             axis=gaze.axis,
             point=point,
             follow=follow,
             stiffness=gaze.stiffness,
+            joints=joints,
         )
-        field.check(robot)
-    return field
 
 
 def _check_adaptation_length(config: Config, robot: Robot, integrator: Integrator) -> None:

@@ -14,8 +14,12 @@ frame Jacobian ``[J_v; J_w]`` (``da = w x a``, ``du = -(I - u u^T) J_v dq / |x -
 (the moment ``k a x u`` turns the axis toward the point; the force term moves the head so that the
 point comes onto the axis) and the Gauss-Newton stiffness ``k J_r^T J_r``. The point is fixed in
 the world, or follows a focal field's moving target (the head then turns with the hand's commanded
-path, and ends looking at its goal). ``x`` never depends on ``q``: the gaze pulls on the head's
-joints only, not on the hand.
+path, and ends looking at its goal); ``x`` never depends on ``q``.
+
+The field may act on a subset of the joints that move the frame (``joints``, e.g. the neck): the
+torque is then the partial gradient ``-dU/dq_j`` on those joints' coordinates and zero elsewhere
+(the Jacobian's other columns dropped), so looking never bends the trunk or pulls on the hands.
+:func:`neck_joints` finds that subset: the joints that carry the frame and no other given frame.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import numpy as np
 from ..checks import number, vector
 from ..errors import ModelError
 from ..robot import Robot
-from ..state import RobotState
+from ..state import RobotState, support_columns
 from .base import Field
 from .focal import FocalField
 
@@ -48,6 +52,7 @@ class GazeField(Field):
         follow: A focal field whose moving target is looked at (its non-task world coordinates
             are the effector's at the start).
         stiffness: ``k`` [N m].
+        joints: Names of the joints the gaze turns (None: every joint that moves the frame).
         name: Field name.
     """
 
@@ -62,11 +67,29 @@ class GazeField(Field):
         point=None,
         follow: FocalField | None = None,
         stiffness: float = DEFAULT_STIFFNESS,
+        joints: list[str] | None = None,
         name: str = "gaze",
     ):
         self.name = name
         self.frame = frame
         self.frame_id = robot.frame_id(frame)
+        moving = support_columns(robot.model, self.frame_id)
+        if joints is None:
+            self.columns = moving
+        else:
+            if isinstance(joints, str) or not all(isinstance(j, str) for j in joints):
+                raise ModelError(f"gaze joints must be a list of joint names, got {joints!r}")
+            cols = []
+            for name_j in joints:
+                joint = robot.model.joints[robot.joint_id(name_j)]
+                dofs = range(joint.idx_v, joint.idx_v + joint.nv)
+                if not set(dofs) <= set(moving.tolist()):
+                    raise ModelError(f"gaze joint {name_j!r} does not move the frame {frame!r}")
+                cols.extend(dofs)
+            self.columns = np.array(sorted(set(cols)), dtype=np.int64)
+        if len(self.columns) == 0:
+            raise ModelError(f"no joint turns the gaze frame {frame!r} (are they all locked?)")
+        self.joints = None if joints is None else list(joints)
         axis = vector("gaze axis", axis, 3)
         norm = float(np.linalg.norm(axis))
         if norm < 1e-9:
@@ -133,7 +156,7 @@ class GazeField(Field):
         a, u, dist = self._geometry(state, self.point_at(t))
         if u is None:
             return
-        cols = state.frame(self.frame_id).columns
+        cols = self.columns
         jac = state.frame_jacobian(self.frame_id)[:, cols]
         skew = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
         jac_r = -skew @ jac[3:] + (np.eye(3) - np.outer(u, u)) @ jac[:3] / dist
@@ -149,9 +172,20 @@ class GazeField(Field):
             return 0.0
         return self.stiffness * (1.0 - float(a @ u))
 
-    def check(self, robot: Robot) -> None:
-        """The frame must move with some joint (a camera on the world frame cannot turn)."""
-        from ..state import support_columns
 
-        if len(support_columns(robot.model, self.frame_id)) == 0:
-            raise ModelError(f"gaze frame {self.frame!r} is moved by no joint")
+def neck_joints(robot: Robot, frame: str, others: list[str]) -> list[str]:
+    """The actuated joints that move ``frame`` and none of the ``others`` (effectors, feet).
+
+    For a head frame and the hands: the neck (Talos ``head_1_joint``, ``head_2_joint``; iCub
+    ``neck_pitch``, ``neck_roll``, ``neck_yaw``), in model order.
+    """
+    model = robot.model
+    moving = set(support_columns(model, robot.frame_id(frame)).tolist())
+    for other in others:
+        moving -= set(support_columns(model, robot.frame_id(other)).tolist())
+    out = []
+    for j in robot.actuated_joint_ids:
+        joint = model.joints[j]
+        if set(range(joint.idx_v, joint.idx_v + joint.nv)) <= moving:
+            out.append(model.names[j])
+    return out
