@@ -119,27 +119,55 @@ def _at(t: np.ndarray, p: np.ndarray, time: float) -> np.ndarray:
     return np.array([np.interp(time, t, p[:, j]) for j in range(p.shape[1])])
 
 
-def segment_metrics(path: EffectorPath, t: np.ndarray, tolerance: float) -> list[dict]:
-    """Per-segment metrics of a sequence (one entry for a single move).
+def segment_windows(path: EffectorPath, t: np.ndarray) -> list[np.ndarray]:
+    """Which samples belong to each segment (boolean masks of ``t``).
 
-    Segment ``i`` runs from its Go time ``t_i`` to the end of its hold (the last one: to the end
-    of the samples). ``final_error_m`` is the distance to the segment's target at the end of its
-    hold (positions interpolated between samples), ``end_speed_m_s`` the effector's speed when the
-    segment's bell ends (``t_i + T_i``: ~0, the bell starts and ends at rest).
+    Segment ``i`` holds the samples from its Go time ``t_i`` up to the next segment's (the first
+    also those before it, the last all those after it: the settle).
     """
-    target = path.target
-    pieces = target.pieces
-    ends = getattr(target, "ends", [pieces[-1].t0 + pieces[-1].duration])
+    starts = [piece.t0 for piece in path.target.pieces]
+    out = []
+    for i in range(len(starts)):
+        mask = np.ones(len(t), dtype=bool) if i == 0 else t >= starts[i] - 1e-12
+        if i + 1 < len(starts):
+            mask &= t < starts[i + 1] - 1e-12
+        out.append(mask)
+    return out
+
+
+def path_deviation(path: EffectorPath, t: np.ndarray) -> np.ndarray:
+    """Distance of each sample from the straight line of its segment [m], shape (N,).
+
+    The first segment's line starts at the effector's start, each next one at the previous
+    segment's target; one move: :func:`segment_distance` from the start to the goal.
+    """
+    pieces = path.target.pieces
+    out = np.zeros(len(t))
+    for i, mask in enumerate(segment_windows(path, t)):
+        a = path.start if i == 0 else pieces[i - 1].goal
+        out[mask] = segment_distance(path.p[mask], a, pieces[i].goal)
+    return out
+
+
+def segment_metrics(path: EffectorPath, t: np.ndarray, tolerance: float) -> list[dict]:
+    """Per-segment metrics of a sequence (``segments[i]``).
+
+    ``final_error_m`` is the distance to the segment's target at the end of its hold (positions
+    interpolated between samples), ``end_speed_m_s`` the effector's speed when the segment's bell
+    ends (``t_i + T_i``: ~0, each bell starts and ends at rest); the path deviation and peak speed
+    are over the segment's samples (:func:`segment_windows`).
+    """
+    pieces = path.target.pieces
     speed = path_speed(path.p, t)
+    deviation = path_deviation(path, t)
     t0 = float(t[0])
     out = []
-    for i, (piece, end) in enumerate(zip(pieces, ends, strict=True)):
-        last = i == len(pieces) - 1
-        inside = (t >= piece.t0 - 1e-12) & ((t <= end + 1e-12) | last)
+    for i, (piece, end, mask) in enumerate(
+        zip(pieces, path.target.ends, segment_windows(path, t), strict=True)
+    ):
         a = path.start if i == 0 else pieces[i - 1].goal
-        p_end = _at(t, path.p, end)
-        error = float(np.linalg.norm(p_end - piece.goal))
-        dev = segment_distance(path.p[inside], a, piece.goal) if inside.any() else np.zeros(1)
+        error = float(np.linalg.norm(_at(t, path.p, end) - piece.goal))
+        distance = float(np.linalg.norm(piece.goal - a))
         out.append(
             {
                 "target_m": [float(x) for x in piece.goal],
@@ -148,12 +176,10 @@ def segment_metrics(path: EffectorPath, t: np.ndarray, tolerance: float) -> list
                 "hold_s": float(end - piece.t0 - piece.duration),
                 "final_error_m": error,
                 "reached": bool(error <= tolerance),
-                "path_max_deviation_m": float(dev.max()),
-                "distance_m": float(np.linalg.norm(piece.goal - a)),
-                "peak_speed_m_s": float(speed[inside].max()) if inside.any() else 0.0,
-                "peak_speed_expected_m_s": PEAK_SPEED_FACTOR
-                * float(np.linalg.norm(piece.goal - a))
-                / piece.duration,
+                "path_max_deviation_m": float(deviation[mask].max()) if mask.any() else 0.0,
+                "distance_m": distance,
+                "peak_speed_m_s": float(speed[mask].max()) if mask.any() else 0.0,
+                "peak_speed_expected_m_s": PEAK_SPEED_FACTOR * distance / piece.duration,
                 "end_speed_m_s": float(np.interp(piece.t0 + piece.duration, t, speed)),
             }
         )
@@ -172,12 +198,11 @@ def effector_metrics(path: EffectorPath, t: np.ndarray, tolerance: float) -> dic
     i_peak = int(np.argmax(speed))
     sequence = len(path.target.pieces) > 1
     segments = segment_metrics(path, t, tolerance) if sequence else []
+    deviation = float(path_deviation(path, t).max())
     if sequence:
-        deviation = max(s["path_max_deviation_m"] for s in segments)
         distance = float(sum(s["distance_m"] for s in segments))
         expected = max(s["peak_speed_expected_m_s"] for s in segments)
     else:
-        deviation = float(segment_distance(path.p, path.start, path.goal).max())
         distance = float(np.linalg.norm(path.goal - path.start))
         expected = PEAK_SPEED_FACTOR * distance / path.target.duration
     out = {

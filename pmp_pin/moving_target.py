@@ -127,6 +127,11 @@ class MovingTarget:
         """The minimum-jerk pieces the target is the sum of: itself (see :class:`SequenceTarget`)."""
         return (self,)
 
+    @property
+    def ends(self) -> list[float]:
+        """When each piece (and its hold) ends [s]: ``[t0 + T]``."""
+        return [self.t0 + self.duration]
+
     def positions(self, t: np.ndarray) -> np.ndarray:
         """Target positions at the times ``t`` (N,) [m], shape (N, k) (vectorised)."""
         return self.start + np.outer(rho(self.phase(np.asarray(t, dtype=float))), self.delta)

@@ -93,6 +93,8 @@ def trajectory_arrays(result: RunResult) -> dict[str, np.ndarray]:
             out[f"{prefix}foot_drift"] = tr.foot_drift
         if tq.contact_wrenches is not None:
             out[f"{prefix}contact_wrenches"] = tq.contact_wrenches
+        if result.scenario.per_effector:
+            out.update(effector_arrays(tr, prefix))
     out["joint_names"] = np.array(robot.actuated_dof_names)
     out["goal"] = result.plan.trajectory.goal
     out["start"] = result.plan.trajectory.start
@@ -101,6 +103,43 @@ def trajectory_arrays(result: RunResult) -> dict[str, np.ndarray]:
     if support is not None:
         out["support_vertices"] = support.vertices
         out["support_axes"] = np.array(support.axes)
+    return out
+
+
+def effector_arrays(traj, prefix: str = "") -> dict[str, np.ndarray]:
+    """Per-effector arrays of ``trajectory.npz`` (with ``task.effectors`` or a sequence).
+
+    ``effector_frames`` (E,); ``effector_p`` / ``effector_p_target`` (E, N, k) [m] each effector
+    and its moving target along the task axes; ``effector_goal`` / ``effector_start`` (E, k) [m];
+    the segments of every effector stacked: ``effector_segment_goals`` (S, k) [m],
+    ``effector_segment_index`` (S,) (the effector of each) and ``effector_segment_end_s`` (S,) [s]
+    (end of each segment's hold, from the Go signal). The initial plan's paths are
+    ``initial_effector_p`` / ``initial_effector_p_target``.
+    """
+    paths = traj.effectors
+    out = {
+        f"{prefix}effector_p": np.array([p.p for p in paths]),
+        f"{prefix}effector_p_target": np.array([p.p_target for p in paths]),
+    }
+    if prefix:
+        return out
+    t0 = float(traj.t[0])
+    goals, index, ends = [], [], []
+    for i, p in enumerate(paths):
+        for piece, end in zip(p.target.pieces, p.target.ends, strict=True):
+            goals.append(piece.goal)
+            index.append(i)
+            ends.append(end - t0)
+    out.update(
+        {
+            "effector_frames": np.array([p.frame for p in paths]),
+            "effector_goal": np.array([p.goal for p in paths]),
+            "effector_start": np.array([p.start for p in paths]),
+            "effector_segment_goals": np.array(goals),
+            "effector_segment_index": np.array(index),
+            "effector_segment_end_s": np.array(ends),
+        }
+    )
     return out
 
 

@@ -47,6 +47,8 @@ DEFAULT_COLOR = "tab:blue"
 ADAPTED_COLOR = "tab:red"
 """Colour of the plan with the adapted Cvec."""
 HAND_COLOR = "tab:blue"
+OTHER_HAND_COLOR = "tab:purple"
+"""Paths of the effectors after the first (``task.effectors``)."""
 COM_COLOR = "tab:green"
 TARGET_COLOR = "0.25"
 SUPPORT_COLOR = "0.55"
@@ -213,7 +215,9 @@ class _Skeleton:
         self.robot = robot
         self.model = robot.model
         self.data = self.model.createData()
-        self.tips = [robot.ee_frame_id] + [robot.frame_id(f) for f in (scenario.feet or [])]
+        others = [f.frame_id for f in getattr(scenario, "focals", [])]  # task.effectors' frames
+        self.tips = list(dict.fromkeys([robot.ee_frame_id, *others]))
+        self.tips += [robot.frame_id(f) for f in (scenario.feet or [])]
 
     def segments(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """World segments ``(a, b)`` [m] of the kinematic tree at ``q``."""
@@ -388,6 +392,7 @@ def _planar_panel(ax, result, curve: _Curve, *, title: str | None = None, info=T
     )
     goal = _goal_world(robot, plan, hand)
     ax.plot(goal[h], goal[v], "x", color=TARGET_COLOR, ms=8, mew=2, label="target", zorder=7)
+    _other_effectors(ax, robot, plan, hand, h, v)
     if robot.load > 0:
         ax.plot(
             hand[-1, h],
@@ -486,6 +491,7 @@ def _tree_panels(row, result, curve: _Curve) -> None:
         ax.plot(hand[:, h], hand[:, v], color=HAND_COLOR, lw=2.2, label="hand path", zorder=5)
         ax.plot(target[:, h], target[:, v], "--", color=TARGET_COLOR, lw=1, label="moving target")
         ax.plot(goal[h], goal[v], "x", color=TARGET_COLOR, ms=8, mew=2, label="target", zorder=7)
+        _other_effectors(ax, robot, plan, hand, h, v)
         if top:
             ax.plot(com[:, h], com[:, v], color=COM_COLOR, lw=2, label="CoM ground path", zorder=6)
             ax.plot(com[-1, h], com[-1, v], "o", color=COM_COLOR, ms=5, zorder=6)
@@ -506,6 +512,42 @@ def _tree_panels(row, result, curve: _Curve) -> None:
         ax.set_ylabel(_axis_label(v))
         ax.set_title(f"{curve.label}: {name}", color=curve.color)
     _info_box(row[0], _plan_summary(plan), "lower right")
+
+
+def _other_effectors(ax, robot, plan, hand: np.ndarray, h: int, v: int) -> None:
+    """The other effectors' paths, moving targets and targets, and a sequence's segment targets."""
+    paths = plan.trajectory.effectors
+    axes = list(robot.task_axes)
+    for k, path in enumerate(paths[1:]):
+        world = hand.copy()
+        world[:, axes] = path.p
+        target = hand.copy()
+        target[:, axes] = path.p_target
+        first = k == 0
+        ax.plot(
+            world[:, h],
+            world[:, v],
+            color=OTHER_HAND_COLOR,
+            lw=2.2,
+            zorder=5,
+            label="other effectors' paths" if first else None,
+        )
+        ax.plot(target[:, h], target[:, v], "--", color=TARGET_COLOR, lw=1)
+        ax.plot(target[-1, h], target[-1, v], "x", color=TARGET_COLOR, ms=8, mew=2, zorder=7)
+    vias = [piece.goal for path in paths for piece in path.target.pieces[:-1]]
+    for k, via in enumerate(vias):
+        point = hand[-1].copy()
+        point[axes] = via
+        ax.plot(
+            point[h],
+            point[v],
+            "+",
+            color=TARGET_COLOR,
+            ms=9,
+            mew=1.5,
+            zorder=7,
+            label="segment targets" if k == 0 else None,
+        )
 
 
 # ---------------------------------------------------------------------------------- torques
@@ -714,6 +756,8 @@ def speed_figure(result) -> Figure:
     """Hand speed against the minimum-jerk bell, and the path deviation (``speed.png``)."""
     from .metrics import segment_distance
 
+    if result.scenario.per_effector:
+        return _effectors_speed_figure(result)
     curves = _curves(result)
     duration = _duration(result)
     fig = Figure(figsize=(8.0, 6.4), layout="constrained")
@@ -746,6 +790,50 @@ def speed_figure(result) -> Figure:
     ax_dev.set_xlabel("time t [s]")
     ax_dev.set_ylim(bottom=0)
     ax_dev.legend(loc="upper left")
+    return fig
+
+
+def _effectors_speed_figure(result) -> Figure:
+    """``speed.png`` with several effectors or a sequence.
+
+    Each effector's speed against its moving target's (one minimum-jerk bell per segment; grey
+    lines at the segment boundaries), and its distance from its segment's straight line.
+    """
+    from .metrics import path_deviation
+    from .simulate import path_speed
+
+    curves = _curves(result)
+    fig = Figure(figsize=(8.0, 6.4), layout="constrained")
+    ax, ax_dev = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
+    styles = ("-", "-.", ":", (0, (5, 1)))
+    for curve in curves:
+        tr = curve.plan.trajectory
+        t = _time(curve.plan)
+        for k, path in enumerate(tr.effectors):
+            style = styles[k % len(styles)]
+            label = f"{path.frame}, {curve.label}"
+            ax.plot(t, path_speed(path.p, tr.t), style, color=curve.color, lw=1.6, label=label)
+            dev = path_deviation(path, tr.t)
+            ax_dev.plot(t, 1000 * dev, style, color=curve.color, lw=1.5, label=label)
+    tr0 = curves[0].plan.trajectory
+    for k, path in enumerate(tr0.effectors):
+        ax.plot(
+            _time(curves[0].plan),
+            path_speed(path.p_target, tr0.t),
+            "--",
+            color="black",
+            lw=1.0,
+            label="moving targets (minimum-jerk bells)" if k == 0 else None,
+        )
+        for end in path.target.ends[:-1]:
+            ax.axvline(end - float(tr0.t[0]), color="0.6", lw=0.8)
+    ax.set_ylabel("speed [m/s]")
+    ax.set_ylim(bottom=0)
+    ax.legend(loc="upper right")
+    ax.set_title(f"{result.name}: effector speeds against their moving targets")
+    ax_dev.set_ylabel("distance from the\nsegment's line [mm]")
+    ax_dev.set_xlabel("time t [s]")
+    ax_dev.set_ylim(bottom=0)
     return fig
 
 

@@ -15,6 +15,8 @@ from .errors import ViewerError
 
 REQUIRED_KEYS = ("t", "q", "p_ee", "p_target", "com", "goal", "start", "task_axes")
 """Keys of ``trajectory.npz`` the viewer reads (``support_vertices`` / ``support_axes`` optional)."""
+EFFECTOR_KEYS = ("effector_p", "effector_p_target", "effector_goal")
+"""Optional keys of several effectors (and ``effector_segment_goals``: the sequences' targets)."""
 
 
 @dataclass(frozen=True)
@@ -34,6 +36,11 @@ class SceneData:
         support_axes: World axes of the ground coordinates, e.g. ``(1,)`` or ``(0, 1)``, or None.
         name: Title of the scene (the run's name).
         source: Where the arrays came from, for error messages (a file, or None).
+        effector_p: Every effector along the task axes [m], shape (E, N, k), or None (one
+            effector: ``p_ee``). The first is ``p_ee``'s.
+        effector_p_target: Their moving targets [m], shape (E, N, k), or None.
+        effector_goal: Their final targets [m], shape (E, k), or None.
+        segment_goals: The targets of a sequence's segments [m], shape (S, k), or None.
     """
 
     t: np.ndarray
@@ -48,6 +55,10 @@ class SceneData:
     support_axes: tuple[int, ...] | None = None
     name: str = "scene"
     source: str | None = None
+    effector_p: np.ndarray | None = None
+    effector_p_target: np.ndarray | None = None
+    effector_goal: np.ndarray | None = None
+    segment_goals: np.ndarray | None = None
 
     def __post_init__(self):
         def fail(message: str):
@@ -79,6 +90,33 @@ class SceneData:
             if getattr(self, key).shape != (k,):
                 fail(f"{key} has shape {getattr(self, key).shape}, expected ({k},)")
         self._check_support(fail)
+        self._check_effectors(fail, n, k)
+
+    def _check_effectors(self, fail, n: int, k: int) -> None:
+        given = [key for key in EFFECTOR_KEYS if getattr(self, key) is not None]
+        if given and len(given) != len(EFFECTOR_KEYS):
+            fail(f"{', '.join(EFFECTOR_KEYS)} come together (given: {', '.join(given)})")
+        for key in (*given, "segment_goals"):
+            value = getattr(self, key)
+            if value is None:
+                continue
+            value = np.asarray(value, dtype=float)
+            if not np.all(np.isfinite(value)):
+                fail(f"{key} has non-finite values")
+            object.__setattr__(self, key, value)
+        if given:
+            e = len(self.effector_goal)
+            for key, shape in (
+                ("effector_p", (e, n, k)),
+                ("effector_p_target", (e, n, k)),
+                ("effector_goal", (e, k)),
+            ):
+                if getattr(self, key).shape != shape:
+                    fail(f"{key} has shape {getattr(self, key).shape}, expected {shape}")
+        if self.segment_goals is not None and (
+            self.segment_goals.ndim != 2 or self.segment_goals.shape[1] != k
+        ):
+            fail(f"segment_goals has shape {self.segment_goals.shape}, expected (S, {k})")
 
     def _check_support(self, fail) -> None:
         if (self.support_vertices is None) != (self.support_axes is None):
@@ -120,6 +158,7 @@ class SceneData:
             support_vertices=None if support is None else support.vertices,
             support_axes=None if support is None else tuple(support.axes),
             name=name,
+            **_effector_fields(getattr(trajectory, "effectors", ())),
         )
 
     @classmethod
@@ -146,6 +185,7 @@ class SceneData:
             ),
             name=name,
             source=source,
+            **_saved_effector_fields(arrays),
         )
 
     # ------------------------------------------------------------------ reads
@@ -166,3 +206,31 @@ class SceneData:
                 "(a trajectory of another robot?)",
                 file=self.source,
             )
+
+
+def _effector_fields(paths) -> dict:
+    """The optional effector arrays of a trajectory's ``effectors`` (several, or a sequence)."""
+    paths = tuple(paths)
+    out: dict = {}
+    if len(paths) > 1:
+        out["effector_p"] = np.array([p.p for p in paths])
+        out["effector_p_target"] = np.array([p.p_target for p in paths])
+        out["effector_goal"] = np.array([p.goal for p in paths])
+    goals = [piece.goal for p in paths for piece in p.target.pieces]
+    if len(goals) > len(paths):
+        out["segment_goals"] = np.array(goals)
+    return out
+
+
+def _saved_effector_fields(arrays: Mapping[str, np.ndarray]) -> dict:
+    """The optional effector arrays of a ``trajectory.npz`` (see :func:`_effector_fields`)."""
+    out: dict = {}
+    if not all(key in arrays for key in EFFECTOR_KEYS):
+        return out
+    goal = np.asarray(arrays["effector_goal"])
+    if len(goal) > 1:
+        out = {key: np.asarray(arrays[key]) for key in EFFECTOR_KEYS}
+    segments = arrays.get("effector_segment_goals")
+    if segments is not None and len(segments) > len(goal):
+        out["segment_goals"] = np.asarray(segments)
+    return out

@@ -9,7 +9,10 @@ its plane). Overlays live under ``/meshcat/pmp/<key>``:
 - ``ee_path``: the end-effector's path;
 - ``com`` / ``com_path``: the CoM's ground projection (animated marker) and its path;
 - ``support`` / ``support_outline``: the support polygon (filled, outlined), or for a segment a band
-  across it (``support``) with a bar at each end (``support_lower`` / ``support_upper``).
+  across it (``support``) with a bar at each end (``support_lower`` / ``support_upper``);
+- with several effectors, for each after the first (``i`` = 1, 2, ...): ``goal_<i>``,
+  ``target_<i>`` / ``target_path_<i>`` and ``ee_path_<i>``, as for the first;
+- with a sequence: ``via_<j>``, the target of each segment (small spheres).
 
 Overlays are drawn over the robot (no depth test): the feet stand on the ground overlays and the
 end-effector's own geometry holds the target at the end of the reach.
@@ -131,6 +134,7 @@ def add_overlays(
     layer.legend.append(("CoM ground projection", COLORS["com"]))
 
     layer.points += [p_world_target, p_world_ee, p_world_com, p_world_goal[None, :]]
+    _add_effectors(root, data, layer, static, animated, frames, p_world_ee, r_path, size)
     if data.support_vertices is not None:
         outline = ground.support_outline(
             data.support_vertices, data.support_axes, data.com[0], LIFT / 2
@@ -154,6 +158,32 @@ def add_overlays(
             layer.legend.append(("support polygon", COLORS["support"]))
             layer.points.append(outline)
     return layer
+
+
+def _add_effectors(root, data, layer, static, animated, frames, p_world_ee, r_path, size) -> None:
+    """The other effectors' goals, targets and paths, and a sequence's segment targets."""
+    axes = data.task_axes
+    if data.effector_p is not None:
+        for i in range(1, len(data.effector_goal)):
+            p_world = lift_task_points(data.effector_p[i], axes, p_world_ee)
+            p_target = lift_task_points(data.effector_p_target[i], axes, p_world_ee)
+            goal = lift_task_points(data.effector_goal[i], axes, p_world_ee[-1])
+            static(f"goal_{i}", sphere(0.018 * size), COLORS["goal"], 0.85, on_top=True)
+            root[f"goal_{i}"].set_transform(_translation(goal))
+            path = tube(thin_out(p_target, MAX_PATH_POINTS), 1.8 * r_path)
+            static(f"target_path_{i}", path, COLORS["target"], 0.5, on_top=True)
+            animated(f"target_{i}", 0.011 * size, COLORS["target"], frames.points(p_target), True)
+            ee = tube(thin_out(p_world, MAX_PATH_POINTS), r_path)
+            static(f"ee_path_{i}", ee, COLORS["ee"], 0.9, on_top=True)
+            layer.points += [p_world, p_target, goal[None, :]]
+        layer.legend.append(("other effectors: target, moving target, path", COLORS["ee"]))
+    if data.segment_goals is not None:
+        for j, g in enumerate(data.segment_goals):
+            goal = lift_task_points(g, axes, p_world_ee[-1])
+            static(f"via_{j}", sphere(0.010 * size), COLORS["goal"], 0.7, on_top=True)
+            root[f"via_{j}"].set_transform(_translation(goal))
+            layer.points.append(goal[None, :])
+        layer.legend.append(("segment targets (sequence)", COLORS["goal"]))
 
 
 def _across(up: np.ndarray, axis: int) -> np.ndarray:
