@@ -666,7 +666,7 @@ def check_length(spec: RunSpec, max_steps: int = MAX_STEPS) -> int:
         LimitError: naming ``task.duration``, ``task.settle``, ``integrator.dt`` or
             ``integrator.record_dt``.
     """
-    from .budget import check_plan
+    from .budget import PLAN_KEYS, check_plan
     from .integrator import DEFAULT_DT
     from .scenario import DEFAULT_RECORD_DT
 
@@ -680,7 +680,20 @@ def check_length(spec: RunSpec, max_steps: int = MAX_STEPS) -> int:
         default_dt=DEFAULT_DT[integ.method],
         default_record_dt=DEFAULT_RECORD_DT,
         max_steps=max_steps,
+        keys={**PLAN_KEYS, "duration": _duration_key(task)},
     )
+
+
+def _duration_key(task: TaskSpec) -> str:
+    """The key that sets a task's length: ``task.duration``, or the sequence / effectors."""
+    if task.effectors is not None:
+        durations = [_move_duration(e, task.duration) for e in task.effectors]
+        i = durations.index(max(durations))
+        eff = task.effectors[i]
+        if eff.sequence is not None:
+            return f"task.effectors[{i}].sequence"
+        return f"task.effectors[{i}].duration" if eff.duration is not None else "task.duration"
+    return "task.sequence" if task.sequence is not None else "task.duration"
 
 
 # ---------------------------------------------------------------------- YAML
