@@ -600,6 +600,74 @@ API_CASES = [
         "distinct world axes",
     ),
     (
+        "FocalField segments and offset",
+        lambda r: pp.FocalField(
+            r, None, offset=np.zeros(2), segments=[pp.Segment(1.0, offset=np.zeros(2))]
+        ),
+        pp.ModelError,
+        "give segments alone",
+    ),
+    (
+        "FocalField segment length",
+        lambda r: pp.FocalField(r, None, segments=[pp.Segment(1.0, offset=np.zeros(3))]),
+        pp.ModelError,
+        "segment 0 (one value per task axis) must be 2 numbers",
+    ),
+    (
+        "Segment without goal",
+        lambda r: pp.Segment(1.0),
+        pp.TaskError,
+        "exactly one of goal (absolute target) and offset",
+    ),
+    (
+        "Segment duration 0",
+        lambda r: pp.Segment(0.0, offset=np.zeros(2)),
+        pp.TaskError,
+        "segment duration must be > 0 s",
+    ),
+    (
+        "Segment hold negative",
+        lambda r: pp.Segment(1.0, offset=np.zeros(2), hold=-1.0),
+        pp.TaskError,
+        "segment hold must be >= 0 s",
+    ),
+    (
+        "SequenceTarget no segments",
+        lambda r: pp.SequenceTarget.build(np.zeros(2), [], 0.0),
+        pp.TaskError,
+        "a sequence needs at least one segment",
+    ),
+    (
+        "SequenceTarget shapes",
+        lambda r: pp.SequenceTarget.build(np.zeros(2), [pp.Segment(1.0, goal=np.ones(3))], 0.0),
+        pp.TaskError,
+        "segment 0 has 3 values, the start 2",
+    ),
+    (
+        "GazeField zero axis",
+        lambda r: pp.GazeField(r, frame="trunk", axis=[0, 0, 0], point=[1, 0, 1]),
+        pp.ModelError,
+        "gaze axis must not be zero",
+    ),
+    (
+        "GazeField no point",
+        lambda r: pp.GazeField(r, frame="trunk"),
+        pp.ModelError,
+        "give exactly one of point (a world point) and follow",
+    ),
+    (
+        "GazeField unknown frame",
+        lambda r: pp.GazeField(r, frame="head", point=[1, 0, 1]),
+        pp.ModelError,
+        "unknown frame 'head'",
+    ),
+    (
+        "GazeField joints text",
+        lambda r: pp.GazeField(r, frame="trunk", point=[1, 0, 1], joints="elbow"),
+        pp.ModelError,
+        "gaze joints must be a list of joint names, got 'elbow'",
+    ),
+    (
         "RomField gain inf",
         lambda r: pp.RomField(r, gain=np.inf),
         pp.ModelError,

@@ -93,7 +93,7 @@ class GazeField(Field):
         axis = vector("gaze axis", axis, 3)
         norm = float(np.linalg.norm(axis))
         if norm < 1e-9:
-            raise ModelError(f"gaze axis must not be zero, got {list(axis)}")
+            raise ModelError(f"gaze axis must not be zero, got {[float(x) for x in axis]}")
         self.axis = axis / norm
         if (point is None) == (follow is None):
             raise ModelError("give exactly one of point (a world point) and follow (a focal field)")
