@@ -4,7 +4,7 @@ The layout is the architecture:
 
 - :mod:`pmp_pin.robot` -- a URDF or example-robot-data model prepared for PMP;
 - :mod:`pmp_pin.state` -- one kinematics pass per configuration, shared by all fields;
-- :mod:`pmp_pin.fields` -- focal attractor, range of motion, balance, foot anchors;
+- :mod:`pmp_pin.fields` -- focal attractor, range of motion, balance, foot anchors, gaze;
 - :mod:`pmp_pin.composer` -- ``tau = sum of fields``, ``q_dot = C tau``;
 - :mod:`pmp_pin.integrator` / :mod:`pmp_pin.simulate` -- time stepping and the planned motion;
 - :mod:`pmp_pin.metrics` -- reach metrics;
@@ -39,6 +39,7 @@ _PUBLIC = {
     "Field": ".fields",
     "FocalField": ".fields",
     "FootAnchorField": ".fields",
+    "GazeField": ".fields",
     "Integrator": ".integrator",
     "LimitError": ".errors",
     "ModelError": ".errors",
@@ -50,6 +51,8 @@ _PUBLIC = {
     "RomField": ".fields",
     "RunResult": ".runner",
     "SceneData": ".viewer",
+    "Segment": ".moving_target",
+    "SequenceTarget": ".moving_target",
     "Support": ".support",
     "TaskError": ".errors",
     "TorqueProfile": ".dynamics",
@@ -73,6 +76,7 @@ __all__ = [
     "Field",
     "FocalField",
     "FootAnchorField",
+    "GazeField",
     "Integrator",
     "LimitError",
     "ModelError",
@@ -84,6 +88,8 @@ __all__ = [
     "RomField",
     "RunResult",
     "SceneData",
+    "Segment",
+    "SequenceTarget",
     "Support",
     "TaskError",
     "TorqueProfile",
@@ -141,12 +147,12 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
     from .config import Config, load_config
     from .dynamics import TorqueProfile, torque_profile
     from .errors import ConfigError, DivergenceError, LimitError, ModelError, PmpError, TaskError
-    from .fields import ComField, Field, FocalField, FootAnchorField, RomField
+    from .fields import ComField, Field, FocalField, FootAnchorField, GazeField, RomField
     from .fields.orientation import OrientationField
     from .integrator import Integrator
     from .limits import joint_ranges
     from .metrics import reach_metrics
-    from .moving_target import MovingTarget
+    from .moving_target import MovingTarget, Segment, SequenceTarget
     from .robot import Robot
     from .runner import RunResult, run
     from .simulate import Trajectory, simulate
