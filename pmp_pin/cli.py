@@ -2,6 +2,11 @@
 
 Exit codes: 0 on success, 2 on bad input (one line on stderr, ``pmp-pin: error: <file>: <key>:
 <what>``, no traceback), 1 on an internal error, 130 when interrupted.
+
+Interrupts: the first SIGINT or SIGTERM stops the command (``Interrupted``); every later one is
+only counted, so the clean-up that follows (the staging folder, the adaptation's workers) runs to
+its end and the command prints one line and exits 130 however many signals arrive. A signal that
+arrives once the run folder is in place is too late to cancel it: the command completes (exit 0).
 """
 
 from __future__ import annotations
@@ -15,8 +20,60 @@ from . import __version__
 from .errors import PmpError
 
 
-class Interrupted(Exception):
-    """SIGINT or SIGTERM arrived."""
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived (a ``KeyboardInterrupt``: ``except Exception`` does not catch it)."""
+
+
+class _Signals:
+    """What the signal handler saw during one command.
+
+    Attributes:
+        received: Names of the signals that arrived, in order.
+        raised: An ``Interrupted`` is on its way up (later signals are only counted).
+        done: The run folder is in place (signals no longer cancel anything).
+    """
+
+    def __init__(self):
+        self.received: list[str] = []
+        self.raised = False
+        self.done = False
+        self._unraisable = sys.unraisablehook
+
+    def handler(self, signum, frame):  # pragma: no cover - exercised by subprocess tests
+        """The SIGINT/SIGTERM handler: raise once, then only count."""
+        self.received.append(signal.Signals(signum).name)
+        if not (self.raised or self.done):
+            self.raised = True
+            raise Interrupted(self.received[0])
+
+    def unraisable(self, info) -> None:
+        """``sys.unraisablehook``: drop an interrupt that Python could not propagate, silently.
+
+        Such an interrupt (raised in a ctypes callback of the JIT compiler, in a finalizer) is
+        lost: the next signal raises again, and the command stops before writing anything.
+        """
+        if isinstance(info.exc_value, KeyboardInterrupt):
+            self.raised = False
+            return
+        self._unraisable(info)  # pragma: no cover - another library's problem
+
+    @property
+    def pending(self) -> bool:
+        """A signal arrived and the run folder is not in place."""
+        return bool(self.received) and not self.done
+
+    def check(self) -> None:
+        """Stop here when a signal arrived whose interrupt was lost."""
+        if self.pending:
+            self.raised = True
+            raise Interrupted(self.received[0])
+
+    def finish(self, folder: Path) -> None:
+        """The run folder is in place (``write_run``'s ``on_commit``)."""
+        self.done = True
+
+
+_signals = _Signals()
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,6 +101,12 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="plan a task from a YAML config and write its outputs")
     run.add_argument("config", type=Path, help="YAML task file")
     run.add_argument("--out", type=Path, help="output folder (default: runs/<name>)")
+    run.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an --out folder that is not a run folder (never the current folder, "
+        "a folder holding it or the config, the home folder)",
+    )
     run.add_argument("--no-html", action="store_true", help="do not write scene.html")
     run.add_argument("--no-plots", action="store_true", help="do not write figures/*.png")
     run.add_argument(
@@ -64,11 +127,10 @@ def build_parser() -> argparse.ArgumentParser:
     view = sub.add_parser("view", help="re-export scene.html from a saved run folder")
     view.add_argument("run_dir", type=Path)
     view.add_argument("--out", type=Path, help="HTML file (default: RUN_DIR/scene.html)")
+    view.add_argument(
+        "--force", action="store_true", help="replace an --out file that is not a pmp-pin page"
+    )
     return parser
-
-
-def _on_signal(signum, frame):  # pragma: no cover - exercised by subprocess tests
-    raise Interrupted(signal.Signals(signum).name)
 
 
 def _error(message: str) -> int:
@@ -79,19 +141,27 @@ def _error(message: str) -> int:
 def cmd_run(args) -> int:
     """``pmp-pin run``."""
     from .config import load_config
-    from .errors import ConfigError
     from .output import write_run
+    from .run_folder import check_out
     from .runner import run
 
     config = load_config(args.config, args.set)
     out = args.out or Path("runs") / config.name
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"{out} exists and is not a folder", key="--out", file=config.file_label)
+    protect = [config.path] if config.path is not None else []
+    check_out(out, force=args.force, protect=protect)  # before minutes of planning
     try:
         result = run(config, progress=not args.quiet)
     except PmpError as exc:  # planning errors (divergence, start posture) name the config
         raise exc.at(file=config.file_label) from None
-    folder = write_run(result, out, html=not args.no_html, plots=not args.no_plots)
+    _signals.check()
+    folder = write_run(
+        result,
+        out,
+        html=not args.no_html,
+        plots=not args.no_plots,
+        force=args.force,
+        on_commit=_signals.finish,
+    )
     if not args.quiet:
         print(_report(result, folder))
     return 0
@@ -132,7 +202,7 @@ def cmd_validate(args) -> int:
     config = load_config(args.config, args.set)
     configs = [config.variant(n) for n in config.variant_names] or [config]
     robot = None
-    for sub in configs:
+    for index, sub in enumerate(configs):
         try:
             robot = (
                 robot
@@ -145,6 +215,8 @@ def cmd_validate(args) -> int:
             if sub.spec.adaptation is not None:
                 compliance_groups(scenario)
         except PmpError as exc:
+            if config.variant_names:  # as run says it
+                exc.under(f"variants[{index}]")
             raise exc.at(file=sub.file_label) from None
         print(f"{sub.name}: ok ({scenario.robot.describe()})")
     return 0
@@ -162,13 +234,27 @@ def cmd_view(args) -> int:
     """``pmp-pin view``."""
     from .viewer import export_run_dir
 
-    out = export_run_dir(args.run_dir, args.out)
+    out = export_run_dir(args.run_dir, args.out, force=args.force)
     print(f"wrote {out}")
     return 0
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit code."""
+    """Entry point; returns the exit code (the signal handlers are restored on return)."""
+    return _main(argv, exiting=False)
+
+
+def console() -> None:
+    """The ``pmp-pin`` script: :func:`main`, then exit.
+
+    Signals are ignored from the end of the command on: the process is ending, and a late Ctrl-C
+    must not print a traceback.
+    """
+    sys.exit(_main(None, exiting=True))
+
+
+def _main(argv: list[str] | None, exiting: bool) -> int:
+    global _signals
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -177,20 +263,25 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return 2
+    _signals = state = _Signals()
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     for s in previous:
-        signal.signal(s, _on_signal)
+        signal.signal(s, state.handler)
+    sys.unraisablehook = state.unraisable
     try:
         return {"run": cmd_run, "validate": cmd_validate, "robots": cmd_robots, "view": cmd_view}[
             args.command
         ](args)
+    except KeyboardInterrupt as exc:  # Interrupted, or an interrupt before our handlers
+        state.raised = True
+        return _interrupted(state.received[0] if state.received else str(exc) or "SIGINT")
     except PmpError as exc:
+        if state.pending:  # an error that an interrupt caused
+            return _interrupted(state.received[0])
         return _error(str(exc))
-    except (Interrupted, KeyboardInterrupt) as exc:
-        name = str(exc) or "SIGINT"
-        print(f"pmp-pin: interrupted ({name}); no output written", file=sys.stderr)
-        return 130
     except Exception as exc:  # an internal error: say so, briefly, with a pointer to debug
+        if state.pending:
+            return _interrupted(state.received[0])
         print(
             f"pmp-pin: internal error: {type(exc).__name__}: {_one_line(exc)} "
             "(set PMP_PIN_DEBUG=1 for a traceback)",
@@ -202,9 +293,18 @@ def main(argv: list[str] | None = None) -> int:
             raise
         return 1
     finally:
+        state.raised = True  # from here on signals are only counted
+        quiet = exiting or bool(state.received)  # a signal arrived: the process is ending
         for s, handler in previous.items():
-            signal.signal(s, handler)
+            signal.signal(s, signal.SIG_IGN if quiet else handler)
+        if not quiet:
+            sys.unraisablehook = state._unraisable
+
+
+def _interrupted(name: str) -> int:
+    print(f"pmp-pin: interrupted ({name}); no output written", file=sys.stderr)
+    return 130
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console()

@@ -213,6 +213,22 @@ class AdaptationSpec(_Spec):
     dt: PositiveFloat | None = None
 
 
+SUITE_ENTRIES = (
+    "summary.json",
+    "summary.md",
+    "config.yaml",
+    "figures",
+    "NOTES.txt",
+    "scene.html",
+    "metrics.json",
+    "trajectory.npz",
+)
+"""What a suite's folder holds besides its variants' folders (and what ``pmp-pin view`` reads there):
+no variant may be named so, in any letter case (case-insensitive filesystems)."""
+VARIANT_NAME_MAX = 100
+"""Longest variant name [characters]: it names a folder, and ``<name>_<variant>`` a run."""
+
+
 class VariantSpec(BaseModel):
     """One entry of ``variants:``: a name and overrides of any other key."""
 
@@ -225,6 +241,18 @@ class VariantSpec(BaseModel):
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", value) or value in (".", ".."):
             raise ValueError(
                 f"must be letters, digits, '_', '-' or '.' (it names a folder), got {value!r}"
+            )
+        if value.startswith("."):
+            raise ValueError(f"must not start with '.' (it names a folder), got {value!r}")
+        if len(value) > VARIANT_NAME_MAX:
+            raise ValueError(
+                f"is {len(value)} characters long, at most {VARIANT_NAME_MAX} (it names a folder)"
+            )
+        taken = {n.lower(): n for n in SUITE_ENTRIES}
+        if value.lower() in taken:
+            raise ValueError(
+                f"{value!r} names the suite's own {taken[value.lower()]}; pick another name "
+                f"(not {', '.join(SUITE_ENTRIES)})"
             )
         return value
 
@@ -273,6 +301,13 @@ class RunSpec(_Spec):
             dup = sorted({n for n in names if names.count(n) > 1})
             if dup:
                 raise ValueError(f"variant names must be unique, repeated: {', '.join(dup)}")
+            lower = [n.lower() for n in names]
+            same = sorted({n for n in names if lower.count(n.lower()) > 1})
+            if same:
+                raise ValueError(
+                    "variant names must differ in more than letter case (they name folders), "
+                    f"repeated: {', '.join(same)}"
+                )
             if not value:
                 raise ValueError("is empty: list at least one variant or remove 'variants'")
         return value

@@ -29,6 +29,18 @@ class PmpError(Exception):
             self.file = file
         return self
 
+    def under(self, prefix: str) -> PmpError:
+        """Prefix the key with ``prefix`` (a variant's ``variants[i]``) and return ``self``.
+
+        ``variants[1]`` + ``integrator.dt`` gives ``variants[1].integrator.dt``; a key that already
+        starts with the prefix is kept.
+        """
+        if self.key is None:
+            self.key = prefix
+        elif not (self.key == prefix or self.key.startswith((f"{prefix}.", f"{prefix}["))):
+            self.key = f"{prefix}.{self.key}"
+        return self
+
     def __str__(self) -> str:
         parts = [p for p in (self.file, self.key) if p]
         return ": ".join([*parts, self.message])
@@ -48,6 +60,10 @@ class TaskError(PmpError):
 
 class DivergenceError(PmpError):
     """The integration produced a non-finite or runaway state."""
+
+
+class OutputError(PmpError):
+    """An output path cannot be used: not a run folder, protected, or not writable (``--out``)."""
 
 
 def close_matches(name: str, candidates: Iterable[str], n: int = 3) -> list[str]:

@@ -1,21 +1,22 @@
 """Writing a run folder: ``metrics.json``, ``trajectory.npz``, ``config.yaml``, figures, scene.
 
-A run folder is assembled in a temporary sibling folder and renamed into place at the end, so a run
-that fails (or is interrupted) leaves no folder behind, and an older run of the same name is replaced
-only by a complete new one. Suites of variants get one folder per variant and ``summary.md`` /
-``summary.json``.
+A run folder is assembled in a hidden sibling folder and swapped into place at the end
+(:class:`pmp_pin.run_folder.Staging`), so a run that fails (or is interrupted) leaves no folder
+behind, and an older run of the same name is replaced only by a complete new one; a folder that no
+run wrote is never replaced without ``force``. Suites of variants get one folder per variant and
+``summary.md`` / ``summary.json``; every run folder holds the marker ``.pmp-pin-run``.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import shutil
-import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
+from .run_folder import Staging
 from .runner import RunResult
 
 SUMMARY_KEYS = (
@@ -173,16 +174,41 @@ def _cell(key: str, value) -> str:
     return str(value)
 
 
-def write_run(result: RunResult, out_dir: Path, *, html: bool = True, plots: bool = True) -> Path:
+def write_run(
+    result: RunResult,
+    out_dir: Path,
+    *,
+    html: bool = True,
+    plots: bool = True,
+    force: bool = False,
+    on_commit: Callable[[Path], None] | None = None,
+) -> Path:
     """Write a run (or a suite) into ``out_dir`` atomically.
+
+    ``out_dir`` may be new or a run folder a previous run wrote (:mod:`pmp_pin.run_folder`); the
+    old run is replaced only by a complete new one, and stays as it was when writing fails.
+
+    Args:
+        result: The run.
+        out_dir: The run folder.
+        html: Write ``scene.html``.
+        plots: Write ``figures/``.
+        force: Replace an existing folder that is not a run folder (never the current folder, a
+            folder holding it, the home folder or the folder holding the config).
+        on_commit: Called with the folder once it is in place (signals are held back until it
+            returns; see :meth:`pmp_pin.run_folder.Staging.commit`).
 
     Returns:
         The folder written.
+
+    Raises:
+        OutputError: ``out_dir`` may not be replaced or cannot be written (key ``--out``).
     """
-    out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=out_dir.parent))
-    try:
+    from . import __version__
+
+    protect = [result.config.path] if result.config.path is not None else []
+    with Staging(out_dir, force=force, protect=protect) as staging:
+        tmp = staging.path
         if result.variants:
             notes = []
             for name, sub in result.variants.items():
@@ -201,16 +227,10 @@ def write_run(result: RunResult, out_dir: Path, *, html: bool = True, plots: boo
             notes = _write_single(result, tmp, html=html, plots=plots)
         if notes:
             (tmp / "NOTES.txt").write_text("\n".join(dict.fromkeys(notes)) + "\n")
-        if out_dir.exists():
-            trash = Path(
-                tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".old", dir=out_dir.parent)
-            )
-            out_dir.rename(trash / out_dir.name)
-            tmp.rename(out_dir)
-            shutil.rmtree(trash, ignore_errors=True)
-        else:
-            tmp.rename(out_dir)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out_dir
+        info = {
+            "pmp_pin": __version__,
+            "name": result.name,
+            "config": None if result.config.path is None else str(result.config.path.resolve()),
+        }
+        staging.commit(info, on_commit=on_commit)
+    return Path(out_dir)

@@ -99,8 +99,8 @@ def run(config: Config, *, progress: bool = True) -> RunResult:
             if key not in robots:
                 robots[key] = load_robot(sub)
             results[name] = run_scenario(build_scenario(sub, robots[key]), progress=progress)
-        except PmpError as exc:  # say which variant failed
-            exc.key = f"variants[{index}] ({name})" + (f": {exc.key}" if exc.key else "")
+        except PmpError as exc:  # say which variant failed, as its schema errors do
+            exc.under(f"variants[{index}]")
             raise
     metrics = {name: r.metrics for name, r in results.items()}
     return RunResult(name=config.name, config=config, metrics=metrics, variants=results)

@@ -331,7 +331,10 @@ def test_rerun_replaces_the_folder_and_a_failed_run_keeps_it(tmp_path, capsys):
     out = tmp_path / "out"
     out.mkdir()
     (out / "stale.txt").write_text("from an older run")
-    assert main(["run", str(path), "--out", str(out), *QUIET]) == 0
+    assert main(["run", str(path), "--out", str(out), *QUIET]) == 2  # no run wrote it
+    assert (out / "stale.txt").exists()
+    capsys.readouterr()
+    assert main(["run", str(path), "--out", str(out), "--force", *QUIET]) == 0
     assert not (out / "stale.txt").exists()
     first = (out / "metrics.json").read_text()
     leftovers = [p.name for p in tmp_path.iterdir() if p.name not in ("out", "fast.yaml")]
@@ -350,5 +353,5 @@ def test_out_that_is_a_file_is_bad_input(tmp_path, capsys):
     out.write_text("not a folder")
     assert main(["run", str(path), "--out", str(out), *QUIET]) == 2
     line = one_error_line(capsys)
-    assert line == f"pmp-pin: error: {path}: --out: {out} exists and is not a folder"
+    assert line == f"pmp-pin: error: --out: {out} exists and is not a folder (use another --out)"
     assert out.read_text() == "not a folder"

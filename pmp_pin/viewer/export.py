@@ -8,6 +8,8 @@ run folder's ``config.yaml`` and ``trajectory.npz``.
 from __future__ import annotations
 
 import html
+import os
+import stat
 import time
 import zipfile
 from pathlib import Path
@@ -15,11 +17,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..errors import OutputError
 from ..robot import Robot
+from ..run_folder import MARKER, is_pmp_pin_page
 from .data import SceneData
 from .errors import RunDirError, ViewerError
 from .frames import DEFAULT_FPS
-from .page import render_page, write_text_atomic
+from .page import generator_meta, render_page, write_text_atomic
 from .scene import build_scene
 
 PAGE_NAME = "scene.html"
@@ -115,7 +119,9 @@ def export_scene(result, path: str | Path, **options) -> Path:
     return export(robot, data, path, **options).path
 
 
-def export_run_dir(run_dir: str | Path, out: str | Path | None = None, **options) -> Path:
+def export_run_dir(
+    run_dir: str | Path, out: str | Path | None = None, *, force: bool = False, **options
+) -> Path:
     """Re-export the page of a saved run folder (``pmp-pin view RUN_DIR [--out FILE]``).
 
     The robot is rebuilt from the folder's ``config.yaml`` (the resolved config, with absolute
@@ -124,7 +130,10 @@ def export_run_dir(run_dir: str | Path, out: str | Path | None = None, **options
 
     Args:
         run_dir: The folder ``pmp-pin run`` wrote.
-        out: The HTML file (default ``RUN_DIR/scene.html``).
+        out: The HTML file (default ``RUN_DIR/scene.html``). An existing file is replaced only
+            when it is a page pmp-pin wrote, or with ``force``.
+        force: Replace an existing file that is not a page pmp-pin wrote (never a folder, nor
+            a file the run folder is made of: ``config.yaml``, ``trajectory.npz``, ...).
         **options: ``fps``, ``loop``, ``compress`` of :func:`export`.
 
     Returns:
@@ -133,9 +142,60 @@ def export_run_dir(run_dir: str | Path, out: str | Path | None = None, **options
     Raises:
         RunDirError: for a missing folder, a missing or unreadable ``trajectory.npz`` or
             ``config.yaml``.
+        OutputError: key ``--out``, for a page (a suite's: any of its pages) that may not replace
+            what is there; checked before anything is written.
         PmpError: for a config or robot that no longer loads (naming the file and key).
     """
-    return _export_run_dir(Path(run_dir), out, options, {})
+    run_dir = Path(run_dir)
+    for page, folder in _page_targets(run_dir, out):
+        check_page_target(page, folder, force=force)
+    return _export_run_dir(run_dir, out, options, {})
+
+
+RUN_FILES = ("config.yaml", "trajectory.npz", "metrics.json", "summary.json", "summary.md", MARKER)
+"""Files of a run folder that ``pmp-pin view`` never overwrites, even with ``force``."""
+
+
+def _page_targets(run_dir: Path, out) -> list[tuple[Path, Path]]:
+    """The pages :func:`export_run_dir` would write, each with the run folder it shows."""
+    out = Path(out) if out is not None else run_dir / PAGE_NAME
+    if not run_dir.is_dir():
+        return []  # _export_run_dir says why
+    if (run_dir / "trajectory.npz").exists():
+        return [(out, run_dir)]
+    pages = [(out, run_dir)]
+    if (run_dir / "summary.json").exists():
+        for v in sorted(p.parent for p in run_dir.glob("*/trajectory.npz")):
+            pages += _page_targets(v, out.parent / v.name / out.name)
+    return pages
+
+
+def check_page_target(path: Path, run_dir: Path, *, force: bool = False) -> None:
+    """Whether the page ``path`` may be written (see :func:`export_run_dir`).
+
+    Raises:
+        OutputError: key ``--out``.
+    """
+    try:
+        st = os.lstat(path)
+    except (FileNotFoundError, NotADirectoryError):
+        return  # a new page (writing it says when its folder cannot be made)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot read: {exc.strerror}", key="--out") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise OutputError(f"{path} is a folder (pass the HTML file to write)", key="--out")
+    real = os.path.realpath(path)
+    if any(real == os.path.realpath(run_dir / name) for name in RUN_FILES):
+        raise OutputError(
+            f"{path} is a file of the run folder {run_dir}; pmp-pin view never replaces it, "
+            "even with --force (use another --out)",
+            key="--out",
+        )
+    if not force and not is_pmp_pin_page(path):
+        raise OutputError(
+            f"{path} is not a page pmp-pin wrote (use another --out, or --force to replace it)",
+            key="--out",
+        )
 
 
 def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
@@ -202,6 +262,7 @@ def index_page(title: str, pages: dict[str, Path], folder: Path) -> str:
     )
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head><meta charset="utf-8">'
+        f"{generator_meta()}"
         f"<title>{html.escape(title)} — pmp_pin</title></head>\n<body>\n"
         f"<h1>{html.escape(title)}</h1>\n<p>One animated scene per variant:</p>\n"
         f"<ul>{items}</ul>\n</body>\n</html>\n"

@@ -23,9 +23,9 @@ import html
 import json
 import os
 import struct
-import tempfile
 from pathlib import Path
 
+from ..run_folder import PAGE_GENERATOR, open_unique_file
 from .errors import ViewerError
 from .recorder import import_meshcat
 from .scene import Scene
@@ -198,6 +198,7 @@ def render_page(scene: Scene, *, compress: bool = True) -> str:
     return (
         "<!DOCTYPE html>\n"
         '<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        f"{generator_meta()}\n"
         f"<title>{title}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n"
         '<div id="meshcat-pane"></div>\n'
         f'<div id="pmp-panel">{panel}</div>\n'
@@ -210,8 +211,17 @@ def render_page(scene: Scene, *, compress: bool = True) -> str:
     )
 
 
+def generator_meta() -> str:
+    """The ``<meta name="generator">`` tag that tells a page pmp-pin wrote (``is_pmp_pin_page``)."""
+    from .. import __version__
+
+    return f'{PAGE_GENERATOR} {html.escape(__version__)}">'
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary sibling file (no half-written page).
+
+    The file gets the umask's mode, like every file of a run folder.
 
     Raises:
         ViewerError: naming the file when it cannot be written.
@@ -219,14 +229,13 @@ def write_text_atomic(path: Path, text: str) -> None:
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        fd, tmp = open_unique_file(path.parent, f".{path.name[:64]}.", ".tmp")
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as f:
                 f.write(text)
-            os.chmod(tmp, 0o644)  # mkstemp makes it private; a page is meant to be shared
             os.replace(tmp, path)
         except BaseException:
-            Path(tmp).unlink(missing_ok=True)
+            tmp.unlink(missing_ok=True)  # our own temporary file
             raise
     except OSError as exc:
         raise ViewerError(f"cannot write the page: {exc.strerror or exc}", file=str(path)) from exc
