@@ -15,7 +15,7 @@ exchange is not available the old folder is renamed to a hidden ``.<name>.<rando
 and renamed back if the second rename fails. Writers under one parent folder take turns through
 an ``flock`` on that parent folder itself (no lock file), and SIGINT/SIGTERM are held back while
 a folder is swapped: a signal that arrives before the swap cancels it, one that arrives after it
-is delivered once the swap is complete.
+is delivered once the swap is complete (:func:`signals_held`).
 
 Everything this module removes it created itself: its own hidden folders (the staging folder,
 and what a swap moved into it), the parent folders it made for a run that then failed (only when
@@ -34,6 +34,7 @@ import secrets
 import shutil
 import signal
 import stat
+import threading
 import time
 import warnings
 from collections.abc import Callable, Iterable, Iterator
@@ -99,10 +100,10 @@ def check_out(
         )
     try:
         st = os.lstat(target)
-    except (FileNotFoundError, NotADirectoryError):  # the parent's check says why
-        st = None
     except OSError as exc:
-        raise OutputError(f"{out}: cannot read: {exc.strerror}", key="--out") from None
+        if exc.errno not in (errno.ENOENT, errno.ENOTDIR, errno.ENAMETOOLONG):
+            raise OutputError(f"{out}: cannot read: {exc.strerror}", key="--out") from None
+        st = None  # the parent's check says why
     if st is not None:
         problem = replace_problem(target, st, force=force)
         if problem:
@@ -327,18 +328,30 @@ def write_marker(folder: Path, info: dict) -> None:
 # ---------------------------------------------------------------------- the swap
 @contextlib.contextmanager
 def signals_held() -> Iterator[Callable[[], bool]]:
-    """Hold SIGINT and SIGTERM back; yields a function telling whether one is waiting.
+    """Hold SIGINT and SIGTERM back; yields a function telling whether one arrived meanwhile.
 
-    The signals held are delivered (their handlers run) when the block ends.
+    The handlers are swapped for one that only notes the signal (Python runs signal handlers in
+    the main thread whichever thread the signal hit, so this holds them where masking the main
+    thread would not); the noted signals go to the previous handlers when the block ends. Outside
+    the main thread nothing is held: signals interrupt only the main thread.
     """
-    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not POSIX
-        yield lambda: False
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
+    held: list[int] = []
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        for s in _SIGNALS:
+            if signal.getsignal(s) is not None:  # None: a handler installed outside Python
+                previous[s] = signal.signal(s, lambda signum, frame: held.append(signum))
     try:
-        yield lambda: bool(signal.sigpending() & set(_SIGNALS))
+        yield lambda: bool(held)
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        for signum in held:  # delivered in order; the first handler that raises ends it
+            handler = previous[signum]
+            if callable(handler):
+                handler(signum, None)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(signum)
 
 
 class Cancelled(Exception):

@@ -1,0 +1,14 @@
+# expect: variants: variant names must differ in more than letter case (they name folders), repeated: Slow, slow
+robot:
+  urdf: ../../urdf/planar7.urdf
+  end_effector: hand_tip
+  task_axes: [y, z]
+  posture: {ankle: 84, knee: 15, hip: -5, lumbar: -5, shoulder: -110, elbow: 80, wrist: 0}
+support:
+  com_interval: [-0.05, 0.25]
+task:
+  offset: [0.1, -0.1]
+  duration: 0.5
+variants:
+  - {name: slow, task: {duration: 1.0}}
+  - {name: Slow, task: {duration: 2.0}}
