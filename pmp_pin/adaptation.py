@@ -29,15 +29,20 @@ Everything is deterministic: same config, same history.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import math
 import multiprocessing
 import os
+import sys
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import DivergenceError
+from .signals import signals_held
 
 
 @dataclass(frozen=True)
@@ -209,14 +214,18 @@ class Adapter:
         if self.workers <= 1 or "fork" not in multiprocessing.get_all_start_methods():
             return self._descend()
         _EVALUATE = self.evaluate
-        self._pool = multiprocessing.get_context("fork").Pool(self.workers, _worker_init)
+        _resolve_prctl()  # in the parent: a forked worker must not load libraries
+        self._pool = None
         try:
+            with signals_held():  # an interrupt while forking is delivered once the pool exists
+                self._pool = multiprocessing.get_context("fork").Pool(self.workers, _worker_init)
             return self._descend()
         finally:
-            self._pool.terminate()
-            self._pool.join()
-            self._pool = None
-            _EVALUATE = None
+            with signals_held():  # and never cuts the workers' end short
+                if self._pool is not None:
+                    _end_pool(self._pool)
+                self._pool = None
+                _EVALUATE = None
 
     def _descend(self) -> AdaptationResult:
         n = len(self.groups)
@@ -301,12 +310,57 @@ _EVALUATE: Callable[[np.ndarray], Outcome] | None = None
 """The evaluator seen by forked workers (set just before the pool forks)."""
 
 
+POOL_GRACE_S = 2.0
+"""How long ending the pool waits for its workers before it kills them [s]."""
+_PR_SET_PDEATHSIG = 1
+_PRCTL: Callable | None = None
+
+
+def _resolve_prctl() -> None:
+    global _PRCTL
+    if _PRCTL is None and sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            _PRCTL = ctypes.CDLL(None, use_errno=True).prctl
+
+
+def _end_pool(pool) -> None:
+    """Terminate the pool's workers; kill those still running after :data:`POOL_GRACE_S`.
+
+    ``Pool.terminate`` waits for each worker to end; a worker that cannot (it died holding the
+    task queue's lock, or is stuck in compiled code) would keep it waiting forever, so it runs in
+    a helper thread, and what is left after the grace time is killed (the helper is abandoned if
+    even that does not free it).
+    """
+    ender = threading.Thread(target=pool.terminate, name="pmp-pin-end-pool", daemon=True)
+    ender.start()
+    ender.join(POOL_GRACE_S)
+    if ender.is_alive():
+        for worker in list(getattr(pool, "_pool", [])):
+            with contextlib.suppress(OSError, ValueError):
+                worker.kill()
+        ender.join(POOL_GRACE_S)
+    if not ender.is_alive():
+        pool.join()
+
+
 def _worker_init() -> None:
-    """Workers leave signals to the parent: SIGINT ignored, SIGTERM ends them quietly."""
+    """Workers leave signals to the parent: SIGINT ignored, SIGTERM ends them quietly.
+
+    SIGTERM ends a worker by raising ``SystemExit`` rather than by the default action, so a
+    worker that holds the pool's queue lock (reading its next task) lets go of it on the way out:
+    killed outright it would keep it forever, and ``Pool.terminate`` in the parent would wait for
+    it forever (a SIGTERM sent to the whole process group hits the workers too).
+    """
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, _worker_exit)
+    if _PRCTL is not None:  # and SIGTERM when the parent is gone: no orphan waits forever
+        _PRCTL(_PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def _worker_exit(signum, frame):
+    raise SystemExit(0)
 
 
 def _evaluate_global(c: np.ndarray) -> Outcome:

@@ -12,6 +12,7 @@ arrives once the run folder is in place is too late to cancel it: the command co
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from pathlib import Path
@@ -34,6 +35,7 @@ class _Signals:
     """
 
     def __init__(self):
+        self.pid = os.getpid()
         self.received: list[str] = []
         self.raised = False
         self.done = False
@@ -41,6 +43,8 @@ class _Signals:
 
     def handler(self, signum, frame):  # pragma: no cover - exercised by subprocess tests
         """The SIGINT/SIGTERM handler: raise once, then only count."""
+        if os.getpid() != self.pid:  # a forked worker before it set its own handlers
+            return
         self.received.append(signal.Signals(signum).name)
         if not (self.raised or self.done):
             self.raised = True
@@ -287,8 +291,6 @@ def _main(argv: list[str] | None, exiting: bool) -> int:
             "(set PMP_PIN_DEBUG=1 for a traceback)",
             file=sys.stderr,
         )
-        import os
-
         if os.environ.get("PMP_PIN_DEBUG"):
             raise
         return 1

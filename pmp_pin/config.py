@@ -238,23 +238,31 @@ class VariantSpec(BaseModel):
     @field_validator("name")
     @classmethod
     def _safe(cls, value: str) -> str:
-        if not re.fullmatch(r"[A-Za-z0-9_.-]+", value) or value in (".", ".."):
-            raise ValueError(
-                f"must be letters, digits, '_', '-' or '.' (it names a folder), got {value!r}"
-            )
-        if value.startswith("."):
-            raise ValueError(f"must not start with '.' (it names a folder), got {value!r}")
-        if len(value) > VARIANT_NAME_MAX:
-            raise ValueError(
-                f"is {len(value)} characters long, at most {VARIANT_NAME_MAX} (it names a folder)"
-            )
-        taken = {n.lower(): n for n in SUITE_ENTRIES}
-        if value.lower() in taken:
-            raise ValueError(
-                f"{value!r} names the suite's own {taken[value.lower()]}; pick another name "
-                f"(not {', '.join(SUITE_ENTRIES)})"
-            )
+        problem = variant_name_problem(value)
+        if problem:
+            raise ValueError(problem)
         return value
+
+
+def variant_name_problem(name: str) -> str | None:
+    """What makes ``name`` unfit to name a variant's folder inside its suite's, or None."""
+    if (
+        not isinstance(name, str)
+        or not re.fullmatch(r"[A-Za-z0-9_.-]+", name)
+        or name in (".", "..")
+    ):
+        return f"must be letters, digits, '_', '-' or '.' (it names a folder), got {name!r}"
+    if name.startswith("."):
+        return f"must not start with '.' (it names a folder), got {name!r}"
+    if len(name) > VARIANT_NAME_MAX:
+        return f"is {len(name)} characters long, at most {VARIANT_NAME_MAX} (it names a folder)"
+    taken = {n.lower(): n for n in SUITE_ENTRIES}
+    if name.lower() in taken:
+        return (
+            f"{name!r} names the suite's own {taken[name.lower()]}; pick another name "
+            f"(not {', '.join(SUITE_ENTRIES)})"
+        )
+    return None
 
 
 class RunSpec(_Spec):

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .config import variant_name_problem
+from .errors import ConfigError, OutputError
 from .run_folder import Staging
 from .runner import RunResult
 
@@ -206,27 +208,16 @@ def write_run(
     """
     from . import __version__
 
+    check_variant_names(result)
     protect = [result.config.path] if result.config.path is not None else []
     with Staging(out_dir, force=force, protect=protect) as staging:
-        tmp = staging.path
-        if result.variants:
-            notes = []
-            for name, sub in result.variants.items():
-                notes += _write_single(sub, tmp / name, html=html, plots=plots)
-            write_json(tmp / "summary.json", summary(result))
-            (tmp / "summary.md").write_text(summary_markdown(result))
-            (tmp / "config.yaml").write_text(result.config.dump())
-            if plots:
-                try:
-                    from .plots import write_figures
-                except ImportError:  # pragma: no cover - matplotlib is in the plots extra
-                    pass
-                else:
-                    write_figures(result, tmp / "figures")  # the variants side by side
-        else:
-            notes = _write_single(result, tmp, html=html, plots=plots)
-        if notes:
-            (tmp / "NOTES.txt").write_text("\n".join(dict.fromkeys(notes)) + "\n")
+        try:
+            _write_staging(result, staging, html=html, plots=plots)
+        except OSError as exc:  # a full disk, a quota: say where, in one line
+            where = f" {exc.filename}" if exc.filename else ""
+            raise OutputError(
+                f"{out_dir}: cannot write{where}: {exc.strerror or exc}", key="--out"
+            ) from None
         info = {
             "pmp_pin": __version__,
             "name": result.name,
@@ -234,3 +225,39 @@ def write_run(
         }
         staging.commit(info, on_commit=on_commit)
     return Path(out_dir)
+
+
+def check_variant_names(result: RunResult) -> None:
+    """Refuse variant names that are not one safe folder name (a suite built in code).
+
+    Raises:
+        ConfigError: key ``variants[i].name``.
+    """
+    for index, name in enumerate(result.variants):
+        problem = variant_name_problem(name)
+        if problem:
+            raise ConfigError(problem, key=f"variants[{index}].name")
+
+
+def _write_staging(result: RunResult, staging: Staging, *, html: bool, plots: bool) -> None:
+    """Write the run's files into the staging folder (a suite: one folder per variant)."""
+    tmp = staging.path
+    assert tmp is not None, "write into an entered Staging"
+    if result.variants:
+        notes = []
+        for name, sub in result.variants.items():
+            notes += _write_single(sub, tmp / name, html=html, plots=plots)
+        write_json(tmp / "summary.json", summary(result))
+        (tmp / "summary.md").write_text(summary_markdown(result))
+        (tmp / "config.yaml").write_text(result.config.dump())
+        if plots:
+            try:
+                from .plots import write_figures
+            except ImportError:  # pragma: no cover - matplotlib is in the plots extra
+                pass
+            else:
+                write_figures(result, tmp / "figures")  # the variants side by side
+    else:
+        notes = _write_single(result, tmp, html=html, plots=plots)
+    if notes:
+        (tmp / "NOTES.txt").write_text("\n".join(dict.fromkeys(notes)) + "\n")

@@ -15,7 +15,7 @@ exchange is not available the old folder is renamed to a hidden ``.<name>.<rando
 and renamed back if the second rename fails. Writers under one parent folder take turns through
 an ``flock`` on that parent folder itself (no lock file), and SIGINT/SIGTERM are held back while
 a folder is swapped: a signal that arrives before the swap cancels it, one that arrives after it
-is delivered once the swap is complete (:func:`signals_held`).
+is delivered once the swap is complete (:func:`pmp_pin.signals.signals_held`).
 
 Everything this module removes it created itself: its own hidden folders (the staging folder,
 and what a swap moved into it), the parent folders it made for a run that then failed (only when
@@ -32,15 +32,14 @@ import json
 import os
 import secrets
 import shutil
-import signal
 import stat
-import threading
 import time
 import warnings
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
 from .errors import OutputError
+from .signals import signals_held
 
 MARKER = ".pmp-pin-run"
 """The marker file of a run folder."""
@@ -53,7 +52,6 @@ LOCK_TIMEOUT_S = 60.0
 HIDDEN_STEM_MAX = 64
 """Characters of the run's name kept in the names of its hidden sibling folders."""
 
-_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _MARKER_MAX_BYTES = 16 * 2**20
 _PAGE_HEAD_BYTES = 4096
 _LEGACY_PAGE = ('<div id="pmp-panel">', " — pmp_pin</title>")
@@ -104,6 +102,12 @@ def check_out(
         if exc.errno not in (errno.ENOENT, errno.ENOTDIR, errno.ENAMETOOLONG):
             raise OutputError(f"{out}: cannot read: {exc.strerror}", key="--out") from None
         st = None  # the parent's check says why
+    if st is not None and stat.S_ISDIR(st.st_mode) and os.path.ismount(target):
+        raise OutputError(
+            f"{out} is a mount point; a run never replaces it, even with --force "
+            "(use a folder inside it)",
+            key="--out",
+        )
     if st is not None:
         problem = replace_problem(target, st, force=force)
         if problem:
@@ -253,8 +257,8 @@ def _check_parent(target: Path, label) -> None:
     if len(os.fsencode(target.name)) > name_max:
         raise OutputError(f"{label}: the folder name is longer than {name_max} bytes", key="--out")
     try:
-        probe = make_unique_dir(ancestor, _hidden_stem(target.name), ".probe")
-        os.rmdir(probe)
+        with signals_held():  # never leave the probe behind
+            os.rmdir(make_unique_dir(ancestor, _hidden_stem(target.name), ".probe"))
     except OSError as exc:
         raise OutputError(
             f"{label}: cannot write in {ancestor}: {exc.strerror or exc}", key="--out"
@@ -326,34 +330,6 @@ def write_marker(folder: Path, info: dict) -> None:
 
 
 # ---------------------------------------------------------------------- the swap
-@contextlib.contextmanager
-def signals_held() -> Iterator[Callable[[], bool]]:
-    """Hold SIGINT and SIGTERM back; yields a function telling whether one arrived meanwhile.
-
-    The handlers are swapped for one that only notes the signal (Python runs signal handlers in
-    the main thread whichever thread the signal hit, so this holds them where masking the main
-    thread would not); the noted signals go to the previous handlers when the block ends. Outside
-    the main thread nothing is held: signals interrupt only the main thread.
-    """
-    held: list[int] = []
-    previous = {}
-    if threading.current_thread() is threading.main_thread():
-        for s in _SIGNALS:
-            if signal.getsignal(s) is not None:  # None: a handler installed outside Python
-                previous[s] = signal.signal(s, lambda signum, frame: held.append(signum))
-    try:
-        yield lambda: bool(held)
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-        for signum in held:  # delivered in order; the first handler that raises ends it
-            handler = previous[signum]
-            if callable(handler):
-                handler(signum, None)
-            elif handler == signal.SIG_DFL:
-                signal.raise_signal(signum)
-
-
 class Cancelled(Exception):
     """A signal arrived while the swap was being prepared: nothing was replaced."""
 
@@ -484,8 +460,9 @@ def _remove_ours(path: Path) -> None:
 class Staging:
     """A hidden folder next to ``out`` where a run is written, then swapped into place.
 
-    Use as a context manager: leaving the block without :meth:`commit` removes the folder (and
-    the parent folders it created for it).
+    Use as a context manager: entering creates the folder (and the missing parent folders),
+    leaving the block without :meth:`commit` removes them; a signal while they are created or
+    removed is held until that is done, so none is left behind.
 
     Args:
         out: The output folder.
@@ -503,17 +480,25 @@ class Staging:
         self.label = out
         self.force = force
         self.target = check_out(out, force=force, protect=protect)
-        self._created = _make_parents(self.target.parent)
-        try:
-            self.path = make_unique_dir(self.target.parent, _hidden_stem(self.target.name), ".tmp")
-        except OSError as exc:
-            self._remove_parents()
-            raise OutputError(
-                f"{out}: cannot create a folder: {exc.strerror}", key="--out"
-            ) from None
+        self._created: list[Path] = []
+        self.path: Path | None = None
         self.committed = False
 
     def __enter__(self) -> Staging:
+        try:
+            with signals_held():  # a signal here is delivered inside the try: cleaned up
+                self._created = _make_parents(self.target.parent)
+                self.path = make_unique_dir(
+                    self.target.parent, _hidden_stem(self.target.name), ".tmp"
+                )
+        except OSError as exc:
+            self.discard()
+            raise OutputError(
+                f"{self.label}: cannot create a folder: {exc.strerror or exc}", key="--out"
+            ) from None
+        except BaseException:
+            self.discard()
+            raise
         return self
 
     def __exit__(self, *exc) -> None:
@@ -523,7 +508,8 @@ class Staging:
     def discard(self) -> None:
         """Remove the staging folder and the parent folders created for it (signals held)."""
         with signals_held():
-            _remove_ours(self.path)
+            if self.path is not None:
+                _remove_ours(self.path)
             self._remove_parents()
 
     def _remove_parents(self) -> None:

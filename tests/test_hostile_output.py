@@ -554,7 +554,7 @@ def _alive(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
-def _start(argv: list[str], code: str | None = None) -> subprocess.Popen:
+def _start(argv: list[str], code: str | None = None, group: bool = False) -> subprocess.Popen:
     prefix = [sys.executable, "-c", code] if code else [sys.executable, "-m", "pmp_pin.cli"]
     return subprocess.Popen(
         prefix + argv,
@@ -563,6 +563,7 @@ def _start(argv: list[str], code: str | None = None) -> subprocess.Popen:
         stderr=subprocess.PIPE,
         text=True,
         env=dict(os.environ, PYTHONUNBUFFERED="1"),
+        start_new_session=group,  # its own process group, as a terminal's Ctrl-C reaches it
     )
 
 
@@ -578,10 +579,13 @@ def _wait_for(proc: subprocess.Popen, ready, what: str, timeout: float = 120.0):
     pytest.fail(f"never reached {what}")
 
 
-def _burst(proc: subprocess.Popen) -> tuple[int, str]:
+def _burst(proc: subprocess.Popen, group: bool = False) -> tuple[int, str]:
     for name in BURST:
         try:
-            proc.send_signal(getattr(signal, name))
+            if group:  # the command and its workers, like Ctrl-C in a terminal
+                os.killpg(proc.pid, getattr(signal, name))
+            else:
+                proc.send_signal(getattr(signal, name))
         except ProcessLookupError:
             break
         time.sleep(0.002)
@@ -590,7 +594,12 @@ def _burst(proc: subprocess.Popen) -> tuple[int, str]:
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
-def test_a_burst_of_signals_during_the_adaptation_exits_130_with_one_line(tmp_path):
+@pytest.mark.parametrize(
+    ("group", "after_s"),
+    [(False, 0.0), (True, 0.0), (True, 0.5)],
+    ids=["command-while-forking", "group-while-forking", "group-while-planning"],
+)
+def test_a_burst_of_signals_during_the_adaptation_exits_130_with_one_line(group, after_s, tmp_path):
     out = tmp_path / "run"
     proc = _start(
         [
@@ -606,10 +615,12 @@ def test_a_burst_of_signals_during_the_adaptation_exits_130_with_one_line(tmp_pa
             "integrator.dt=1e-4",
             "--set",
             "adaptation.workers=2",
-        ]
+        ],
+        group=group,
     )
     workers = _wait_for(proc, lambda: _children(proc.pid), "the adaptation's workers")
-    code, stderr = _burst(proc)
+    time.sleep(after_s)
+    code, stderr = _burst(proc, group)
     assert code == 130
     assert stderr == "pmp-pin: interrupted (SIGINT); no output written\n"
     assert list(tmp_path.iterdir()) == []
@@ -813,3 +824,34 @@ def test_every_removal_is_of_something_this_process_created(tmp_path, result, mo
     assert (precious / "thesis.txt").exists() and foreign_content(link) is None
     assert sorted(entries(tmp_path)) == ["a", "link", "precious"]
     assert entries(out.parent) == ["run"]
+
+
+ENDING_A_POOL = """
+import multiprocessing, os, signal, sys, time
+from pmp_pin.adaptation import POOL_GRACE_S, _end_pool, _resolve_prctl, _worker_init
+_resolve_prctl()
+pool = multiprocessing.get_context("fork").Pool(2, _worker_init)
+pool.map(abs, [1, 2])  # the workers are up and idle: one waits for a task holding the queue lock
+first = [w.pid for w in pool._pool]
+for pid in first:
+    os.kill(pid, signal.SIGTERM)  # as a SIGTERM to the whole process group reaches them
+time.sleep(0.3)  # the pool starts new workers
+start = time.monotonic()
+_end_pool(pool)
+print(round(time.monotonic() - start, 2), 2 * POOL_GRACE_S, *[w.pid for w in pool._pool])
+"""
+
+
+def test_ending_the_pool_after_its_workers_were_signalled_never_hangs_or_leaves_orphans():
+    for _ in range(3):  # each try: SIGTERM to idle workers, new workers, then the pool's end
+        done = subprocess.run(
+            [sys.executable, "-c", ENDING_A_POOL],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert done.returncode == 0 and done.stderr == "", done.stderr
+        seconds, limit, *workers = done.stdout.split()
+        assert float(seconds) <= float(limit) + 1.0
+        time.sleep(0.5)  # the workers of an ended parent get SIGTERM (PR_SET_PDEATHSIG)
+        assert not [w for w in workers if _alive(int(w))], "workers outlived their parent"

@@ -1007,7 +1007,6 @@ def page(done: list[FigureRun], docs: Path, total_s: float, overrides: list[str]
 # ---------------------------------------------------------------------------------- running
 def run_figure(fr: FigureRun, runs_dir: Path, overrides: list[str], progress: bool) -> None:
     """Run one figure's config and write its run folder (and suite figures)."""
-    from pmp_pin import plots
     from pmp_pin.config import load_config
     from pmp_pin.output import write_run
     from pmp_pin.runner import run
@@ -1016,9 +1015,8 @@ def run_figure(fr: FigureRun, runs_dir: Path, overrides: list[str], progress: bo
     start = time.perf_counter()
     result = run(config, progress=progress)
     fr.wall_time_s = time.perf_counter() - start
-    fr.folder = write_run(result, runs_dir / fr.key, html=False)
+    fr.folder = write_run(result, runs_dir / fr.key, html=False)  # a suite's figures included
     if result.variants:
-        plots.write_suite_figures(result, fr.folder / "figures")
         fr.runs = {name: run_facts(name, r) for name, r in result.variants.items()}
     else:
         fr.runs = {fr.key: run_facts(fr.key, result)}
@@ -1028,9 +1026,9 @@ def run_figure(fr: FigureRun, runs_dir: Path, overrides: list[str], progress: bo
 def copy_figures(fr: FigureRun, figures_dir: Path) -> None:
     """Copy the figures the page embeds into ``figures_dir/<fig>/``."""
     target = figures_dir / fr.key
-    if target.exists():
-        shutil.rmtree(target)
-    target.mkdir(parents=True)
+    target.mkdir(parents=True, exist_ok=True)
+    for stale in target.glob("*.png"):  # figures of an earlier page; nothing else is removed
+        stale.unlink()
     names = SUITE_FIGURES if fr.result.variants else SINGLE_FIGURES
     for name in names:
         src = fr.folder / "figures" / f"{name}.png"

@@ -104,6 +104,9 @@ def export_scene(result, path: str | Path, **options) -> Path:
     """
     path = Path(path)
     if result.variants:
+        from ..output import check_variant_names
+
+        check_variant_names(result)  # each names one folder next to the index
         pages = {
             name: export_scene(sub, path.parent / name / path.name, **options)
             for name, sub in result.variants.items()

@@ -26,6 +26,7 @@ import struct
 from pathlib import Path
 
 from ..run_folder import PAGE_GENERATOR, open_unique_file
+from ..signals import signals_held
 from .errors import ViewerError
 from .recorder import import_meshcat
 from .scene import Scene
@@ -227,15 +228,18 @@ def write_text_atomic(path: Path, text: str) -> None:
         ViewerError: naming the file when it cannot be written.
     """
     path = Path(path)
+    tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = open_unique_file(path.parent, f".{path.name[:64]}.", ".tmp")
         try:
+            with signals_held():  # a signal is delivered inside the try: the file goes
+                fd, tmp = open_unique_file(path.parent, f".{path.name[:64]}.", ".tmp")
             with os.fdopen(fd, "w", encoding="utf-8") as f:
                 f.write(text)
             os.replace(tmp, path)
         except BaseException:
-            tmp.unlink(missing_ok=True)  # our own temporary file
+            if tmp is not None:
+                tmp.unlink(missing_ok=True)  # our own temporary file
             raise
     except OSError as exc:
         raise ViewerError(f"cannot write the page: {exc.strerror or exc}", file=str(path)) from exc
