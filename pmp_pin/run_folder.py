@@ -74,7 +74,7 @@ def out_target(out: str | os.PathLike) -> Path:
 def check_out(
     out: str | os.PathLike, *, force: bool = False, protect: Iterable[str | os.PathLike] = ()
 ) -> Path:
-    """Check that a run may be written to ``out`` (before planning: it creates nothing).
+    """Check that a run may be written to ``out`` (before planning; it leaves nothing behind).
 
     Args:
         out: The output folder.
@@ -85,9 +85,10 @@ def check_out(
         The target path (:func:`out_target`).
 
     Raises:
-        OutputError: key ``--out``, for a protected folder (even with ``force``), an existing file,
-            a folder that is not a run folder (without ``force``), a parent that is a file or
-            cannot be written, a name too long.
+        OutputError: key ``--out``, for a protected folder or a mount point (even with
+            ``force``), an existing file, a folder that is not a run folder (without ``force``),
+            a parent that is a file or cannot be written (a probe folder is made and removed
+            there), a name too long.
     """
     target = out_target(out)
     why = protected(target, protect)

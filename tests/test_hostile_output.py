@@ -114,6 +114,16 @@ def test_a_folder_with_user_files_is_refused_before_planning(tmp_path, capsys, n
     assert entries(tmp_path) == ["cfg", "precious"]
 
 
+def test_a_suite_is_checked_the_same_way_before_planning(tmp_path, capsys, no_planning):
+    config = write_config(tmp_path / "cfg", variants=[{"name": "a"}, {"name": "b"}])
+    (tmp_path / "precious").mkdir()
+    (tmp_path / "precious" / "a").mkdir()  # even a folder shaped like the suite's
+    assert main(["run", str(config), "--out", str(tmp_path / "precious"), *QUIET]) == 2
+    assert error_line(capsys) == f"pmp-pin: error: --out: {tmp_path / 'precious'} {NOT_A_RUN}"
+    assert main(["run", str(config), "--out", str(tmp_path / "cfg"), "--force", *QUIET]) == 2
+    assert error_line(capsys).endswith(f"holds the config file {config}; {NEVER}")
+
+
 def test_an_empty_folder_no_run_wrote_is_refused_too(tmp_path, capsys, no_planning):
     config = write_config(tmp_path / "cfg")
     (tmp_path / "empty").mkdir()
@@ -191,6 +201,18 @@ def test_unusable_out_paths_exit_2_naming_out_before_planning(
     assert line.startswith("pmp-pin: error: --out: " + message.format(out=out, file=file))
     assert file.read_text() == "keep me"
     assert set(entries(tmp_path)) <= {"cfg", "file", "fifo"}
+
+
+@pytest.mark.skipif(not os.path.ismount("/proc"), reason="needs /proc mounted")
+@pytest.mark.parametrize("force", [False, True])
+def test_a_mount_point_is_never_replaced(force, tmp_path, capsys, no_planning):
+    config = write_config(tmp_path / "cfg")
+    argv = ["run", str(config), "--out", "/proc", *QUIET] + (["--force"] if force else [])
+    assert main(argv) == 2
+    assert error_line(capsys) == (
+        "pmp-pin: error: --out: /proc is a mount point; a run never replaces it, even with "
+        "--force (use a folder inside it)"
+    )
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root may write in a read-only folder")
