@@ -346,6 +346,23 @@ class ExecutionSpec(_Spec):
     fall_com_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False), _Number] = 0.5
 
 
+SUITE_ENTRIES = (
+    "summary.json",
+    "summary.md",
+    "config.yaml",
+    "figures",
+    "NOTES.txt",
+    "scene.html",
+    "metrics.json",
+    "trajectory.npz",
+    "executed.npz",
+)
+"""What a suite's folder holds besides its variants' folders (and what ``pmp-pin view`` reads there):
+no variant may be named so, in any letter case (case-insensitive filesystems)."""
+VARIANT_NAME_MAX = 100
+"""Longest variant name [characters]: it names a folder, and ``<name>_<variant>`` a run."""
+
+
 class VariantSpec(BaseModel):
     """One entry of ``variants:``: a name and overrides of any other key."""
 
@@ -355,11 +372,31 @@ class VariantSpec(BaseModel):
     @field_validator("name")
     @classmethod
     def _safe(cls, value: str) -> str:
-        if not re.fullmatch(r"[A-Za-z0-9_.-]+", value) or value in (".", ".."):
-            raise ValueError(
-                f"must be letters, digits, '_', '-' or '.' (it names a folder), got {value!r}"
-            )
+        problem = variant_name_problem(value)
+        if problem:
+            raise ValueError(problem)
         return value
+
+
+def variant_name_problem(name: str) -> str | None:
+    """What makes ``name`` unfit to name a variant's folder inside its suite's, or None."""
+    if (
+        not isinstance(name, str)
+        or not re.fullmatch(r"[A-Za-z0-9_.-]+", name)
+        or name in (".", "..")
+    ):
+        return f"must be letters, digits, '_', '-' or '.' (it names a folder), got {name!r}"
+    if name.startswith("."):
+        return f"must not start with '.' (it names a folder), got {name!r}"
+    if len(name) > VARIANT_NAME_MAX:
+        return f"is {len(name)} characters long, at most {VARIANT_NAME_MAX} (it names a folder)"
+    taken = {n.lower(): n for n in SUITE_ENTRIES}
+    if name.lower() in taken:
+        return (
+            f"{name!r} names the suite's own {taken[name.lower()]}; pick another name "
+            f"(not {', '.join(SUITE_ENTRIES)})"
+        )
+    return None
 
 
 class RunSpec(_Spec):
@@ -407,6 +444,13 @@ class RunSpec(_Spec):
             dup = sorted({n for n in names if names.count(n) > 1})
             if dup:
                 raise ValueError(f"variant names must be unique, repeated: {', '.join(dup)}")
+            lower = [n.lower() for n in names]
+            same = sorted({n for n in names if lower.count(n.lower()) > 1})
+            if same:
+                raise ValueError(
+                    "variant names must differ in more than letter case (they name folders), "
+                    f"repeated: {', '.join(same)}"
+                )
             if not value:
                 raise ValueError("is empty: list at least one variant or remove 'variants'")
         return value

@@ -1,21 +1,24 @@
 """Writing a run folder: ``metrics.json``, ``trajectory.npz``, ``config.yaml``, figures, scene.
 
-A run folder is assembled in a temporary sibling folder and renamed into place at the end, so a run
-that fails (or is interrupted) leaves no folder behind, and an older run of the same name is replaced
-only by a complete new one. Suites of variants get one folder per variant and ``summary.md`` /
-``summary.json``.
+A run folder is assembled in a hidden sibling folder and swapped into place at the end
+(:class:`pmp_pin.run_folder.Staging`), so a run that fails (or is interrupted) leaves no folder
+behind, and an older run of the same name is replaced only by a complete new one; a folder that no
+run wrote is never replaced without ``force``. Suites of variants get one folder per variant and
+``summary.md`` / ``summary.json``; every run folder holds the marker ``.pmp-pin-run``.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import shutil
-import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
+from .config import variant_name_problem
+from .errors import ConfigError, OutputError
+from .run_folder import Staging
 from .runner import RunResult
 
 SUMMARY_KEYS = (
@@ -235,44 +238,88 @@ def _cell(key: str, value) -> str:
     return str(value)
 
 
-def write_run(result: RunResult, out_dir: Path, *, html: bool = True, plots: bool = True) -> Path:
+def write_run(
+    result: RunResult,
+    out_dir: Path,
+    *,
+    html: bool = True,
+    plots: bool = True,
+    force: bool = False,
+    on_commit: Callable[[Path], None] | None = None,
+) -> Path:
     """Write a run (or a suite) into ``out_dir`` atomically.
+
+    ``out_dir`` may be new or a run folder a previous run wrote (:mod:`pmp_pin.run_folder`); the
+    old run is replaced only by a complete new one, and stays as it was when writing fails.
+
+    Args:
+        result: The run.
+        out_dir: The run folder.
+        html: Write ``scene.html``.
+        plots: Write ``figures/``.
+        force: Replace an existing folder that is not a run folder (never the current folder, a
+            folder holding it, the home folder or the folder holding the config).
+        on_commit: Called with the folder once it is in place (signals are held back until it
+            returns; see :meth:`pmp_pin.run_folder.Staging.commit`).
 
     Returns:
         The folder written.
+
+    Raises:
+        OutputError: ``out_dir`` may not be replaced or cannot be written (key ``--out``).
     """
-    out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=out_dir.parent))
-    try:
-        if result.variants:
-            notes = []
-            for name, sub in result.variants.items():
-                notes += _write_single(sub, tmp / name, html=html, plots=plots)
-            write_json(tmp / "summary.json", summary(result))
-            (tmp / "summary.md").write_text(summary_markdown(result))
-            (tmp / "config.yaml").write_text(result.config.dump())
-            if plots:
-                try:
-                    from .plots import write_figures
-                except ImportError:  # pragma: no cover - matplotlib is in the plots extra
-                    pass
-                else:
-                    write_figures(result, tmp / "figures")  # the variants side by side
-        else:
-            notes = _write_single(result, tmp, html=html, plots=plots)
-        if notes:
-            (tmp / "NOTES.txt").write_text("\n".join(dict.fromkeys(notes)) + "\n")
-        if out_dir.exists():
-            trash = Path(
-                tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".old", dir=out_dir.parent)
-            )
-            out_dir.rename(trash / out_dir.name)
-            tmp.rename(out_dir)
-            shutil.rmtree(trash, ignore_errors=True)
-        else:
-            tmp.rename(out_dir)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out_dir
+    from . import __version__
+
+    check_variant_names(result)
+    protect = [result.config.path] if result.config.path is not None else []
+    with Staging(out_dir, force=force, protect=protect) as staging:
+        try:
+            _write_staging(result, staging, html=html, plots=plots)
+        except OSError as exc:  # a full disk, a quota: say where, in one line
+            where = f" {exc.filename}" if exc.filename else ""
+            raise OutputError(
+                f"{out_dir}: cannot write{where}: {exc.strerror or exc}", key="--out"
+            ) from None
+        info = {
+            "pmp_pin": __version__,
+            "name": result.name,
+            "config": None if result.config.path is None else str(result.config.path.resolve()),
+        }
+        staging.commit(info, on_commit=on_commit)
+    return Path(out_dir)
+
+
+def check_variant_names(result: RunResult) -> None:
+    """Refuse variant names that are not one safe folder name (a suite built in code).
+
+    Raises:
+        ConfigError: key ``variants[i].name``.
+    """
+    for index, name in enumerate(result.variants):
+        problem = variant_name_problem(name)
+        if problem:
+            raise ConfigError(problem, key=f"variants[{index}].name")
+
+
+def _write_staging(result: RunResult, staging: Staging, *, html: bool, plots: bool) -> None:
+    """Write the run's files into the staging folder (a suite: one folder per variant)."""
+    tmp = staging.path
+    assert tmp is not None, "write into an entered Staging"
+    if result.variants:
+        notes = []
+        for name, sub in result.variants.items():
+            notes += _write_single(sub, tmp / name, html=html, plots=plots)
+        write_json(tmp / "summary.json", summary(result))
+        (tmp / "summary.md").write_text(summary_markdown(result))
+        (tmp / "config.yaml").write_text(result.config.dump())
+        if plots:
+            try:
+                from .plots import write_figures
+            except ImportError:  # pragma: no cover - matplotlib is in the plots extra
+                pass
+            else:
+                write_figures(result, tmp / "figures")  # the variants side by side
+    else:
+        notes = _write_single(result, tmp, html=html, plots=plots)
+    if notes:
+        (tmp / "NOTES.txt").write_text("\n".join(dict.fromkeys(notes)) + "\n")
