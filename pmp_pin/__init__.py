@@ -12,6 +12,7 @@ The layout is the architecture:
 - :mod:`pmp_pin.adaptation` -- compliance adaptation on the peak torque;
 - :mod:`pmp_pin.config` / :mod:`pmp_pin.scenario` / :mod:`pmp_pin.runner` -- YAML task runs;
 - :mod:`pmp_pin.output`, :mod:`pmp_pin.plots`, :mod:`pmp_pin.viewer` -- run folders, figures, scene;
+- :mod:`pmp_pin.sweeps` -- sweeps of many tasks over a process pool or a Dask cluster;
 - :mod:`pmp_pin.cli` -- the ``pmp-pin`` command.
 """
 
@@ -29,6 +30,7 @@ from .runner import RunResult, run
 from .simulate import Trajectory, simulate
 from .state import RobotState
 from .support import Support
+from .sweeps import sweep
 
 __version__ = "0.1.0"
 
@@ -59,4 +61,5 @@ __all__ = [
     "reach_metrics",
     "run",
     "simulate",
+    "sweep",
 ]

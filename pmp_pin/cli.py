@@ -59,6 +59,27 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("config", type=Path)
     val.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
 
+    sw = sub.add_parser(
+        "sweep", help="run a config's sweep: block (many tasks) and write a results table"
+    )
+    sw.add_argument("config", type=Path, help="YAML task file with a sweep: block")
+    sw.add_argument("--out", type=Path, help="output folder (default: runs/<name>)")
+    sw.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="processes (default: all cores; not with an address)",
+    )
+    sw.add_argument(
+        "--scheduler",
+        metavar="ADDRESS|local",
+        help="run on a Dask cluster: a scheduler address (tcp://host:8786) or 'local' (LocalCluster)",
+    )
+    sw.add_argument("--resume", action="store_true", help="complete the table in --out")
+    sw.add_argument("--no-plots", action="store_true", help="do not write figures/*.png")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+
     sub.add_parser("robots", help="list the example-robot-data models")
 
     view = sub.add_parser("view", help="re-export scene.html from a saved run folder")
@@ -147,6 +168,72 @@ def cmd_validate(args) -> int:
         except PmpError as exc:
             raise exc.at(file=sub.file_label) from None
         print(f"{sub.name}: ok ({scenario.robot.describe()})")
+    if config.spec.sweep is not None:
+        from .sweeps.spec import expand
+
+        print(f"{config.name}: sweep of {len(expand(config))} tasks ok")
+    return 0
+
+
+def cmd_sweep(args) -> int:
+    """``pmp-pin sweep``: every task of the config's ``sweep:`` block, into ``results.parquet``."""
+    from .config import load_config
+    from .errors import ConfigError
+    from .sweeps import EXTRA_HINT, missing_dependencies
+
+    missing = missing_dependencies(dask=args.scheduler is not None)
+    if missing:
+        return _error(f"pmp-pin sweep needs {', '.join(missing)}: {EXTRA_HINT}")
+    from .sweeps.driver import run_sweep, write_outputs
+
+    config = load_config(args.config, args.set)
+    label = config.file_label
+    if args.workers is not None and args.workers < 1:
+        raise ConfigError(f"must be >= 1, got {args.workers}", key="--workers", file=label)
+    executor = "local"
+    if args.scheduler is not None:
+        executor = "dask" if args.scheduler == "local" else args.scheduler
+        if "://" not in executor and executor != "dask":
+            raise ConfigError(
+                f"must be a scheduler address (tcp://host:8786) or 'local', got {args.scheduler!r}",
+                key="--scheduler",
+                file=label,
+            )
+        if args.workers is not None and executor != "dask":
+            raise ConfigError(
+                "sets the processes of the local pool or of --scheduler local, not of a running "
+                "cluster",
+                key="--workers",
+                file=label,
+            )
+    out = args.out or Path("runs") / config.name
+    try:
+        run = run_sweep(
+            config,
+            out=out,
+            executor=executor,
+            workers=args.workers,
+            resume=args.resume,
+            progress=not args.quiet,
+        )
+    except (Interrupted, KeyboardInterrupt) as exc:
+        run = getattr(exc, "sweep_run", None)
+        if run is None:
+            raise
+        write_outputs(run, figures=False)
+        print(
+            f"pmp-pin: interrupted ({str(exc) or 'SIGINT'}); kept {len(run.rows)} of "
+            f"{len(run.sweep)} tasks in {out / 'results.parquet'}; complete it with --resume",
+            file=sys.stderr,
+        )
+        return 130
+    write_outputs(run, figures=not args.no_plots)
+    if not args.quiet:
+        failed = sum(1 for r in run.rows if r.get("status") != "ok")
+        print(
+            f"{config.name}: {len(run.rows)} tasks ({run.ran} run now, {failed} failed) in "
+            f"{run.seconds:.1f} s on {run.executor}\nwrote {out}"
+        )
     return 0
 
 
@@ -181,9 +268,14 @@ def main(argv: list[str] | None = None) -> int:
     for s in previous:
         signal.signal(s, _on_signal)
     try:
-        return {"run": cmd_run, "validate": cmd_validate, "robots": cmd_robots, "view": cmd_view}[
-            args.command
-        ](args)
+        commands = {
+            "run": cmd_run,
+            "validate": cmd_validate,
+            "sweep": cmd_sweep,
+            "robots": cmd_robots,
+            "view": cmd_view,
+        }
+        return commands[args.command](args)
     except PmpError as exc:
         return _error(str(exc))
     except (Interrupted, KeyboardInterrupt) as exc:

@@ -243,6 +243,7 @@ class RunSpec(_Spec):
     integrator: IntegratorSpec = IntegratorSpec()
     adaptation: AdaptationSpec | None = None
     variants: list[VariantSpec] | None = None
+    sweep: SweepSpec | None = None  # pmp_pin/sweeps/spec.py (``pmp-pin sweep``)
 
     @field_validator("name")
     @classmethod
@@ -351,6 +352,10 @@ class Config:
         robot["package_dirs"] = [str(self.resolve(d)) for d in robot.get("package_dirs", [])]
         if self.spec.variants:
             data["variants"] = copy.deepcopy(self.raw["variants"])
+        if self.spec.sweep is None:
+            data.pop("sweep", None)
+        else:
+            data["sweep"] = copy.deepcopy(self.raw["sweep"])
         return data
 
     def dump(self) -> str:
@@ -817,3 +822,8 @@ def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> Conf
 def _show(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+from .sweeps.spec import SweepSpec  # noqa: E402  (it builds on the models above)
+
+RunSpec.model_rebuild()
