@@ -18,7 +18,13 @@ Measured:
    reference's 2e3 N/m anchors), and the default (stiff anchors) for the feet drift;
 4. the same Talos reach with Pink (pin-pink + daqp, ``pip install -e ".[bench]"``): feet, CoM and
    posture tasks, configuration and velocity limits, dt = 1 ms, 1000 steps; hand error, feet drift,
-   CoM margin and joint-limit margin for both.
+   CoM margin and joint-limit margin for both;
+5. sweeps (``--only sweep`` runs this part alone and keeps the others from ``results.json``): the
+   1000-target workspace map (configs/sweeps/workspace.yaml) through ``pmp-pin sweep`` on all
+   cores, start-up and figures included; the same tasks on one and two workers (scaling) and in
+   one process without the sweep (the per-task overhead); 200 adapted tasks
+   (configs/sweeps/adapted.yaml) through ``pmp-pin sweep``; both sweeps through a Dask
+   ``LocalCluster`` against the local pool.
 """
 
 from __future__ import annotations
@@ -45,6 +51,8 @@ from pmp_pin.state import RobotState  # noqa: E402
 
 FIG3 = ROOT / "configs" / "paper" / "fig3.yaml"
 TALOS = ROOT / "configs" / "humanoids" / "talos_reach.yaml"
+SWEEP_MAP = ROOT / "configs" / "sweeps" / "workspace.yaml"
+SWEEP_ADAPTED = ROOT / "configs" / "sweeps" / "adapted.yaml"
 SOFT_FEET = ["fields.feet.stiffness=2000", "fields.feet.rotational_stiffness=200"]
 REFERENCE = ["integrator.method=euler", "integrator.dt=1e-4"]
 
@@ -292,6 +300,92 @@ def bench_pink(fast_case: dict, repeat: int) -> dict:
     }
 
 
+def _cli_sweep(config: Path, out: Path, *args: str) -> float:
+    """Wall time of ``pmp-pin sweep`` in a fresh process, start-up and figures included [s]."""
+    import shutil
+    import subprocess
+
+    shutil.rmtree(out, ignore_errors=True)
+    start = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "pmp_pin.cli", "sweep", str(config), "--out", str(out), *args],
+        check=True,
+        cwd=ROOT,
+    )
+    return time.perf_counter() - start
+
+
+def _cpu_seconds() -> float:
+    """CPU time of this process and of its finished (reaped) child processes [s]."""
+    import resource
+
+    child = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + child.ru_utime + child.ru_stime
+
+
+def bench_sweep() -> dict:
+    """The sweep targets: a 1000-target map, scaling, per-task overhead, adapted tasks, Dask."""
+    import tempfile
+
+    from pmp_pin.config import from_dict
+    from pmp_pin.runner import run_scenario
+    from pmp_pin.scenario import load_robot
+    from pmp_pin.sweeps.driver import run_sweep
+    from pmp_pin.sweeps.executors import available_cores
+    from pmp_pin.sweeps.spec import expand
+
+    cores = available_cores()
+    tmp = Path(tempfile.mkdtemp(prefix="pmp_sweep_bench."))
+    out: dict = {"machine": machine(), "cores": cores}
+    print("  1000-target map, pmp-pin sweep ...", flush=True)
+    out["map_cli_s"] = _cli_sweep(SWEEP_MAP, tmp / "map", "--quiet")
+    config = load_config(SWEEP_MAP)
+    sweep = expand(config)
+    n = len(sweep)
+    # the same tasks in this process, without the sweep: what a loop over pmp_pin.run would cost
+    robot = load_robot(config)
+    raws = [sweep.raw(t) for t in sweep.tasks]
+    run_scenario(build_scenario(from_dict(raws[0], path=config.path), robot), progress=False)
+    start, cpu = time.perf_counter(), _cpu_seconds()
+    for raw in raws:
+        run_scenario(build_scenario(from_dict(raw, path=config.path), robot), progress=False)
+    out["in_process_s"] = time.perf_counter() - start
+    out["in_process_cpu_s"] = _cpu_seconds() - cpu
+    print("  1 and 2 workers ...", flush=True)
+    one_task = ["sweep.targets.n=[1, 1]"]
+    start_up = load_config(SWEEP_MAP, one_task)
+    cpu = _cpu_seconds()
+    out["start_up_1_s"] = run_sweep(start_up, executor="local", workers=1).seconds
+    start_up_cpu = _cpu_seconds() - cpu
+    cpu = _cpu_seconds()
+    out["workers_1_s"] = run_sweep(config, executor="local", workers=1).seconds
+    workers_1_cpu = _cpu_seconds() - cpu  # the worker is reaped at the end: its time counts
+    out["workers_2_s"] = run_sweep(config, executor="local", workers=2).seconds
+    out["scaling"] = out["workers_1_s"] / (2 * out["workers_2_s"])
+    per_task = (out["workers_1_s"] - out["start_up_1_s"]) / (n - 1)
+    out["per_task_ms"] = 1000 * per_task
+    out["in_process_per_task_ms"] = 1000 * out["in_process_s"] / n
+    out["overhead"] = per_task / (out["in_process_s"] / n) - 1
+    # the same in CPU time (parent and worker), which other programs on the cores do not inflate
+    out["per_task_cpu_ms"] = 1000 * (workers_1_cpu - start_up_cpu) / (n - 1)
+    out["in_process_per_task_cpu_ms"] = 1000 * out["in_process_cpu_s"] / n
+    out["overhead_cpu"] = out["per_task_cpu_ms"] / out["in_process_per_task_cpu_ms"] - 1
+    print("  200 adapted tasks, pmp-pin sweep ...", flush=True)
+    out["adapted_cli_s"] = _cli_sweep(SWEEP_ADAPTED, tmp / "adapted", "--quiet")
+    out["adapted_tasks"] = len(expand(load_config(SWEEP_ADAPTED)))
+    out["map_tasks"] = n
+    # Dask last: its client leaves threads behind, after which local pools spawn instead of fork
+    print("  Dask LocalCluster ...", flush=True)
+    adapted = load_config(SWEEP_ADAPTED)
+    out["adapted_local_s"] = run_sweep(adapted, executor="local", workers=2).seconds
+    out["adapted_dask_s"] = run_sweep(adapted, executor="dask", workers=2).seconds
+    out["map_dask_s"] = run_sweep(config, executor="dask", workers=2).seconds
+    out["dask_ratio_adapted"] = out["adapted_dask_s"] / out["adapted_local_s"]
+    out["dask_ratio_map"] = out["map_dask_s"] / out["workers_2_s"]
+    out["machine_after"] = machine()["load_average"]
+    return out
+
+
 def machine() -> dict:
     try:
         cpu = next(
@@ -369,6 +463,37 @@ def targets(results: dict) -> list[str]:
         ),
         ("feet drift <= 0.05 mm", f"{feet:.4f} mm (Talos, default anchors)", feet <= 0.05),
     ]
+    sw = results.get("sweep")
+    if sw is not None:
+        rows += [
+            (
+                f"{sw['map_tasks']}-target planar map (no adaptation) <= 30 s on 2 cores, start-up included",
+                f"{sw['map_cli_s']:.1f} s ({sw['cores']} cores)",
+                sw["map_cli_s"] <= 30,
+            ),
+            (
+                "sweep scaling 1 -> 2 workers >= 80 %",
+                f"{100 * sw['scaling']:.0f} %",
+                sw["scaling"] >= 0.8,
+            ),
+            (
+                "per-task overhead <= 20 % of the in-process plan",
+                f"{100 * sw['overhead']:+.0f} % wall ({sw['per_task_ms']:.1f} vs "
+                f"{sw['in_process_per_task_ms']:.1f} ms), "
+                f"{100 * sw.get('overhead_cpu', float('nan')):+.0f} % CPU",
+                max(sw["overhead"], sw.get("overhead_cpu", sw["overhead"])) <= 0.2,
+            ),
+            (
+                f"{sw['adapted_tasks']} adapted tasks <= 2 min on 2 cores",
+                f"{sw['adapted_cli_s']:.0f} s",
+                sw["adapted_cli_s"] <= 120,
+            ),
+            (
+                "Dask LocalCluster (2 workers) within 1.3x of the local pool",
+                f"{sw['dask_ratio_adapted']:.2f}x (adapted sweep), {sw['dask_ratio_map']:.2f}x (map)",
+                max(sw["dask_ratio_adapted"], sw["dask_ratio_map"]) <= 1.3,
+            ),
+        ]
     lines = ["## Targets", "", "| target | this run | |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {'met' if ok else 'NOT met'} |" for name, value, ok in rows]
     return [*lines, ""]
@@ -483,16 +608,81 @@ def report(results: dict) -> str:
             "joint velocities directly for control; pmp_pin plans the whole motion offline, its feet",
             "are held by stiff springs (a drift of micrometres), and its limits are soft walls.",
         ]
+    if "sweep" in results:
+        lines += ["", *sweep_report(results["sweep"])]
     return "\n".join(lines) + "\n"
+
+
+def sweep_report(sw: dict) -> list[str]:
+    """The sweeps' section of the report."""
+    mach = sw["machine"]
+    load = ", ".join(f"{x:.1f}" for x in mach["load_average"])
+    after = ", ".join(f"{x:.1f}" for x in sw.get("machine_after", []))
+    return [
+        "## Sweeps (`pmp-pin sweep`, `pmp_pin.sweep`)",
+        "",
+        f"Measured {mach['date']} on {sw['cores']} cores, load average {load} at the start and "
+        f"{after} at the end (other programs shared the cores: compare the ratios).",
+        "",
+        "| sweep | executor | wall time [s] |",
+        "|---|---|---|",
+        f"| {sw['map_tasks']}-target map (`configs/sweeps/workspace.yaml`), `pmp-pin sweep` in a "
+        f"new process: start-up, validation, table and figures included | local pool, "
+        f"{sw['cores']} workers | {sw['map_cli_s']:.1f} |",
+        f"| the same tasks, one process, no sweep (`run_scenario(build_scenario(...))` per task) | "
+        f"- | {sw['in_process_s']:.1f} |",
+        f"| the same tasks, `pmp_pin.sweep` | local pool, 1 worker | {sw['workers_1_s']:.1f} |",
+        f"| the same tasks, `pmp_pin.sweep` | local pool, 2 workers | {sw['workers_2_s']:.1f} |",
+        f"| the same tasks, `pmp_pin.sweep` | Dask LocalCluster, 2 workers (started by the call) | "
+        f"{sw['map_dask_s']:.1f} |",
+        f"| one task, `pmp_pin.sweep` (the pool's start-up and warm-up) | local pool, 1 worker | "
+        f"{sw['start_up_1_s']:.2f} |",
+        f"| {sw['adapted_tasks']} adapted tasks (`configs/sweeps/adapted.yaml`, 15 steps each), "
+        f"`pmp-pin sweep` in a new process | local pool, {sw['cores']} workers | "
+        f"{sw['adapted_cli_s']:.1f} |",
+        f"| the same, `pmp_pin.sweep` | local pool, 2 workers | {sw['adapted_local_s']:.1f} |",
+        f"| the same, `pmp_pin.sweep` | Dask LocalCluster, 2 workers | {sw['adapted_dask_s']:.1f} |",
+        "",
+        f"Scaling from 1 to 2 workers: {100 * sw['scaling']:.0f} % (time with 1 / (2 x time with "
+        f"2), both calls including the pool's start-up). Per-task overhead: "
+        f"{sw['per_task_ms']:.2f} ms per task on one worker (the 1000-task call minus the one-task "
+        f"call, over 999 tasks) against {sw['in_process_per_task_ms']:.2f} ms in this process: "
+        f"{100 * sw['overhead']:+.0f} %; in CPU time (this process and the worker, what other "
+        f"programs on the cores do not inflate) {sw.get('per_task_cpu_ms', float('nan')):.2f} "
+        f"against {sw.get('in_process_per_task_cpu_ms', float('nan')):.2f} ms: "
+        f"{100 * sw.get('overhead_cpu', float('nan')):+.0f} %. Dask: {sw['dask_ratio_adapted']:.2f}x the local pool on "
+        f"the adapted sweep, {sw['dask_ratio_map']:.2f}x on the map (the LocalCluster's start-up "
+        "included).",
+    ]
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     parser.add_argument("--no-pink", action="store_true", help="skip the Pink side-by-side")
+    parser.add_argument("--no-sweep", action="store_true", help="skip the sweeps")
+    parser.add_argument(
+        "--only",
+        choices=["sweep"],
+        help="run only this part; the others are kept from benchmarks/results.json",
+    )
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "performance.md")
     args = parser.parse_args(argv)
     repeat = 2 if args.quick else 5
+    saved = ROOT / "benchmarks" / "results.json"
+    if args.only == "sweep":
+        results = json.loads(saved.read_text())
+        print("sweeps ...", flush=True)
+        results["sweep"] = bench_sweep()
+    else:
+        results = run_all(args, repeat)
+    args.out.write_text(report(results))
+    saved.write_text(json.dumps(results, indent=2, default=float) + "\n")
+    print(report(results))
+    return 0
+
+
+def run_all(args, repeat: int) -> dict:
     results = {"machine": machine()}
     print("planar reach ...", flush=True)
     planar = bench_planar(repeat)
@@ -512,12 +702,10 @@ def main(argv=None) -> int:
         else:
             print("pink ...", flush=True)
             results["pink"] = bench_pink(fast_case, max(1, repeat // 2))
-    args.out.write_text(report(results))
-    (ROOT / "benchmarks" / "results.json").write_text(
-        json.dumps(results, indent=2, default=float) + "\n"
-    )
-    print(report(results))
-    return 0
+    if not args.no_sweep:
+        print("sweeps ...", flush=True)
+        results["sweep"] = bench_sweep()
+    return results
 
 
 if __name__ == "__main__":

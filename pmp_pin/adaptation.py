@@ -97,6 +97,8 @@ class AdaptationResult:
         evaluations: Plans computed in all.
         stop_reason: Why the descent stopped.
         groups: Names of the adapted groups.
+        gradients: The objective's gradient [N m per unit log C] per group at each iterate the
+            descent stepped from (the first at ``Cvec = 1``).
     """
 
     history: list[AdaptationStep]
@@ -104,6 +106,7 @@ class AdaptationResult:
     evaluations: int
     stop_reason: str
     groups: list[str] = field(default_factory=list)
+    gradients: list[list[float]] = field(default_factory=list)
 
     @property
     def initial(self) -> AdaptationStep:
@@ -231,8 +234,10 @@ class Adapter:
         alpha = self.step_size
         reason = f"{self.steps} steps done"
         accepted = 0
+        gradients: list[list[float]] = []
         while accepted < self.steps:
             grad = self._gradient(x, value, scale)
+            gradients.append([float(g) for g in grad])
             norm = float(np.max(np.abs(grad)))
             if not math.isfinite(norm) or norm == 0.0:
                 reason = "zero or undefined gradient"
@@ -256,7 +261,9 @@ class Adapter:
             if self.progress is not None:
                 self.progress(accepted, out.q_peak)
             alpha = min(1.5 * alpha, 4.0 * self.step_size)
-        return AdaptationResult(history, best, self.evaluations, reason, list(self.group_names))
+        return AdaptationResult(
+            history, best, self.evaluations, reason, list(self.group_names), gradients
+        )
 
     def _gradient(self, x: np.ndarray, value: float, scale: float) -> np.ndarray:
         h = self.fd_step

@@ -15,7 +15,16 @@ never edit the page by hand, run the script again.
 
 Without ``--only`` (and without ``--allow-missing``) the script refuses to write the page when one of
 the four configs is missing. With ``--only`` or ``--set`` the page goes to ``<runs>/results.md`` and
-its figures to ``<runs>/figures/`` unless ``--docs`` is given.
+its figures to ``<runs>/figures/`` unless ``--docs`` is given (and has no sweep sections).
+
+The sensitivity study and the closest-to-paper scenario (``tools/results_sweeps.py``) read the
+sweep tables committed in ``docs/data/``; ``--sweeps`` runs those sweeps again first (a few
+minutes). ``--check`` recomputes the page without writing anything (no figures, the tables read,
+~10 s) and exits 1 when ``docs/results.md`` differs from it or was made from other sources (the
+digest of ``DIGEST_FILES`` on the page): the test suite runs it, so a stale page fails CI.
+
+    python tools/make_results.py --sweeps           # everything, the sweeps included
+    python tools/make_results.py --check            # is docs/results.md up to date?
 """
 
 from __future__ import annotations
@@ -37,6 +46,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+import results_sweeps as rsw  # noqa: E402  (tools/results_sweeps.py)
 
 FIGURES = ("fig3", "fig4", "fig5", "fig6")
 
@@ -97,8 +109,9 @@ SMALL_CHANGE_DEG = 15.0
 """[deg] a joint-angle difference between the two plans up to this is a small change of kinematics."""
 PAPER_RANGE_NM = (80.0, 250.0)
 """[N m] Q_peak with the uniform Cvec of the paper's regime (paper: 130 N m)."""
-WALL_LENGTHS = 3.0
-"""The CoM is pressed into a wall when its margin is below this many wall lengths."""
+WALL_SHARE = 0.5
+"""The wall regime: at the joint and instant of Q_peak the CoM field's torque cancels at least this
+share of the focal field's."""
 SIMILAR_DECADES = 0.5
 """Two Cvec profiles are very similar when no group differs by more than this many decades."""
 SIMILAR_TORQUE = 0.15
@@ -154,6 +167,8 @@ class RunFacts:
     relax_change_deg: float = 0.0
     wall_length_mm: float | None = None
     com_gain: float | None = None
+    peak_fields: dict[str, float] = field(default_factory=dict)
+    gradient0: dict[str, float] = field(default_factory=dict)
 
     @property
     def final(self) -> PlanFacts:
@@ -237,6 +252,7 @@ def run_facts(name: str, result) -> RunFacts:
     )
     relax = first.metrics.get("relaxation") or {}
     facts.relax_change_deg = float(relax.get("max_joint_change_deg", 0.0))
+    facts.peak_fields = peak_fields(first, scenario)
     if result.adaptation is not None:
         ad = result.adaptation
         facts.groups = list(ad.groups)
@@ -244,6 +260,8 @@ def run_facts(name: str, result) -> RunFacts:
         facts.steps = len(ad.history) - 1
         facts.best_step = ad.adapted.step
         facts.stop = ad.stop_reason
+        if ad.gradients:
+            facts.gradient0 = dict(zip(ad.groups, ad.gradients[0], strict=True))
     spec = result.config.spec
     if spec.support is not None and spec.support.com_interval is not None:
         lo, hi = spec.support.com_interval
@@ -252,32 +270,64 @@ def run_facts(name: str, result) -> RunFacts:
     return facts
 
 
+def peak_fields(plan, scenario) -> dict[str, float]:
+    """The CoM and focal fields' torques at the joint and instant of Q_peak [N m] (empty without)."""
+    from pmp_pin.fields import ComField, FocalField
+
+    fields = plan.trajectory.field_torques or {}
+    com = next((f.name for f in scenario.composer.fields if isinstance(f, ComField)), None)
+    focal = next((f.name for f in scenario.composer.fields if isinstance(f, FocalField)), None)
+    if com not in fields or focal not in fields:
+        return {}
+    tau = plan.torques.tau
+    i = int(np.argmax(np.abs(tau).max(axis=1)))
+    j = int(np.argmax(np.abs(tau[i])))
+    iv = int(scenario.robot.actuated_v_idx[j])
+    return {
+        "t": float(plan.torques.t[i] - plan.torques.t[0]),
+        "joint": plan.torques.names[j],
+        "com": float(fields[com][i, iv]),
+        "focal": float(fields[focal][i, iv]),
+    }
+
+
 # ---------------------------------------------------------------------------------- verdicts
 def regime(f: RunFacts) -> tuple[str, str]:
     """Which regime the reach with the uniform Cvec is in: a short name and the evidence.
 
-    The CoM decides: pressed into a wall (margin below :data:`WALL_LENGTHS` wall lengths) is the
-    wall regime; otherwise the paper regime when Q_peak is in :data:`PAPER_RANGE_NM`, else the CoM is
-    inside but the torque is outside the paper's range (a load, a fast movement).
+    The fields' torques at the peak decide: when, at the joint and instant of Q_peak, the CoM
+    field's torque cancels at least :data:`WALL_SHARE` of the focal field's pull, the balance wall
+    is braking the body and sets the peak (the wall regime). Otherwise the paper regime when Q_peak
+    is in :data:`PAPER_RANGE_NM`, else the CoM field is idle but the torque is outside the paper's
+    range (a load, a fast movement). The CoM margin is evidence, not the criterion: a margin of
+    several wall lengths still leaves the wall's exponential force strong enough to cancel a small
+    pull.
     """
     d = f.default
-    pressed = (
-        d.com_margin_mm is not None
-        and f.wall_length_mm is not None
-        and d.com_margin_mm < WALL_LENGTHS * f.wall_length_mm
-    )
+    pf = f.peak_fields
+    share = None
+    if pf and abs(pf["focal"]) > 0:
+        share = -pf["com"] / pf["focal"]
     force = ""
     if d.com_margin_mm is not None and f.wall_length_mm and f.com_gain:
         wall = f.com_gain * math.exp(-d.com_margin_mm / f.wall_length_mm)
         force = f", CoM-wall force at most {wall:.2g} N"
-    evidence = f"CoM margin {_num(d.com_margin_mm, 1)} mm{force}, Q_peak {d.q_peak:.0f} N m"
-    if pressed:
+    at_peak = ""
+    if pf:
+        at_peak = (
+            f"CoM field {pf['com']:+.3f} vs focal {pf['focal']:+.3f} N m at the {pf['joint']} "
+            f"at the peak, t = {pf['t']:.2f} s; "
+        )
+    evidence = (
+        f"{at_peak}CoM margin {_num(d.com_margin_mm, 1)} mm{force}, Q_peak {d.q_peak:.0f} N m"
+    )
+    if share is not None and share >= WALL_SHARE:
         return "wall", evidence
     if PAPER_RANGE_NM[0] <= d.q_peak <= PAPER_RANGE_NM[1]:
         return "paper", evidence
     if d.q_peak > PAPER_RANGE_NM[1]:
-        return "CoM inside, Q_peak above the paper's range", evidence
-    return "CoM inside, Q_peak below the paper's range", evidence
+        return "CoM field idle, Q_peak above the paper's range", evidence
+    return "CoM field idle, Q_peak below the paper's range", evidence
 
 
 def order_verdict(f: RunFacts) -> tuple[bool | None, str]:
@@ -491,6 +541,43 @@ def _excursions(p: PlanFacts, top: int = 3) -> str:
     return ", ".join(f"{k} {v:.0f}" for k, v in items)
 
 
+def gradient_reason(name: str, f: RunFacts) -> str:
+    """Why a DoF other than the shoulder ends prominent, from the first gradient of the descent.
+
+    The descent steps along ``-g / |g|_inf`` in log Cvec: a negative component makes that group
+    more compliant, a positive one stiffer. The text gives the shoulder's component and the
+    steepest ones, as measured, instead of a general rule.
+    """
+    g = f.gradient0
+    if not g:
+        return f"{name}: no gradient recorded"
+    down = sorted((k for k in g if g[k] < 0), key=g.get)
+    up = sorted((k for k in g if g[k] > 0), key=lambda k: -g[k])
+    shoulder = g.get("shoulder")
+    text = (
+        f"{name}: at Cvec = 1 the gradient of the objective is "
+        + ", ".join(f"{k} {g[k]:+.1f}" for k in f.groups)
+        + " N m per unit log C"
+    )
+    if shoulder is not None and shoulder > 0:
+        text += (
+            f"; the shoulder's is positive ({shoulder:+.1f} N m): more shoulder compliance raises "
+            "the peak, so the first step stiffens the shoulder"
+        )
+    elif shoulder is not None and f.prominent:
+        cv = dict(zip(f.groups, f.cvec, strict=True))
+        text += (
+            f"; the shoulder's is negative ({shoulder:+.1f} N m): the first step makes the "
+            f"shoulder more compliant, yet the descent ends with the {f.prominent} more compliant "
+            f"still (shoulder {cv.get('shoulder', float('nan')):.2g} of the {f.prominent}'s 1)"
+        )
+    if down:
+        text += f", while the steepest descent is along {', '.join(down[:2])}"
+    if up and up[0] != "shoulder":
+        text += f" (the largest positive: {up[0]} {g[up[0]]:+.1f})"
+    return text
+
+
 def trends(fr: FigureRun) -> list[str]:
     """The paper's trends for this figure: reproduced or not, and why."""
     out: list[str] = []
@@ -592,25 +679,13 @@ def trends(fr: FigureRun) -> list[str]:
             )
             why = ""
             if not ok:
-                stiff_legs = [
-                    n
-                    for n, f in runs.items()
-                    if f.part_cvec("lower") and max(f.part_cvec("lower")) < 0.1
-                ]
-                why = (
-                    " Likely why: Q_peak occurs in the lower body with the uniform Cvec ("
-                    + ", ".join(f"{n}: {f.default.peak_joint}" for n, f in runs.items())
-                    + ")"
-                    + (
-                        f" and the descent lowers it by making the legs stiff ({', '.join(stiff_legs)})"
-                        if stiff_legs
-                        else ""
-                    )
-                    + "; among the arm joints the torque objective then favours the distal ones: "
-                    "moving the hand with the elbow accelerates only the forearm and hand (5 kg), "
-                    "while the shoulder swings the whole arm and its reaction loads the trunk and "
-                    "legs. What made the shoulder prominent in the paper (its start posture, its "
-                    "directions, its gradient) is not in the text."
+                why = " Why, from the descent's own gradient: " + "; ".join(
+                    gradient_reason(n, runs[n]) for n, p in prominent.items() if p != "shoulder"
+                )
+                why += (
+                    ". What made the shoulder prominent in the paper (its start posture, its "
+                    "directions) is not in the text; the sensitivity study below counts how often "
+                    "it is prominent over other postures and directions."
                 )
             out.append(f"- *The shoulder is the prominent DoF*{where}: {text}: {_yes(ok)}.{why}")
             verdicts = {n: order_verdict(f) for n, f in runs.items()}
@@ -638,20 +713,23 @@ def trends(fr: FigureRun) -> list[str]:
             )
 
     if fr.key == "fig4":
-        devs = {n: f.final.path_dev_mm for n, f in runs.items()}
         dev0 = {n: f.default.path_dev_mm for n, f in runs.items()}
-        worst = max(devs, key=devs.get)
-        best = min(devs, key=devs.get)
-        ratio = devs[worst] / max(devs[best], 1e-9)
-        ok = ratio >= 2.0
+        devs = {n: f.final.path_dev_mm for n, f in runs.items()}
         dirs = ", ".join(
             f"{n} ({_num(direction_deg(f.spec), 0)} deg): {dev0[n]:.2f} / {devs[n]:.2f} mm"
             for n, f in runs.items()
         )
+        verdicts = []
+        for label, dev in (("uniform", dev0), ("adapted", devs)):
+            worst, best = max(dev, key=dev.get), min(dev, key=dev.get)
+            ratio = dev[worst] / max(dev[best], 1e-9)
+            verdicts.append(
+                f"with the {label} Cvec the worst ({worst}) deviates {ratio:.1f} times more than "
+                f"the best ({best}): {_yes(ratio >= 2.0)}"
+            )
         out.append(
             "- *Some direction deviates more from the straight path* (uniform / adapted Cvec): "
-            f"{dirs}; with the adapted Cvec the worst ({worst}) deviates {ratio:.1f} times more "
-            f"than the best ({best}): {_yes(ok)} (at least 2 times). Every deviation stays below "
+            f"{dirs}; {'; '.join(verdicts)} (at least 2 times). Every deviation stays below "
             f"{max(max(devs.values()), max(dev0.values())):.1f} mm: the focal field keeps each "
             "direction close to straight."
         )
@@ -787,14 +865,21 @@ def trends(fr: FigureRun) -> list[str]:
     if walls:
         out.append(
             f"- *Regime*: {', '.join(walls)} {'is' if len(walls) == 1 else 'are'} in the wall "
-            "regime: the CoM is pushed into the toe or heel wall and the wall's force, braking "
-            "the whole body at the ankle, sets Q_peak; the paper's numbers (130 N m) belong to "
-            "reaches with the CoM well inside the foot."
+            "regime: at the instant and joint of Q_peak the CoM field's torque cancels the focal "
+            "field's pull ("
+            + ", ".join(
+                f"{n}: {runs[n].peak_fields['com']:+.2f} vs {runs[n].peak_fields['focal']:+.2f} "
+                f"N m at the {runs[n].peak_fields['joint']}"
+                for n in walls
+            )
+            + "), although the CoM stays "
+            + ", ".join(f"{runs[n].default.com_margin_mm:.0f}" for n in walls)
+            + " mm inside the foot: the balance wall brakes the whole body and sets Q_peak."
         )
-    above = [n for n, r in regimes.items() if r.startswith("CoM inside, Q_peak above")]
+    above = [n for n, r in regimes.items() if r.startswith("CoM field idle, Q_peak above")]
     if above:
         out.append(
-            f"- *Regime*: {', '.join(above)}: the CoM stays well inside the foot (no wall), but "
+            f"- *Regime*: {', '.join(above)}: the CoM field stays idle (no wall), but "
             f"Q_peak with the uniform Cvec is above the paper's {PAPER_RANGE_NM[1]:.0f} N m "
             "because of: "
             + ", ".join(
@@ -819,7 +904,7 @@ def figure_section(fr: FigureRun, docs: Path) -> list[str]:
     lines += [
         f"**Paper** ({info['setting']}): {info['claim']}",
         "",
-        f"**Ours** (`{rel}`, run in {fr.wall_time_s:.0f} s):",
+        f"**Ours** (`{rel}`):",
         "",
     ]
     spec = fr.result.config.spec
@@ -884,6 +969,168 @@ SINGLE_FIGURES = ("posture", "torques", "joints", "cvec", "qpeak", "speed")
 SUITE_FIGURES = ("postures", "torques", "cvec", "qpeak", "speed")
 
 
+def _trend_cells(f: RunFacts) -> tuple[str, str, str]:
+    """Prominent DoF, upper-above-lower and the largest joint change of one run, as table cells."""
+    ok, _ = order_verdict(f)
+    change, joint = largest_change(f)
+    order = "yes" if ok else ("no" if ok is False else "-")
+    return f.prominent or "none", order, f"{change:.0f} deg ({joint})"
+
+
+def closest_section(
+    closest: FigureRun, fig3: FigureRun | None, data: rsw.SweepData, docs: Path, fragility
+) -> list[str]:
+    """The scenario of the sensitivity sweep closest to the paper, beside ours, and its fragility."""
+    lines = ["## The scenario closest to the paper's Fig. 3", ""]
+    if data.sensitivity is None or closest.result is None:
+        return [*lines, "Not available: " + "; ".join(data.problems or ["no sweep table"]), ""]
+    t = data.sensitivity
+    index = rsw.closest_index(t)
+    row = t[t["task"] == index].iloc[0]
+    f = closest.runs["closest"]
+    b, a, _ = PAPER_FIG3
+    lines += [
+        "The row of the sensitivity table where the most of the three trends hold and Q_peak "
+        f"before / after adaptation is nearest the paper's {b:.0f} -> {a:.0f} N m (smallest "
+        f"|ln(Q_uniform / {b:.0f})| + |ln(Q_adapted / {a:.0f})|): task {index}, start shoulder "
+        f"{row['robot.posture.shoulder']:g} deg and elbow {row['robot.posture.elbow']:g} deg, "
+        f"target 0.43 m at {row['direction_deg']:+.0f} deg, step size "
+        f"{row['adaptation.step_size']:g}. `configs/sweeps/closest.yaml` holds it (written by "
+        "`make_results.py --sweeps`); it is run fresh here, beside our Fig. 3 config:",
+        "",
+        "| | paper, Fig. 3 | closest scenario (`configs/sweeps/closest.yaml`) | ours (`configs/paper/fig3.yaml`) |",
+        "|---|---|---|---|",
+    ]
+    ours = fig3.runs.get("fig3") if fig3 is not None and not fig3.missing else None
+    cols = [f] + ([ours] if ours is not None else [])
+
+    def cells(fn) -> str:
+        return " | ".join(fn(x) for x in cols) + ("" if ours is not None else " | -")
+
+    def posture(x: RunFacts) -> str:
+        pose = x.spec.robot.posture
+        return f"shoulder {pose.get('shoulder', 0):g}, elbow {pose.get('elbow', 0):g} deg"
+
+    lines += [
+        "| start posture | not given | " + cells(posture) + " |",
+        "| target direction | not given | "
+        + cells(lambda x: f"{_num(direction_deg(x.spec), 0)} deg")
+        + " |",
+        "| regime (uniform Cvec) | not given | "
+        + cells(lambda x: f"{regime(x)[0]} ({regime(x)[1]})")
+        + " |",
+        f"| Q_peak uniform -> adapted [N m] | {b:.0f} -> {a:.0f} | "
+        + cells(lambda x: f"{x.default.q_peak:.0f} -> {x.final.q_peak:.0f}")
+        + " |",
+        f"| reduction | {100 * (1 - a / b):.0f} % | " + cells(lambda x: _pct(x.reduction)) + " |",
+        "| prominent DoF | shoulder | " + cells(lambda x: _trend_cells(x)[0]) + " |",
+        "| upper-limb DoFs above lower-limb | yes | " + cells(lambda x: _trend_cells(x)[1]) + " |",
+        '| largest joint change between the plans | "rather small" | '
+        + cells(lambda x: _trend_cells(x)[2])
+        + " |",
+        "| adaptation steps | 15 | "
+        + cells(lambda x: f"{x.steps} (best at {x.best_step}; {x.stop})")
+        + " |",
+        "| final error, adapted [mm] | - | "
+        + cells(lambda x: f"{x.final.final_error_mm:.3f}")
+        + " |",
+        "",
+        "Adapted Cvec (largest = 1): closest "
+        + cvec_cells(f)
+        + ("" if ours is None else f"; ours {cvec_cells(ours)}")
+        + ".",
+        "",
+    ]
+    names = [n for n in ("posture", "torques", "cvec") if any(p.stem == n for p in closest.figures)]
+    if names:
+        lines += ["| closest scenario | ours (Fig. 3 config) |", "|---|---|"]
+        for n in names:
+            mine = next(p for p in closest.figures if p.stem == n)
+            other = next((p for p in (fig3.figures if fig3 else []) if p.stem == n), None)
+            right = "" if other is None else f"![fig3 {n}]({other.relative_to(docs).as_posix()})"
+            lines.append(f"| ![closest {n}]({mine.relative_to(docs).as_posix()}) | {right} |")
+        lines += [
+            "",
+            "*" + " ".join(f"{n}: {FIGURE_CAPTIONS[n]}" for n in names) + "*",
+            "",
+        ]
+    lines += fragility_lines(data, docs, fragility)
+    return lines
+
+
+def fragility_lines(data: rsw.SweepData, docs: Path, figure: Path | None) -> list[str]:
+    """How fragile the closest scenario is, from the sweep of its neighbourhood."""
+    c = data.closest
+    if c is None:
+        return []
+    centre = c[rsw._centre(c)].iloc[0]
+    keys = {
+        "direction_deg": "direction",
+        "robot.posture.shoulder": "start shoulder",
+        "robot.posture.elbow": "start elbow",
+    }
+    lines = [
+        "**How fragile it is.** `configs/sweeps/closest.yaml` also sweeps the neighbourhood: the "
+        "start shoulder, the start elbow and the direction each "
+        f"{rsw.NEIGHBOURHOOD_DEG[0]:+g} ... {rsw.NEIGHBOURHOOD_DEG[-1]:+g} deg around it "
+        f"({len(c)} adapted reaches, `docs/data/closest.parquet`). One key changed at a time:",
+        "",
+        "| changed | by [deg] | Q_peak uniform -> adapted [N m] | reduction | largest joint change "
+        "[deg] | prominent DoF | trends holding (shoulder / order / reduction) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    single = []
+    for key, label in keys.items():
+        others = [k for k in keys if k != key]
+        line = c[np.all([np.isclose(c[k], centre[k]) for k in others], axis=0)]
+        for _, r in line.sort_values(key).iterrows():
+            delta = float(r[key] - centre[key])
+            if abs(delta) < 1e-6 and key != "direction_deg":
+                continue  # the centre is listed once, with the direction
+            if abs(delta) > 1e-6:
+                single.append((abs(delta), bool(r["all"])))
+            marks = " / ".join("yes" if r[k] else "no" for k in ("shoulder", "order", "reduction"))
+            q = (
+                f"{r['q_peak_initial_nm']:.0f} -> {r['q_peak_adapted_nm']:.0f}"
+                if r["status"] == "ok"
+                else r["status"][:60]
+            )
+            lines.append(
+                f"| {label if abs(delta) > 1e-6 else 'none (the scenario)'} | {delta:+.0f} | {q} | "
+                f"{_pct(r['q_peak_reduction'])} | {r['max_joint_change_deg']:.0f} | "
+                f"{r['prominent_dof'] if isinstance(r['prominent_dof'], str) else 'none'} | {marks} |"
+            )
+    near = [held for d, held in single if d <= 5.0 + 1e-9]
+    within = c[
+        np.all(
+            [np.abs(c[k] - centre[k]) <= 5.0 + 1e-6 for k in keys],
+            axis=0,
+        )
+    ]
+    lines += [
+        "",
+        f"All three trends hold in {int(c['all'].sum())} of the {len(c)} neighbours, in "
+        f"{int(within['all'].sum())} of the {len(within)} within 5 deg on every key, and in "
+        f"{sum(near)} of the {len(near)} scenarios one 5-deg change away. "
+        + (
+            "The closest scenario is fragile: a 5-deg change of one key loses a trend in most "
+            "directions of change."
+            if sum(near) < len(near) / 2
+            else "The trends survive most 5-deg changes of one key."
+        ),
+        "",
+    ]
+    if figure is not None:
+        lines += [
+            f"![fragility]({figure.relative_to(docs).as_posix()})",
+            "",
+            "*How many of the three trends hold around the closest scenario (centre of each panel): "
+            "start shoulder x start elbow, one panel per direction.*",
+            "",
+        ]
+    return lines
+
+
 def summary_table(done: list[FigureRun]) -> list[str]:
     """One line per run of every figure."""
     lines = [
@@ -908,8 +1155,39 @@ def summary_table(done: list[FigureRun]) -> list[str]:
     return lines
 
 
-def environment(total_s: float, overrides: list[str]) -> list[str]:
-    """Machine, versions and time of the run."""
+DIGEST_FILES = (
+    "pmp_pin/**/*.py",
+    "urdf/planar7.urdf",
+    "configs/paper/*.yaml",
+    "configs/sweeps/*.yaml",
+    "docs/data/*.parquet",
+    "tools/make_results.py",
+    "tools/results_sweeps.py",
+)
+"""What the page is computed from: its digest is on the page, and ``--check`` recomputes it."""
+
+
+def sources_digest() -> str:
+    """SHA-256 (first 16 hex digits) of every file of :data:`DIGEST_FILES`, by path."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for pattern in DIGEST_FILES:
+        for path in sorted(ROOT.glob(pattern)):
+            if "__pycache__" in path.parts:
+                continue
+            h.update(path.relative_to(ROOT).as_posix().encode() + b"\0")
+            h.update(path.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
+ENVIRONMENT = "## Run environment"
+"""The page's last section: what varies between two runs of the same sources (never checked)."""
+DIGEST_LINE = "- sources: digest `{}`"
+
+
+def environment(total_s: float, overrides: list[str], figures: list[FigureRun]) -> list[str]:
+    """Machine, versions, sources and time of the run."""
     import pinocchio as pin
 
     cpu = platform.processor() or ""
@@ -920,29 +1198,23 @@ def environment(total_s: float, overrides: list[str]) -> list[str]:
                 break
     except OSError:
         pass
-    commit = _git("rev-parse", "--short", "HEAD") or "unknown"
-    # the page and its figures do not count: they are what this script writes
-    dirty = _git(
-        "status",
-        "--porcelain",
-        "--untracked-files=no",
-        "--",
-        ".",
-        ":!docs/results.md",
-        ":!docs/figures",
-    )
-    state = f" with uncommitted changes in {len(dirty.splitlines())} files" if dirty else ""
     from pmp_pin.adaptation import default_workers
 
+    times = ", ".join(f"{fr.key} {fr.wall_time_s:.1f} s" for fr in figures if not fr.missing)
     lines = [
-        "## Run environment",
+        ENVIRONMENT,
         "",
+        DIGEST_LINE.format(sources_digest())
+        + " (SHA-256 of "
+        + ", ".join(f"`{p}`" for p in DIGEST_FILES)
+        + "): `python tools/make_results.py --check` recomputes it and every number above, and "
+        "fails when the page is stale",
         f"- date: {dt.datetime.now(dt.UTC).strftime('%Y-%m-%d %H:%M UTC')}",
         f"- machine: {platform.system()} {platform.release()} ({platform.machine()}), {cpu}, "
         f"{os.cpu_count()} logical CPUs, {default_workers()} adaptation workers",
         f"- software: Python {platform.python_version()}, Pinocchio {pin.__version__}, "
-        f"NumPy {np.__version__}, pmp_pin at commit {commit}{state}",
-        f"- total time of the runs: {total_s:.0f} s",
+        f"NumPy {np.__version__}",
+        f"- run times: {times}; total {total_s:.0f} s (the sweeps' tables are read, not run)",
         f"- command: `python tools/make_results.py{_args_text()}`",
     ]
     if overrides:
@@ -967,28 +1239,34 @@ def _git(*args: str) -> str:
     return out.stdout.strip()
 
 
-def page(done: list[FigureRun], docs: Path, total_s: float, overrides: list[str]) -> str:
-    """The whole of ``results.md``."""
+def page(
+    done: list[FigureRun],
+    docs: Path,
+    total_s: float,
+    overrides: list[str],
+    extra: list[str] = (),
+) -> str:
+    """The whole of ``results.md`` (``extra``: the sections of the sweeps)."""
     lines = [
         "# Results: Morasso (2025), Figs. 3-6, against our runs",
         "",
         "<!-- generated by tools/make_results.py: do not edit, run the script again -->",
         "",
         "Generated by `tools/make_results.py`, which runs `configs/paper/fig3.yaml` ... `fig6.yaml` "
-        "fresh and writes every number and verdict below; do not edit this page by hand. The run "
-        "folders (metrics, trajectories, every figure of every variant) are written to "
-        "`runs/paper/` (not kept in git).",
+        "fresh, reads the sweeps' tables in `docs/data/` and writes every number and verdict "
+        "below; do not edit this page by hand. The run folders (metrics, trajectories, every "
+        "figure of every variant) are written to `runs/paper/` (not kept in git).",
         "",
-        "**Regimes.** With the uniform Cvec a reach is in the *paper regime* when the CoM stays "
-        f"well inside the foot (margin at least {WALL_LENGTHS:g} wall lengths, the CoM field's "
-        "wall length being the foot's 0.30 m / k = 6 mm) and Q_peak is of the paper's order "
-        f"({PAPER_RANGE_NM[0]:.0f}-{PAPER_RANGE_NM[1]:.0f} N m; paper: 130 N m), and in the "
-        "*wall regime* when the CoM is pushed into the toe or heel wall (margin below "
-        f"{WALL_LENGTHS:g} wall lengths; such reaches were seen at 500-1700 N m, almost all of it "
-        "the wall braking the whole body at the ankle). A reach whose CoM stays inside but whose "
-        f"Q_peak exceeds {PAPER_RANGE_NM[1]:.0f} N m (a load, a fast or wide movement) is named "
-        "as such. The CoM-wall force is the CoM field's force at the smallest margin, "
-        "K_com exp(-margin / wall length). **Static / dynamic parts**: g(q) is the gravity torque of the posture "
+        "**Regimes.** The fields' torques at the peak decide. With the uniform Cvec a reach is in "
+        "the *wall regime* when, at the joint and instant of Q_peak, the CoM field's torque "
+        f"cancels at least {100 * WALL_SHARE:.0f} % of the focal field's pull: the balance wall "
+        "(the foot's 0.30 m / k = 6 mm long exponential wall) is braking the whole body, whatever "
+        "the CoM margin in wall lengths. Otherwise the CoM field is idle, and the reach is in the "
+        f"*paper regime* when Q_peak is of the paper's order ({PAPER_RANGE_NM[0]:.0f}-"
+        f"{PAPER_RANGE_NM[1]:.0f} N m; paper: 130 N m); an idle-CoM reach whose Q_peak exceeds "
+        f"{PAPER_RANGE_NM[1]:.0f} N m (a load, a fast or wide movement) is named as such. The "
+        "CoM-wall force is the CoM field's force at the smallest margin, K_com exp(-margin / wall "
+        "length). **Static / dynamic parts**: g(q) is the gravity torque of the posture "
         "(RNEA at zero velocity and acceleration), Q - g(q) what the motion adds (the kinetic "
         "part of the Lagrangian). *Significant* reduction: at least "
         f"{_pct(SIGNIFICANT)}. Cvec values are normalised to a largest element of 1.",
@@ -1000,14 +1278,16 @@ def page(done: list[FigureRun], docs: Path, total_s: float, overrides: list[str]
     ]
     for fr in done:
         lines += figure_section(fr, docs)
-    lines += environment(total_s, overrides)
+    lines += list(extra)
+    lines += environment(total_s, overrides, done)
     return "\n".join(lines).rstrip() + "\n"
 
 
 # ---------------------------------------------------------------------------------- running
-def run_figure(fr: FigureRun, runs_dir: Path, overrides: list[str], progress: bool) -> None:
+def run_figure(
+    fr: FigureRun, runs_dir: Path, overrides: list[str], progress: bool, plots: bool = True
+) -> None:
     """Run one figure's config and write its run folder (and suite figures)."""
-    from pmp_pin import plots
     from pmp_pin.config import load_config
     from pmp_pin.output import write_run
     from pmp_pin.runner import run
@@ -1016,13 +1296,32 @@ def run_figure(fr: FigureRun, runs_dir: Path, overrides: list[str], progress: bo
     start = time.perf_counter()
     result = run(config, progress=progress)
     fr.wall_time_s = time.perf_counter() - start
-    fr.folder = write_run(result, runs_dir / fr.key, html=False)
+    fr.folder = write_run(result, runs_dir / fr.key, html=False, plots=plots)
     if result.variants:
-        plots.write_suite_figures(result, fr.folder / "figures")
+        if plots:
+            from pmp_pin import plots as figures
+
+            figures.write_suite_figures(result, fr.folder / "figures")
         fr.runs = {name: run_facts(name, r) for name, r in result.variants.items()}
     else:
         fr.runs = {fr.key: run_facts(fr.key, result)}
     fr.result = result
+
+
+CLOSEST_FIGURES = ("posture", "torques", "cvec")
+"""The figures of the closest-to-paper scenario shown beside Fig. 3's."""
+
+
+def _embedded(fr: FigureRun) -> tuple[str, ...]:
+    if fr.key == "closest":
+        return CLOSEST_FIGURES
+    return SUITE_FIGURES if fr.result.variants else SINGLE_FIGURES
+
+
+def committed_figures(fr: FigureRun, figures_dir: Path) -> None:
+    """The figures the page embeds, as they are in ``figures_dir/<fig>/`` (``--check``)."""
+    names = _embedded(fr)
+    fr.figures = [p for n in names if (p := figures_dir / fr.key / f"{n}.png").exists()]
 
 
 def copy_figures(fr: FigureRun, figures_dir: Path) -> None:
@@ -1031,7 +1330,7 @@ def copy_figures(fr: FigureRun, figures_dir: Path) -> None:
     if target.exists():
         shutil.rmtree(target)
     target.mkdir(parents=True)
-    names = SUITE_FIGURES if fr.result.variants else SINGLE_FIGURES
+    names = _embedded(fr)
     for name in names:
         src = fr.folder / "figures" / f"{name}.png"
         if src.exists():
@@ -1069,12 +1368,133 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the page even when some figN.yaml does not exist",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    parser.add_argument(
+        "--sweeps",
+        action="store_true",
+        help="run the sensitivity and closest-scenario sweeps again (docs/data/, a few minutes)",
+    )
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="recompute the page (no figures, the sweeps' tables read) and fail when docs/results.md "
+        "differs or its sources digest is stale",
+    )
     return parser
+
+
+def _numbers(line: str) -> tuple[str, list[str]]:
+    """A line with its numbers taken out, and the numbers as written."""
+    import re
+
+    pattern = r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
+    return re.sub(pattern, "#", line), re.findall(pattern, line)
+
+
+def _close(a: str, b: str) -> bool:
+    """Two printed numbers equal within 2 units of their last digit or 1 % (another CPU's floats)."""
+    x, y = float(a), float(b)
+    digits = len(a.split(".")[1].split("e")[0]) if "." in a else 0
+    unit = 10.0 ** (-digits) * (10.0 ** int(a.split("e")[1]) if "e" in a else 1.0)
+    return abs(x - y) <= max(2 * unit, 0.01 * abs(x))
+
+
+def compare_pages(committed: str, fresh: str) -> list[str]:
+    """The differences between two pages before their run environment (numbers with a tolerance).
+
+    Returns:
+        One message per differing line (at most 10), empty when they agree.
+    """
+    a = committed.split(ENVIRONMENT)[0].splitlines()
+    b = fresh.split(ENVIRONMENT)[0].splitlines()
+    out = []
+    if len(a) != len(b):
+        out.append(f"{len(a)} lines before the run environment, {len(b)} when recomputed")
+    for i, (x, y) in enumerate(zip(a, b, strict=False), start=1):
+        (tx, nx), (ty, ny) = _numbers(x), _numbers(y)
+        if tx != ty or len(nx) != len(ny) or not all(map(_close, nx, ny)):
+            k = next((j for j, (u, v) in enumerate(zip(x, y, strict=False)) if u != v), 0)
+            lo = max(0, k - 50)
+            out.append(f"line {i}: ...{x[lo : k + 70]!r}... is now ...{y[lo : k + 70]!r}...")
+        if len(out) >= 10:
+            break
+    return out
+
+
+def check(args) -> int:
+    """``--check``: recompute the page and compare it with the committed one."""
+    import tempfile
+
+    docs = args.docs or ROOT / "docs"
+    committed = (docs / "results.md").read_text()
+    problems = []
+    digest = sources_digest()
+    if DIGEST_LINE.format(digest) not in committed:
+        problems.append(f"the page was made from other sources (the digest now is {digest})")
+    runs = Path(tempfile.mkdtemp(prefix="pmp_results_check."))
+    try:
+        figs = [FigureRun(k, args.configs / f"{k}.yaml") for k in FIGURES]
+        for fr in figs:
+            run_figure(fr, runs, [], False, plots=False)
+            committed_figures(fr, docs / "figures")
+        data = rsw.load()
+        problems += data.problems
+        extra, closest = sweep_sections(figs, data, docs, runs, write=False)
+        if closest is not None and closest.result is not None:
+            problems += rsw.stale(data, closest.result)
+    finally:
+        shutil.rmtree(runs, ignore_errors=True)
+    problems += compare_pages(committed, page(figs, docs, 0.0, [], extra))
+    if problems:
+        print(f"make_results: {docs / 'results.md'} is stale:", file=sys.stderr)
+        for line in problems:
+            print(f"  {line}", file=sys.stderr)
+        print(
+            "  run python tools/make_results.py (with --sweeps if a table is stale)",
+            file=sys.stderr,
+        )
+        return 1
+    print(f"make_results: {docs / 'results.md'} is up to date", file=sys.stderr)
+    return 0
+
+
+def sweep_sections(
+    figs: list[FigureRun], data: rsw.SweepData, docs: Path, runs: Path, *, write: bool
+) -> tuple[list[str], FigureRun | None]:
+    """The sensitivity and closest-scenario sections (``write``: their figures too)."""
+    lines: list[str] = []
+    if data.sensitivity is None:
+        return [
+            "## How often the paper's trends hold: a sensitivity study",
+            "",
+            "Not available: " + "; ".join(data.problems) + " (run `make_results.py --sweeps`).",
+            "",
+        ], None
+    trends_png = docs / "figures" / "sensitivity" / "trends.png"
+    if write:
+        rsw.sensitivity_figure(data.sensitivity, trends_png)
+    lines += rsw.sensitivity_lines(data, trends_png, docs)
+    closest = FigureRun("closest", rsw.CLOSEST)
+    fragility_png = docs / "figures" / "closest" / "fragility.png"
+    if data.closest is not None:
+        run_figure(closest, runs, [], False, plots=write)
+        if write:
+            copy_figures(closest, docs / "figures")
+            rsw.fragility_figure(data.closest, fragility_png)
+        else:
+            committed_figures(closest, docs / "figures")
+    fig3 = next((fr for fr in figs if fr.key == "fig3"), None)
+    lines += closest_section(closest, fig3, data, docs, fragility_png)
+    return lines, closest
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the figures and write the page; 0 on success, 1 when configs are missing."""
     args = build_parser().parse_args(argv)
+    if args.check:
+        return check(args)
+    if args.sweeps:
+        print("make_results: running the sweeps (docs/data/)", file=sys.stderr)
+        rsw.run_sweeps(progress=not args.quiet)
     keys = list(args.only or FIGURES)
     partial = bool(args.only) or bool(args.set)
     docs = args.docs or (args.runs if partial else ROOT / "docs")
@@ -1094,10 +1514,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"make_results: running {fr.config_path}", file=sys.stderr)
         run_figure(fr, args.runs, args.set, progress)
         copy_figures(fr, docs / "figures")
+    extra: list[str] = []
+    if not partial:
+        extra, _ = sweep_sections(figs, rsw.load(), docs, args.runs, write=True)
     total = time.perf_counter() - start
     docs.mkdir(parents=True, exist_ok=True)
     out = docs / "results.md"
-    out.write_text(page(figs, docs, total, args.set))
+    out.write_text(page(figs, docs, total, args.set, extra))
     print(f"make_results: wrote {out} ({total:.0f} s)", file=sys.stderr)
     return 1 if missing and not args.allow_missing and not partial else 0
 

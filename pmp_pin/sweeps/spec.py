@@ -399,7 +399,7 @@ def expand(config: Config) -> Sweep:
         for i, (g, s, o) in enumerate(itertools.product(grid_points, samples, offsets))
     ]
     columns = list(where) + ([f"offset_{a}" for a in axes] if spec.targets is not None else [])
-    sweep = Sweep(config, base, tasks, columns, axes, fingerprint(base, tasks, config))
+    sweep = Sweep(config, base, tasks, columns, axes, fingerprint(base, tasks))
 
     def located(exc: PmpError, task: Task) -> PmpError:
         key = sweep_key(exc, where)
@@ -436,14 +436,14 @@ def expand(config: Config) -> Sweep:
     return sweep
 
 
-def fingerprint(base: dict, tasks: list[Task], config: Config) -> str:
-    """A digest of what a sweep computes: the base config, its folder and every task."""
+def fingerprint(base: dict, tasks: list[Task]) -> str:
+    """A digest of what a sweep computes: the base config's content and every task.
+
+    The config's folder is not part of it: a table made in one checkout can be checked and
+    resumed in another.
+    """
     text = json.dumps(
-        {
-            "base": base,
-            "base_dir": str(config.base_dir),
-            "tasks": [[t.values, t.offset] for t in tasks],
-        },
+        {"base": base, "tasks": [[t.values, t.offset] for t in tasks]},
         sort_keys=True,
         default=str,
     )
