@@ -323,6 +323,29 @@ def _cpu_seconds() -> float:
     return time.process_time() + child.ru_utime + child.ru_stime
 
 
+def _burn(n: int = 20_000_000) -> float:
+    """Time of a pure-Python loop [s] (one core's worth of work)."""
+    start = time.perf_counter()
+    total = 0
+    for i in range(n):
+        total += i
+    return time.perf_counter() - start
+
+
+def parallel_capacity(workers: int) -> float:
+    """How many cores' worth this machine gives now: ``workers x`` one loop's time over that of
+    ``workers`` loops in parallel processes (``workers`` on an idle machine, 1 when the other cores
+    are busy with other programs)."""
+    import multiprocessing
+
+    alone = _burn()
+    ctx = multiprocessing.get_context("fork")
+    start = time.perf_counter()
+    with ctx.Pool(workers) as pool:
+        pool.map(_burn, [20_000_000] * workers)
+    return workers * alone / (time.perf_counter() - start)
+
+
 def bench_sweep() -> dict:
     """The sweep targets: a 1000-target map, scaling, per-task overhead, adapted tasks, Dask."""
     import tempfile
@@ -336,7 +359,7 @@ def bench_sweep() -> dict:
 
     cores = available_cores()
     tmp = Path(tempfile.mkdtemp(prefix="pmp_sweep_bench."))
-    out: dict = {"machine": machine(), "cores": cores}
+    out: dict = {"machine": machine(), "cores": cores, "capacity": parallel_capacity(cores)}
     print("  1000-target map, pmp-pin sweep ...", flush=True)
     out["map_cli_s"] = _cli_sweep(SWEEP_MAP, tmp / "map", "--quiet")
     config = load_config(SWEEP_MAP)
@@ -361,6 +384,7 @@ def bench_sweep() -> dict:
     out["workers_1_s"] = run_sweep(config, executor="local", workers=1).seconds
     workers_1_cpu = _cpu_seconds() - cpu  # the worker is reaped at the end: its time counts
     out["workers_2_s"] = run_sweep(config, executor="local", workers=2).seconds
+    out["capacity_after"] = parallel_capacity(cores)
     out["scaling"] = out["workers_1_s"] / (2 * out["workers_2_s"])
     per_task = (out["workers_1_s"] - out["start_up_1_s"]) / (n - 1)
     out["per_task_ms"] = 1000 * per_task
@@ -473,7 +497,8 @@ def targets(results: dict) -> list[str]:
             ),
             (
                 "sweep scaling 1 -> 2 workers >= 80 %",
-                f"{100 * sw['scaling']:.0f} %",
+                f"{100 * sw['scaling']:.0f} % (the machine gave "
+                f"{min(sw.get('capacity', 2), sw.get('capacity_after', 2)):.1f} cores' worth)",
                 sw["scaling"] >= 0.8,
             ),
             (
@@ -622,7 +647,12 @@ def sweep_report(sw: dict) -> list[str]:
         "## Sweeps (`pmp-pin sweep`, `pmp_pin.sweep`)",
         "",
         f"Measured {mach['date']} on {sw['cores']} cores, load average {load} at the start and "
-        f"{after} at the end (other programs shared the cores: compare the ratios).",
+        f"{after} at the end (other programs shared the cores: compare the ratios). The machine "
+        f"gave {sw.get('capacity', float('nan')):.2f} cores' worth before the scaling runs and "
+        f"{sw.get('capacity_after', float('nan')):.2f} after them ({sw['cores']} independent "
+        "pure-Python loops in parallel processes against one alone): scaling cannot exceed it. "
+        "The `pmp_pin.sweep` times run from the pool's start to the last row (the validation "
+        "before it is not included).",
         "",
         "| sweep | executor | wall time [s] |",
         "|---|---|---|",
