@@ -369,29 +369,41 @@ def bench_sweep() -> dict:
     robot = load_robot(config)
     raws = [sweep.raw(t) for t in sweep.tasks]
     run_scenario(build_scenario(from_dict(raws[0], path=config.path), robot), progress=False)
-    start, cpu = time.perf_counter(), _cpu_seconds()
-    for raw in raws:
-        run_scenario(build_scenario(from_dict(raw, path=config.path), robot), progress=False)
-    out["in_process_s"] = time.perf_counter() - start
-    out["in_process_cpu_s"] = _cpu_seconds() - cpu
-    print("  1 and 2 workers ...", flush=True)
-    one_task = ["sweep.targets.n=[1, 1]"]
-    start_up = load_config(SWEEP_MAP, one_task)
-    cpu = _cpu_seconds()
-    out["start_up_1_s"] = run_sweep(start_up, executor="local", workers=1).seconds
-    start_up_cpu = _cpu_seconds() - cpu
-    cpu = _cpu_seconds()
-    out["workers_1_s"] = run_sweep(config, executor="local", workers=1).seconds
-    workers_1_cpu = _cpu_seconds() - cpu  # the worker is reaped at the end: its time counts
-    out["workers_2_s"] = run_sweep(config, executor="local", workers=2).seconds
+
+    def in_process():
+        for raw in raws:
+            run_scenario(build_scenario(from_dict(raw, path=config.path), robot), progress=False)
+
+    def swept(cfg, workers):
+        return lambda: run_sweep(cfg, executor="local", workers=workers)
+
+    start_up = load_config(SWEEP_MAP, ["sweep.targets.n=[1, 1]"])
+    print("  in one process, on 1 and 2 workers (best of 3, interleaved) ...", flush=True)
+    best: dict[str, tuple[float, float]] = {}
+    for _ in range(3):  # interleaved, so a burst of load elsewhere hits all of them alike
+        for key, fn in (
+            ("in_process", in_process),
+            ("start_up_1", swept(start_up, 1)),
+            ("workers_1", swept(config, 1)),
+            ("workers_2", swept(config, 2)),
+        ):
+            wall, cpu = time.perf_counter(), _cpu_seconds()
+            result = fn()
+            wall = result.seconds if result is not None else time.perf_counter() - wall
+            cpu = _cpu_seconds() - cpu  # a pool's workers are reaped at its end: their time counts
+            old = best.get(key, (np.inf, np.inf))
+            best[key] = (min(old[0], wall), min(old[1], cpu))
+    for key, (wall, cpu) in best.items():
+        out[f"{key}_s"] = wall
+        out[f"{key}_cpu_s"] = cpu
     out["capacity_after"] = parallel_capacity(cores)
     out["scaling"] = out["workers_1_s"] / (2 * out["workers_2_s"])
     per_task = (out["workers_1_s"] - out["start_up_1_s"]) / (n - 1)
     out["per_task_ms"] = 1000 * per_task
     out["in_process_per_task_ms"] = 1000 * out["in_process_s"] / n
     out["overhead"] = per_task / (out["in_process_s"] / n) - 1
-    # the same in CPU time (parent and worker), which other programs on the cores do not inflate
-    out["per_task_cpu_ms"] = 1000 * (workers_1_cpu - start_up_cpu) / (n - 1)
+    # the same in CPU time (this process and the worker)
+    out["per_task_cpu_ms"] = 1000 * (out["workers_1_cpu_s"] - out["start_up_1_cpu_s"]) / (n - 1)
     out["in_process_per_task_cpu_ms"] = 1000 * out["in_process_cpu_s"] / n
     out["overhead_cpu"] = out["per_task_cpu_ms"] / out["in_process_per_task_cpu_ms"] - 1
     print("  200 adapted tasks, pmp-pin sweep ...", flush=True)
@@ -401,11 +413,21 @@ def bench_sweep() -> dict:
     # Dask last: its client leaves threads behind, after which local pools spawn instead of fork
     print("  Dask LocalCluster ...", flush=True)
     adapted = load_config(SWEEP_ADAPTED)
-    out["adapted_local_s"] = run_sweep(adapted, executor="local", workers=2).seconds
-    out["adapted_dask_s"] = run_sweep(adapted, executor="dask", workers=2).seconds
-    out["map_dask_s"] = run_sweep(config, executor="dask", workers=2).seconds
+    local = run_sweep(adapted, executor="local", workers=2)
+    dask = run_sweep(adapted, executor="dask", workers=2)
+    dask_map = run_sweep(config, executor="dask", workers=2)
+    out["adapted_local_s"] = local.seconds
+    out["adapted_dask_s"] = dask.seconds
+    out["adapted_dask_start_s"] = dask.start_seconds
+    out["map_dask_s"] = dask_map.seconds
+    out["map_dask_start_s"] = dask_map.start_seconds
     out["dask_ratio_adapted"] = out["adapted_dask_s"] / out["adapted_local_s"]
     out["dask_ratio_map"] = out["map_dask_s"] / out["workers_2_s"]
+    # once the cluster is up (started and warmed): the tasks themselves
+    out["dask_run_ratio_adapted"] = (dask.seconds - dask.start_seconds) / (
+        local.seconds - local.start_seconds
+    )
+    out["dask_run_ratio_map"] = (dask_map.seconds - dask_map.start_seconds) / out["workers_2_s"]
     out["machine_after"] = machine()["load_average"]
     return out
 
@@ -515,7 +537,10 @@ def targets(results: dict) -> list[str]:
             ),
             (
                 "Dask LocalCluster (2 workers) within 1.3x of the local pool",
-                f"{sw['dask_ratio_adapted']:.2f}x (adapted sweep), {sw['dask_ratio_map']:.2f}x (map)",
+                f"{sw['dask_ratio_adapted']:.2f}x (adapted sweep), {sw['dask_ratio_map']:.2f}x (map), "
+                "the cluster's start included; once it is up "
+                f"{sw.get('dask_run_ratio_adapted', float('nan')):.2f}x and "
+                f"{sw.get('dask_run_ratio_map', float('nan')):.2f}x",
                 max(sw["dask_ratio_adapted"], sw["dask_ratio_map"]) <= 1.3,
             ),
         ]
@@ -673,16 +698,21 @@ def sweep_report(sw: dict) -> list[str]:
         f"| the same, `pmp_pin.sweep` | local pool, 2 workers | {sw['adapted_local_s']:.1f} |",
         f"| the same, `pmp_pin.sweep` | Dask LocalCluster, 2 workers | {sw['adapted_dask_s']:.1f} |",
         "",
+        "The in-process loop, the one-task call and the 1- and 2-worker calls are each the best of "
+        "3, interleaved. "
         f"Scaling from 1 to 2 workers: {100 * sw['scaling']:.0f} % (time with 1 / (2 x time with "
         f"2), both calls including the pool's start-up). Per-task overhead: "
         f"{sw['per_task_ms']:.2f} ms per task on one worker (the 1000-task call minus the one-task "
         f"call, over 999 tasks) against {sw['in_process_per_task_ms']:.2f} ms in this process: "
-        f"{100 * sw['overhead']:+.0f} %; in CPU time (this process and the worker, what other "
-        f"programs on the cores do not inflate) {sw.get('per_task_cpu_ms', float('nan')):.2f} "
+        f"{100 * sw['overhead']:+.0f} %; in CPU time (this process and the worker, less sensitive to other "
+        f"programs on the cores than wall time) {sw.get('per_task_cpu_ms', float('nan')):.2f} "
         f"against {sw.get('in_process_per_task_cpu_ms', float('nan')):.2f} ms: "
-        f"{100 * sw.get('overhead_cpu', float('nan')):+.0f} %. Dask: {sw['dask_ratio_adapted']:.2f}x the local pool on "
-        f"the adapted sweep, {sw['dask_ratio_map']:.2f}x on the map (the LocalCluster's start-up "
-        "included).",
+        f"{100 * sw.get('overhead_cpu', float('nan')):+.0f} %. Dask: {sw['dask_ratio_adapted']:.2f}x "
+        f"the local pool on the adapted sweep, {sw['dask_ratio_map']:.2f}x on the map, the "
+        f"LocalCluster's start included ({sw.get('adapted_dask_start_s', float('nan')):.1f} and "
+        f"{sw.get('map_dask_start_s', float('nan')):.1f} s: processes, imports, warm-up); once it "
+        f"is up, {sw.get('dask_run_ratio_adapted', float('nan')):.2f}x and "
+        f"{sw.get('dask_run_ratio_map', float('nan')):.2f}x.",
     ]
 
 

@@ -4,8 +4,8 @@
   per batch until the first rows say how long a task takes), at most two batches per worker in
   flight, and smaller batches towards the end so the workers finish together.
 * Completed rows are flushed to ``results.parquet`` every :data:`FLUSH_ROWS` rows (or a quarter of
-  the table) or :data:`FLUSH_SECONDS` seconds, always atomically; Ctrl-C (or any error) flushes what completed and
-  stops the workers, so the table holds every completed row and nothing else.
+  the table) or :data:`FLUSH_SECONDS` seconds, always atomically; Ctrl-C (or any error) flushes
+  what completed and stops the workers, so the table holds every completed row and nothing else.
 * ``resume=True`` reads the table, checks it comes from the same sweep, and runs only the tasks
   without a row.
 * A task that fails is a row with its error. A worker process that dies loses its batch: the
@@ -49,7 +49,8 @@ class SweepRun:
         out: The output folder (None when nothing was written).
         executor: How the tasks ran.
         ran: Tasks run by this call (the others came from the table when resuming).
-        seconds: Wall time of this call [s].
+        seconds: Wall time of this call from the executor's start to the last row [s].
+        start_seconds: The part of it the executor took to start (a Dask cluster, its warm-up) [s].
         interrupted: Whether it stopped before every task had a row.
     """
 
@@ -59,6 +60,7 @@ class SweepRun:
     executor: str = ""
     ran: int = 0
     seconds: float = 0.0
+    start_seconds: float = 0.0
     interrupted: bool = False
 
     @property
@@ -201,6 +203,7 @@ class _Runner:
         try:
             if self.todo:
                 self.ex.start(self.job, self.todo[0])
+                self.result.start_seconds = time.perf_counter() - start
                 self.result.executor = self.ex.name
                 self._fill()  # the pool's workers start (fork) before the bar starts a thread
                 bar = _Progress(len(self.sweep), len(self.done), progress, self.sweep.config.name)
