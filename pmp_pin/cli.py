@@ -216,6 +216,8 @@ def cmd_sweep(args) -> int:
             resume=args.resume,
             progress=not args.quiet,
         )
+    except PmpError as exc:  # an unreachable scheduler
+        raise exc.at(file=label) from None
     except (Interrupted, KeyboardInterrupt) as exc:
         run = getattr(exc, "sweep_run", None)
         if run is None:

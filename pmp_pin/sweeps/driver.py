@@ -291,8 +291,9 @@ class _Runner:
         """Write every completed row (sorted by task) to the table, atomically."""
         start = time.perf_counter()
         self.result.rows = [self.done[i] for i in sorted(self.done)]
-        if self.out is not None:
-            tbl.write_table(self.out / tbl.RESULTS, self.result.table())
+        path = None if self.out is None else self.out / tbl.RESULTS
+        if path is not None and (self.result.rows or path.exists()):  # no empty table
+            tbl.write_table(path, self.result.table())
         self.write_seconds = time.perf_counter() - start
         self.unflushed = 0
         self.last_flush = time.perf_counter()

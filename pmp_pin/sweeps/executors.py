@@ -25,6 +25,9 @@ from . import worker
 from .spec import Task
 from .worker import Job
 
+CONNECT_SECONDS = 10.0
+"""[s] how long to try to reach a Dask scheduler before giving up."""
+
 
 class WorkerLost(Exception):
     """A batch's worker process died before returning its rows."""
@@ -201,7 +204,16 @@ class DaskExecutor(Executor):
                 )
                 self._client = Client(self._cluster)
             else:
-                self._client = Client(self.address, timeout=30)
+                try:
+                    self._client = Client(self.address, timeout=CONNECT_SECONDS)
+                except (OSError, TimeoutError) as exc:
+                    from ..errors import ConfigError
+
+                    raise ConfigError(
+                        f"cannot reach a Dask scheduler at {self.address} within "
+                        f"{CONNECT_SECONDS:g} s ({type(exc).__name__}: {exc})",
+                        key="--scheduler",
+                    ) from None
         client = self._client
         info = client.scheduler_info()
         threads = sum(w.get("nthreads", 1) for w in info.get("workers", {}).values())
