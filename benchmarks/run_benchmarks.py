@@ -28,6 +28,12 @@ Measured:
 7. the cold start: ``pmp-pin run`` of the planar reach (no page, no figures) as a fresh process
    against ``benchmarks/plain_reach.py`` (the same reach as a plain numpy + Pinocchio script with
    explicit Euler at 0.1 ms), and ``pmp-pin --help``; interleaved, medians of wall and CPU time.
+8. sweeps (``--only sweep`` runs this part alone and keeps the others from ``results.json``): the
+   1000-target workspace map (configs/sweeps/workspace.yaml) through ``pmp-pin sweep`` on all
+   cores, start-up and figures included; the same tasks on one and two workers (scaling) and in
+   one process without the sweep (the per-task overhead); 200 adapted tasks
+   (configs/sweeps/adapted.yaml) through ``pmp-pin sweep``; both sweeps through a Dask
+   ``LocalCluster`` against the local pool.
 """
 
 from __future__ import annotations
@@ -58,6 +64,8 @@ from pmp_pin.state import RobotState  # noqa: E402
 
 FIG3 = ROOT / "configs" / "paper" / "fig3.yaml"
 TALOS = ROOT / "configs" / "humanoids" / "talos_reach.yaml"
+SWEEP_MAP = ROOT / "configs" / "sweeps" / "workspace.yaml"
+SWEEP_ADAPTED = ROOT / "configs" / "sweeps" / "adapted.yaml"
 SOFT_FEET = ["fields.feet.stiffness=2000", "fields.feet.rotational_stiffness=200"]
 REFERENCE = ["integrator.method=euler", "integrator.dt=1e-4"]
 
@@ -457,6 +465,138 @@ def bench_cold_cli(repeat: int) -> dict:
     return result
 
 
+def _cli_sweep(config: Path, out: Path, *args: str) -> float:
+    """Wall time of ``pmp-pin sweep`` in a fresh process, start-up and figures included [s]."""
+    import shutil
+    import subprocess
+
+    shutil.rmtree(out, ignore_errors=True)
+    start = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "pmp_pin.cli", "sweep", str(config), "--out", str(out), *args],
+        check=True,
+        cwd=ROOT,
+    )
+    return time.perf_counter() - start
+
+
+def _cpu_seconds() -> float:
+    """CPU time of this process and of its finished (reaped) child processes [s]."""
+    import resource
+
+    child = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + child.ru_utime + child.ru_stime
+
+
+def _burn(n: int = 20_000_000) -> float:
+    """Time of a pure-Python loop [s] (one core's worth of work)."""
+    start = time.perf_counter()
+    total = 0
+    for i in range(n):
+        total += i
+    return time.perf_counter() - start
+
+
+def parallel_capacity(workers: int) -> float:
+    """How many cores' worth this machine gives now: ``workers x`` one loop's time over that of
+    ``workers`` loops in parallel processes (``workers`` on an idle machine, 1 when the other cores
+    are busy with other programs)."""
+    import multiprocessing
+
+    alone = _burn()
+    ctx = multiprocessing.get_context("fork")
+    start = time.perf_counter()
+    with ctx.Pool(workers) as pool:
+        pool.map(_burn, [20_000_000] * workers)
+    return workers * alone / (time.perf_counter() - start)
+
+
+def bench_sweep() -> dict:
+    """The sweep targets: a 1000-target map, scaling, per-task overhead, adapted tasks, Dask."""
+    import tempfile
+
+    from pmp_pin.config import from_dict
+    from pmp_pin.runner import run_scenario
+    from pmp_pin.scenario import load_robot
+    from pmp_pin.sweeps.driver import run_sweep
+    from pmp_pin.sweeps.executors import available_cores
+    from pmp_pin.sweeps.spec import expand
+
+    cores = available_cores()
+    tmp = Path(tempfile.mkdtemp(prefix="pmp_sweep_bench."))
+    out: dict = {"machine": machine(), "cores": cores, "capacity": parallel_capacity(cores)}
+    print("  1000-target map, pmp-pin sweep ...", flush=True)
+    out["map_cli_s"] = _cli_sweep(SWEEP_MAP, tmp / "map", "--quiet")
+    config = load_config(SWEEP_MAP)
+    sweep = expand(config)
+    n = len(sweep)
+    # the same tasks in this process, without the sweep: what a loop over pmp_pin.run would cost
+    robot = load_robot(config)
+    raws = [sweep.raw(t) for t in sweep.tasks]
+    run_scenario(build_scenario(from_dict(raws[0], path=config.path), robot), progress=False)
+
+    def in_process():
+        for raw in raws:
+            run_scenario(build_scenario(from_dict(raw, path=config.path), robot), progress=False)
+
+    def swept(cfg, workers):
+        return lambda: run_sweep(cfg, executor="local", workers=workers)
+
+    start_up = load_config(SWEEP_MAP, ["sweep.targets.n=[1, 1]"])
+    print("  in one process, on 1 and 2 workers (best of 3, interleaved) ...", flush=True)
+    best: dict[str, tuple[float, float]] = {}
+    for _ in range(3):  # interleaved, so a burst of load elsewhere hits all of them alike
+        for key, fn in (
+            ("in_process", in_process),
+            ("start_up_1", swept(start_up, 1)),
+            ("workers_1", swept(config, 1)),
+            ("workers_2", swept(config, 2)),
+        ):
+            wall, cpu = time.perf_counter(), _cpu_seconds()
+            result = fn()
+            wall = result.seconds if result is not None else time.perf_counter() - wall
+            cpu = _cpu_seconds() - cpu  # a pool's workers are reaped at its end: their time counts
+            old = best.get(key, (np.inf, np.inf))
+            best[key] = (min(old[0], wall), min(old[1], cpu))
+    for key, (wall, cpu) in best.items():
+        out[f"{key}_s"] = wall
+        out[f"{key}_cpu_s"] = cpu
+    out["capacity_after"] = parallel_capacity(cores)
+    out["scaling"] = out["workers_1_s"] / (2 * out["workers_2_s"])
+    per_task = (out["workers_1_s"] - out["start_up_1_s"]) / (n - 1)
+    out["per_task_ms"] = 1000 * per_task
+    out["in_process_per_task_ms"] = 1000 * out["in_process_s"] / n
+    out["overhead"] = per_task / (out["in_process_s"] / n) - 1
+    # the same in CPU time (this process and the worker)
+    out["per_task_cpu_ms"] = 1000 * (out["workers_1_cpu_s"] - out["start_up_1_cpu_s"]) / (n - 1)
+    out["in_process_per_task_cpu_ms"] = 1000 * out["in_process_cpu_s"] / n
+    out["overhead_cpu"] = out["per_task_cpu_ms"] / out["in_process_per_task_cpu_ms"] - 1
+    print("  200 adapted tasks, pmp-pin sweep ...", flush=True)
+    out["adapted_cli_s"] = _cli_sweep(SWEEP_ADAPTED, tmp / "adapted", "--quiet")
+    out["adapted_tasks"] = len(expand(load_config(SWEEP_ADAPTED)))
+    out["map_tasks"] = n
+    # Dask last: its client leaves threads behind, after which local pools spawn instead of fork
+    print("  Dask LocalCluster ...", flush=True)
+    adapted = load_config(SWEEP_ADAPTED)
+    local = run_sweep(adapted, executor="local", workers=2)
+    dask = run_sweep(adapted, executor="dask", workers=2)
+    dask_map = run_sweep(config, executor="dask", workers=2)
+    out["adapted_local_s"] = local.seconds
+    out["adapted_dask_s"] = dask.seconds
+    out["adapted_dask_start_s"] = dask.start_seconds
+    out["map_dask_s"] = dask_map.seconds
+    out["map_dask_start_s"] = dask_map.start_seconds
+    out["dask_ratio_adapted"] = out["adapted_dask_s"] / out["adapted_local_s"]
+    out["dask_ratio_map"] = out["map_dask_s"] / out["workers_2_s"]
+    # once the cluster is up (started and warmed): the tasks themselves
+    out["dask_run_ratio_adapted"] = (dask.seconds - dask.start_seconds) / (
+        local.seconds - local.start_seconds
+    )
+    out["dask_run_ratio_map"] = (dask_map.seconds - dask_map.start_seconds) / out["workers_2_s"]
+    out["machine_after"] = machine()["load_average"]
+    return out
+
+
 def machine() -> dict:
     try:
         cpu = next(
@@ -565,6 +705,41 @@ def targets(results: dict) -> list[str]:
                 f["added_ratio"] <= 0.30,
             )
         )
+    sw = results.get("sweep")
+    if sw is not None:
+        rows += [
+            (
+                f"{sw['map_tasks']}-target planar map (no adaptation) <= 30 s on 2 cores, start-up included",
+                f"{sw['map_cli_s']:.1f} s ({sw['cores']} cores)",
+                sw["map_cli_s"] <= 30,
+            ),
+            (
+                "sweep scaling 1 -> 2 workers >= 80 %",
+                f"{100 * sw['scaling']:.0f} % (the machine gave "
+                f"{min(sw.get('capacity', 2), sw.get('capacity_after', 2)):.1f} cores' worth)",
+                sw["scaling"] >= 0.8,
+            ),
+            (
+                "per-task overhead <= 20 % of the in-process plan",
+                f"{100 * sw['overhead']:+.0f} % wall ({sw['per_task_ms']:.1f} vs "
+                f"{sw['in_process_per_task_ms']:.1f} ms), "
+                f"{100 * sw.get('overhead_cpu', float('nan')):+.0f} % CPU",
+                max(sw["overhead"], sw.get("overhead_cpu", sw["overhead"])) <= 0.2,
+            ),
+            (
+                f"{sw['adapted_tasks']} adapted tasks <= 2 min on 2 cores",
+                f"{sw['adapted_cli_s']:.0f} s",
+                sw["adapted_cli_s"] <= 120,
+            ),
+            (
+                "Dask LocalCluster (2 workers) within 1.3x of the local pool",
+                f"{sw['dask_ratio_adapted']:.2f}x (adapted sweep), {sw['dask_ratio_map']:.2f}x (map), "
+                "the cluster's start included; once it is up "
+                f"{sw.get('dask_run_ratio_adapted', float('nan')):.2f}x and "
+                f"{sw.get('dask_run_ratio_map', float('nan')):.2f}x",
+                max(sw["dask_ratio_adapted"], sw["dask_ratio_map"]) <= 1.3,
+            ),
+        ]
     lines = ["## Targets", "", "| target | this run | |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {'met' if ok else 'NOT met'} |" for name, value, ok in rows]
     return [*lines, ""]
@@ -722,6 +897,8 @@ def report(results: dict) -> str:
         ]
     if "cold" in results:
         lines += cold_report(results["cold"])
+    if "sweep" in results:
+        lines += ["", *sweep_report(results["sweep"])]
     return "\n".join(lines) + "\n"
 
 
@@ -771,13 +948,86 @@ def cold_report(c: dict) -> list[str]:
     return lines
 
 
+def sweep_report(sw: dict) -> list[str]:
+    """The sweeps' section of the report."""
+    mach = sw["machine"]
+    load = ", ".join(f"{x:.1f}" for x in mach["load_average"])
+    after = ", ".join(f"{x:.1f}" for x in sw.get("machine_after", []))
+    return [
+        "## Sweeps (`pmp-pin sweep`, `pmp_pin.sweep`)",
+        "",
+        f"Measured {mach['date']} on {sw['cores']} cores, load average {load} at the start and "
+        f"{after} at the end (other programs shared the cores: compare the ratios). The machine "
+        f"gave {sw.get('capacity', float('nan')):.2f} cores' worth before the scaling runs and "
+        f"{sw.get('capacity_after', float('nan')):.2f} after them ({sw['cores']} independent "
+        "pure-Python loops in parallel processes against one alone): scaling cannot exceed it. "
+        "The `pmp_pin.sweep` times run from the pool's start to the last row (the validation "
+        "before it is not included).",
+        "",
+        "| sweep | executor | wall time [s] |",
+        "|---|---|---|",
+        f"| {sw['map_tasks']}-target map (`configs/sweeps/workspace.yaml`), `pmp-pin sweep` in a "
+        f"new process: start-up, validation, table and figures included | local pool, "
+        f"{sw['cores']} workers | {sw['map_cli_s']:.1f} |",
+        f"| the same tasks, one process, no sweep (`run_scenario(build_scenario(...))` per task) | "
+        f"- | {sw['in_process_s']:.1f} |",
+        f"| the same tasks, `pmp_pin.sweep` | local pool, 1 worker | {sw['workers_1_s']:.1f} |",
+        f"| the same tasks, `pmp_pin.sweep` | local pool, 2 workers | {sw['workers_2_s']:.1f} |",
+        f"| the same tasks, `pmp_pin.sweep` | Dask LocalCluster, 2 workers (started by the call) | "
+        f"{sw['map_dask_s']:.1f} |",
+        f"| one task, `pmp_pin.sweep` (the pool's start-up and warm-up) | local pool, 1 worker | "
+        f"{sw['start_up_1_s']:.2f} |",
+        f"| {sw['adapted_tasks']} adapted tasks (`configs/sweeps/adapted.yaml`, 15 steps each), "
+        f"`pmp-pin sweep` in a new process | local pool, {sw['cores']} workers | "
+        f"{sw['adapted_cli_s']:.1f} |",
+        f"| the same, `pmp_pin.sweep` | local pool, 2 workers | {sw['adapted_local_s']:.1f} |",
+        f"| the same, `pmp_pin.sweep` | Dask LocalCluster, 2 workers | {sw['adapted_dask_s']:.1f} |",
+        "",
+        "The in-process loop, the one-task call and the 1- and 2-worker calls are each the best of "
+        "3, interleaved. "
+        f"Scaling from 1 to 2 workers: {100 * sw['scaling']:.0f} % (time with 1 / (2 x time with "
+        f"2), both calls including the pool's start-up). Per-task overhead: "
+        f"{sw['per_task_ms']:.2f} ms per task on one worker (the 1000-task call minus the one-task "
+        f"call, over 999 tasks) against {sw['in_process_per_task_ms']:.2f} ms in this process: "
+        f"{100 * sw['overhead']:+.0f} %; in CPU time (this process and the worker, less sensitive to other "
+        f"programs on the cores than wall time) {sw.get('per_task_cpu_ms', float('nan')):.2f} "
+        f"against {sw.get('in_process_per_task_cpu_ms', float('nan')):.2f} ms: "
+        f"{100 * sw.get('overhead_cpu', float('nan')):+.0f} %. Dask: {sw['dask_ratio_adapted']:.2f}x "
+        f"the local pool on the adapted sweep, {sw['dask_ratio_map']:.2f}x on the map, the "
+        f"LocalCluster's start included ({sw.get('adapted_dask_start_s', float('nan')):.1f} and "
+        f"{sw.get('map_dask_start_s', float('nan')):.1f} s: processes, imports, warm-up); once it "
+        f"is up, {sw.get('dask_run_ratio_adapted', float('nan')):.2f}x and "
+        f"{sw.get('dask_run_ratio_map', float('nan')):.2f}x.",
+    ]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     parser.add_argument("--no-pink", action="store_true", help="skip the Pink side-by-side")
+    parser.add_argument("--no-sweep", action="store_true", help="skip the sweeps")
+    parser.add_argument(
+        "--only",
+        choices=["sweep"],
+        help="run only this part; the others are kept from benchmarks/results.json",
+    )
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "performance.md")
     args = parser.parse_args(argv)
     repeat = 2 if args.quick else 5
+    saved = ROOT / "benchmarks" / "results.json"
+    if args.only == "sweep":
+        results = json.loads(saved.read_text())
+        print("sweeps ...", flush=True)
+        results["sweep"] = bench_sweep()
+    else:
+        results = run_all(args, repeat)
+    args.out.write_text(report(results))
+    saved.write_text(json.dumps(results, indent=2, default=float) + "\n")
+    print(report(results))
+    return 0
+
+
+def run_all(args, repeat: int) -> dict:
     results = {"machine": machine()}
     print("planar reach ...", flush=True)
     planar = bench_planar(repeat)
@@ -808,12 +1058,10 @@ def main(argv=None) -> int:
             results["pink"] = bench_pink(fast_case, max(1, repeat // 2))
     print("cold start ...", flush=True)
     results["cold"] = bench_cold_cli(3 if args.quick else 9)
-    args.out.write_text(report(results))
-    (ROOT / "benchmarks" / "results.json").write_text(
-        json.dumps(results, indent=2, default=float) + "\n"
-    )
-    print(report(results))
-    return 0
+    if not args.no_sweep:
+        print("sweeps ...", flush=True)
+        results["sweep"] = bench_sweep()
+    return results
 
 
 if __name__ == "__main__":

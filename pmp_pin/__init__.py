@@ -15,6 +15,7 @@ The layout is the architecture:
   checks;
 - :mod:`pmp_pin.output`, :mod:`pmp_pin.plots`, :mod:`pmp_pin.viewer` -- run folders, figures, scene;
 - :mod:`pmp_pin.inspect` -- what a model offers: frames, joints, suggested feet and hands;
+- :mod:`pmp_pin.sweeps` -- sweeps of many tasks over a process pool or a Dask cluster;
 - :mod:`pmp_pin.cli` -- the ``pmp-pin`` command.
 
 The public names below are imported on first use (PEP 562), so ``import pmp_pin`` and the
@@ -63,6 +64,7 @@ _PUBLIC = {
     "reach_metrics": ".metrics",
     "run": ".runner",
     "simulate": ".simulate",
+    "sweep": ".sweeps",
     "torque_profile": ".dynamics",
 }
 """Each public name and the module it comes from."""
@@ -101,6 +103,7 @@ __all__ = [
     "reach_metrics",
     "run",
     "simulate",
+    "sweep",
     "torque_profile",
 ]
 
@@ -158,4 +161,5 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
     from .simulate import Trajectory, simulate
     from .state import RobotState
     from .support import Support
+    from .sweeps import sweep
     from .viewer import SceneData

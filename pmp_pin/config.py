@@ -414,6 +414,7 @@ class RunSpec(_Spec):
     adaptation: AdaptationSpec | None = None
     execution: ExecutionSpec | None = None
     variants: list[VariantSpec] | None = None
+    sweep: SweepSpec | None = None  # pmp_pin/sweeps/spec.py (``pmp-pin sweep``)
 
     @field_validator("name")
     @classmethod
@@ -537,6 +538,10 @@ class Config:
             robot[key] = [str(self.resolve(d)) for d in robot.get(key, [])]
         if self.spec.variants:
             data["variants"] = copy.deepcopy(self.raw["variants"])
+        if self.spec.sweep is None:
+            data.pop("sweep", None)
+        else:
+            data["sweep"] = copy.deepcopy(self.raw["sweep"])
         return data
 
     def dump(self) -> str:
@@ -1289,3 +1294,8 @@ def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> Conf
 def _show(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+from .sweeps.spec import SweepSpec  # noqa: E402  (it builds on the models above)
+
+RunSpec.model_rebuild()

@@ -895,6 +895,12 @@ API_CASES = [
         "reach_metrics needs a Trajectory",
     ),
     (
+        "sweep config",
+        lambda r: pp.sweep(None),
+        pp.ConfigError,
+        "the config path must be a file path, got None",
+    ),
+    (
         "torque_profile composer",
         lambda r: pp.torque_profile(None, None),
         pp.TaskError,

@@ -766,6 +766,7 @@ ALLOWED = {
     ("run_folder.py", "_remove_ours"): {"rmtree", "unlink"},  # a hidden folder of ours
     ("run_folder.py", "_remove_parents"): {"rmdir"},  # empty parents this call created
     ("page.py", "write_text_atomic"): {"replace", "unlink"},  # its own temporary page
+    ("table.py", "write_table"): {"replace", "unlink"},  # its own temporary results table
 }
 
 
