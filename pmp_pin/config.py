@@ -4,7 +4,7 @@ A config is read with PyYAML's safe loader only (libyaml's ``CSafeLoader`` when 
 with ``--set`` overrides, and validated by pydantic models with ``extra="forbid"``. Every problem becomes a :class:`~pmp_pin.errors.ConfigError`
 naming the file, the dotted key path, what is wrong and the bad value (and close names for unknown
 keys). Paths inside a config (``robot.urdf``, ``robot.srdf``, ``robot.package_dirs``,
-``robot.allow_mesh_paths``) are relative to the config file. See ``docs/config.md`` for every key and its default.
+``robot.allow_mesh_paths``, ``obstacles[i].mesh``) are relative to the config file. See ``docs/config.md`` for every key and its default.
 """
 
 from __future__ import annotations
@@ -189,6 +189,21 @@ class FeetSpec(_Spec):
     rotational_stiffness: PositiveFloat = 3.0e4
 
 
+class SelfCollisionSpec(_Spec):
+    """``fields.self_collision``: repulsion between the robot's own links (off unless given)."""
+
+    distance: PositiveFloat = 0.05
+    gain: PositiveFloat = 400.0
+    enabled: bool = True
+
+
+class ObstacleFieldSpec(_Spec):
+    """``fields.obstacles``: repulsion from the ``obstacles:`` (on when there are obstacles)."""
+
+    distance: PositiveFloat = 0.05
+    gain: PositiveFloat = 400.0
+
+
 class FieldsSpec(_Spec):
     """``fields:`` gains of each field (the paper's defaults where it has them)."""
 
@@ -196,6 +211,62 @@ class FieldsSpec(_Spec):
     com: ComSpec = ComSpec()
     rom: RomSpec = RomSpec()
     feet: FeetSpec = FeetSpec()
+    self_collision: SelfCollisionSpec | None = None
+    obstacles: ObstacleFieldSpec = ObstacleFieldSpec()
+
+
+class PoseSpec(_Spec):
+    """``obstacles[i].pose``: position [m] and roll, pitch, yaw [rad] in the world."""
+
+    xyz: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = (0.0, 0.0, 0.0)
+    rpy: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = (0.0, 0.0, 0.0)
+
+
+class ObstacleSpec(_Spec):
+    """One entry of ``obstacles:`` (see :mod:`pmp_pin.obstacles`)."""
+
+    name: str
+    shape: Literal["box", "sphere", "capsule", "mesh"]
+    size: list[PositiveFloat] | None = None
+    mesh: str | None = None
+    scale: PositiveFloat | list[PositiveFloat] = 1.0
+    pose: PoseSpec = PoseSpec()
+
+    @field_validator("name")
+    @classmethod
+    def _safe(cls, value: str) -> str:
+        if not re.fullmatch(r"[A-Za-z0-9_.-]+", value):
+            raise ValueError(f"must be letters, digits, '_', '-' or '.', got {value!r}")
+        return value
+
+    @model_validator(mode="after")
+    def _sized(self):
+        from .obstacles import SIZE_MEANING, SIZES
+
+        if self.shape == "mesh":
+            if self.mesh is None:
+                raise _AtKey("mesh", "a mesh obstacle needs 'mesh' (a mesh file)")
+            if self.size is not None:
+                raise _AtKey("size", "a mesh obstacle takes 'scale', not 'size'")
+            if isinstance(self.scale, list) and len(self.scale) not in (1, 3):
+                raise _AtKey("scale", f"needs one factor or three (x, y, z), got {len(self.scale)}")
+            return self
+        if self.mesh is not None:
+            raise _AtKey("mesh", f"only a mesh obstacle takes 'mesh' (this one is a {self.shape})")
+        if self.scale != 1.0:
+            raise _AtKey(
+                "scale", f"only a mesh obstacle takes 'scale' (this one is a {self.shape})"
+            )
+        want = SIZES[self.shape]
+        if self.size is None:
+            raise _AtKey("size", f"a {self.shape} needs 'size': {SIZE_MEANING[self.shape]}")
+        if len(self.size) != want:
+            raise _AtKey(
+                "size",
+                f"a {self.shape} needs {want} value{'s' if want > 1 else ''}, "
+                f"{SIZE_MEANING[self.shape]}, got {len(self.size)}: {self.size}",
+            )
+        return self
 
 
 class IntegratorSpec(_Spec):
@@ -260,7 +331,18 @@ class RunSpec(_Spec):
     base_compliance: NonNegativeFloat | list[NonNegativeFloat] = 1.0
     integrator: IntegratorSpec = IntegratorSpec()
     adaptation: AdaptationSpec | None = None
+    obstacles: list[ObstacleSpec] | None = None
     variants: list[VariantSpec] | None = None
+
+    @field_validator("obstacles")
+    @classmethod
+    def _distinct_obstacles(cls, value):
+        if value:
+            names = [o.name for o in value]
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise ValueError(f"obstacle names must be unique, repeated: {', '.join(dup)}")
+        return value
 
     @field_validator("name")
     @classmethod
@@ -375,6 +457,9 @@ class Config:
                 robot[key] = str(self.resolve(robot[key]))
         for key in ("package_dirs", "allow_mesh_paths"):
             robot[key] = [str(self.resolve(d)) for d in robot.get(key, [])]
+        for obstacle in data.get("obstacles") or []:
+            if obstacle.get("mesh"):
+                obstacle["mesh"] = str(self.resolve(obstacle["mesh"]))
         if self.spec.variants:
             data["variants"] = copy.deepcopy(self.raw["variants"])
         return data
@@ -969,6 +1054,11 @@ _UNITS = {
     "fields.rom.gain": " N m",
     "fields.feet.stiffness": " N/m",
     "fields.feet.rotational_stiffness": " N m/rad",
+    "fields.self_collision.distance": " m",
+    "fields.self_collision.gain": " N",
+    "fields.obstacles.distance": " m",
+    "fields.obstacles.gain": " N",
+    "obstacles.size": " m",
 }
 """Units of the bounded keys, for the messages of out-of-range values."""
 

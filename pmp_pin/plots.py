@@ -52,6 +52,7 @@ TARGET_COLOR = "0.25"
 SUPPORT_COLOR = "0.55"
 INITIAL_POSTURE_COLOR = "0.65"
 FINAL_POSTURE_COLOR = "0.05"
+OBSTACLE_COLOR = "tab:brown"
 MAX_LINES = 10
 """Most joints drawn in colour in one panel; the others are thin grey lines."""
 MAX_JOINT_PANELS = 30
@@ -343,6 +344,7 @@ def _planar_bounds(items) -> tuple[tuple[float, float], tuple[float, float]]:
         support = scenario.support
         if support is not None and support.dim == 1:
             pts += [np.array([float(x), 0.0]) for x in support.vertices[:, 0]]
+        pts += [p for o in scenario.obstacles for p in o.outline(h, v)]
     pts = np.array(pts)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     pad = 0.08 * float(np.max(hi - lo))
@@ -398,6 +400,7 @@ def _planar_panel(ax, result, curve: _Curve, *, title: str | None = None, info=T
             label=f"load {robot.load:g} kg",
             zorder=7,
         )
+    _draw_obstacles(ax, scenario, h, v)
     ground = 0.0
     support = scenario.support
     com = plan.trajectory.com
@@ -465,6 +468,7 @@ def _tree_panels(row, result, curve: _Curve) -> None:
     segs = {"initial posture": skel.segments(qs[0]), "final posture": skel.segments(qs[-1])}
     for ax, ((h, v), name) in zip(row, views, strict=True):
         top = v != 2
+        _draw_obstacles(ax, scenario, h, v)
         if top and support is not None and support.dim == 2:
             poly = np.vstack([support.vertices, support.vertices[:1]])
             ax.fill(poly[:, 0], poly[:, 1], color=SUPPORT_COLOR, alpha=0.35, lw=0, label="support")
@@ -506,6 +510,16 @@ def _tree_panels(row, result, curve: _Curve) -> None:
         ax.set_ylabel(_axis_label(v))
         ax.set_title(f"{curve.label}: {name}", color=curve.color)
     _info_box(row[0], _plan_summary(plan), "lower right")
+
+
+def _draw_obstacles(ax, scenario, h: int, v: int) -> None:
+    """Each obstacle's outline seen along the third axis, filled (``obstacles:``)."""
+    for i, obstacle in enumerate(getattr(scenario, "obstacles", ())):
+        poly = obstacle.outline(h, v)
+        label = "obstacles" if i == 0 else None
+        ax.fill(
+            poly[:, 0], poly[:, 1], color=OBSTACLE_COLOR, alpha=0.35, lw=1, label=label, zorder=2
+        )
 
 
 # ---------------------------------------------------------------------------------- torques

@@ -86,6 +86,7 @@ class ModelSource:
         meshes: The URDF's meshes, resolved and checked (:mod:`pmp_pin.mesh_paths`); geometry is
             built from its rewritten URDF only. None: checked when geometry is first built, with
             no extra allowed folder.
+        srdf: The SRDF file given with the URDF (its disabled collision pairs), or None.
     """
 
     urdf: Path | None
@@ -95,6 +96,7 @@ class ModelSource:
     q_full: np.ndarray
     locked_ids: tuple[int, ...] = ()
     meshes: MeshTable | None = None
+    srdf: Path | None = None
 
 
 @dataclass
@@ -288,7 +290,15 @@ class Robot:
             raise ModelError(f"{path}: cannot parse URDF: {_first_line(exc)}") from exc
         dirs = tuple(str(d) for d in roots.search_dirs)
         q_ref = _reference_posture(model, srdf, reference_posture)
-        source = ModelSource(path, dirs, floating_base, model, q_ref, meshes=meshes)
+        source = ModelSource(
+            path,
+            dirs,
+            floating_base,
+            model,
+            q_ref,
+            meshes=meshes,
+            srdf=None if srdf is None else Path(srdf).resolve(),
+        )
         return cls.from_model(
             model,
             end_effector,

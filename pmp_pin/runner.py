@@ -133,6 +133,7 @@ def plan(
     for f in comp.fields:  # the state is at the last sample after simulate()
         if isinstance(f, OrientationField):
             metrics["orientation_error_deg"] = float(np.degrees(f.error(comp.state, traj.t[-1])))
+        metrics.update(f.plan_metrics(traj))
     metrics.update(torque_metrics(torques))
     metrics["limiting"] = limiting(scenario, traj, metrics)
     return Plan(traj, torques, metrics, comp.compliance.copy())
@@ -177,7 +178,9 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
 
     The pull of the focal field moves the robot with velocity ``C tau_focal``; a field that opposes
     it takes power ``-(C tau_focal) . tau_field``. The field (or, for the range walls, the joint)
-    taking the largest share names the limit: ``com``, ``rom:<joint>``, ``feet``. When none takes
+    taking the largest share names the limit: ``com``, ``rom:<joint>``, ``feet``, or what another
+    field calls itself (:meth:`~pmp_pin.fields.base.Field.limit_label`: ``obstacle:<name>``,
+    ``self_collision:<link>/<link>``). When none takes
     more than :data:`LIMIT_SHARE` of the pull's power the target is simply out of reach: ``reach``.
     None when the reach arrived.
     """
@@ -192,6 +195,7 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
     if power <= 1e-12:
         return "reach"
     scores: dict[str, float] = {}
+    state = comp.state.update(traj.q[-1])
     for f in comp.fields:
         if f.name == focal:
             continue
@@ -204,7 +208,8 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
         elif isinstance(f, FootAnchorField):
             scores["feet"] = -float(pull @ tau) / power
         else:
-            scores[f.name] = -float(pull @ tau) / power
+            label = f.limit_label(state, float(traj.t[-1]), pull)
+            scores[label] = scores.get(label, 0.0) - float(pull @ tau) / power
     if not scores:
         return "reach"
     best = max(scores, key=scores.get)

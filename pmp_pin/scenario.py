@@ -47,6 +47,7 @@ class Scenario:
         support: The support (None without a CoM field), known after the first plan for feet.
         notes: What was adjusted while building.
         compliance: The config's compliance (nv,), the one the start posture is relaxed with.
+        obstacles: The config's obstacles (``obstacles:``), possibly none.
     """
 
     name: str
@@ -62,6 +63,7 @@ class Scenario:
     feet: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     compliance: np.ndarray | None = None
+    obstacles: list = field(default_factory=list)
 
     @property
     def support(self) -> Support | None:
@@ -279,6 +281,7 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
                         rotational_stiffness=fs.feet.rotational_stiffness,
                     )
                 )
+    obstacles = _geometry_fields(config, robot, fields, notes)
     if robot.floating_base and not (sup and sup.feet):
         notes.append("floating base without support.feet: nothing holds the robot on the ground")
     _check_compliance(config, robot)
@@ -306,7 +309,61 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         ranges=ranges,
         feet=feet,
         notes=notes,
+        obstacles=obstacles,
     )
+
+
+def _geometry_fields(config: Config, robot: Robot, fields: list[Field], notes: list[str]) -> list:
+    """Add the self-collision and obstacle fields a config asks for; returns the obstacles.
+
+    Each is started on the start posture here, so that the pairs it ignores (in contact from the
+    start) become notes; planning from the same posture reuses that start.
+    """
+    from .obstacles import obstacles_of
+    from .state import RobotState
+
+    fs = config.spec.fields
+    obstacles = obstacles_of(config)
+    added = []
+    if fs.self_collision is not None:
+        from .fields.self_collision import SelfCollisionField
+
+        spec = fs.self_collision
+        with _context(config, "fields.self_collision"):
+            added.append(
+                SelfCollisionField(
+                    robot, distance=spec.distance, gain=spec.gain, enabled=spec.enabled
+                )
+            )
+    if obstacles:
+        from .fields.obstacles import ObstacleField
+
+        with _context(config, "obstacles"):
+            added.append(
+                ObstacleField(
+                    robot, obstacles, distance=fs.obstacles.distance, gain=fs.obstacles.gain
+                )
+            )
+    if not added:
+        return obstacles
+    state = RobotState(robot, with_com=False)
+    pull = fs.focal.max_force
+    for f in added:
+        f.start(state, 0.0)
+        if f.ignored:
+            shown = ", ".join(f"{a}/{b}" for a, b in f.ignored[:6])
+            more = f" and {len(f.ignored) - 6} more" if len(f.ignored) > 6 else ""
+            notes.append(
+                f"{f.name}: {len(f.ignored)} pairs already in contact in the start posture are "
+                f"ignored: {shown}{more}"
+            )
+        if f.enabled and (pull is None or pull >= f.gain):
+            notes.append(
+                f"{f.name}: its gain ({f.gain:g} N at contact) does not exceed the focal pull "
+                f"(fields.focal.max_force: {pull}): the target can pull the robot into contact"
+            )
+    fields.extend(added)
+    return obstacles
 
 
 def _check_adaptation_length(config: Config, robot: Robot, integrator: Integrator) -> None:

@@ -8,6 +8,12 @@ Usage::
 The links are thin boxes along +y; the transverse inertia (about y) is set to a small fraction of the
 given one so the inertia tensor stays physically valid (triangle inequality) while the planar dynamics
 only see I_xx.
+
+Each link's collision geometry is a chain of spheres along it (radius: half the link's width, at
+most that radius apart, from joint to joint), as motion planners model arms (cuRobo's collision
+spheres): a sphere is strictly convex, so its distance to an obstacle or to another sphere is
+continuously differentiable and the repulsive fields' torques are continuous. A box per link would
+make them jump where a flat face turns parallel to an obstacle's (the nearest corner switches).
 """
 
 from __future__ import annotations
@@ -49,6 +55,22 @@ def _material(name: str) -> yourdfpy.Material:
     return yourdfpy.Material(
         name=f"{name}_color", color=yourdfpy.Color(rgba=np.array(COLORS[name]))
     )
+
+
+def _sphere_chain(
+    name: str, length: float, radius: float, along: np.ndarray
+) -> list[yourdfpy.Collision]:
+    """Spheres of ``radius`` [m] from 0 to ``length`` [m] along ``along``, at most ``radius`` apart."""
+    count = math.ceil(length / radius) + 1
+    sphere = yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=radius))
+    return [
+        yourdfpy.Collision(
+            name=f"{name}_collision_{i}",
+            origin=_origin(round(length * i / (count - 1), 12) * along),
+            geometry=sphere,
+        )
+        for i in range(count)
+    ]
 
 
 def build_robot(tables: dict) -> yourdfpy.Robot:
@@ -105,6 +127,7 @@ def build_robot(tables: dict) -> yourdfpy.Robot:
                         material=_material(name),
                     )
                 ],
+                collisions=_sphere_chain(name, length, 0.5 * width, along),
             )
         )
         lo, hi = (math.radians(v) for v in row["rom_deg"])

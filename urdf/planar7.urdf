@@ -33,6 +33,78 @@
         <color rgba="0.2 0.45 0.75 1.0"/>
       </material>
     </visual>
+    <collision name="leg_collision_0">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_1">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.045909090909 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_2">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.091818181818 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_3">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.137727272727 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_4">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.183636363636 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_5">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.229545454545 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_6">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.275454545455 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_7">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.321363636364 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_8">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.367272727273 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_9">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.413181818182 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_10">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.459090909091 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="leg_collision_11">
+      <geometry>
+        <sphere radius="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.505 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="thigh">
     <inertial>
@@ -49,6 +121,48 @@
         <color rgba="0.2 0.55 0.8 1.0"/>
       </material>
     </visual>
+    <collision name="thigh_collision_0">
+      <geometry>
+        <sphere radius="0.07"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="thigh_collision_1">
+      <geometry>
+        <sphere radius="0.07"/>
+      </geometry>
+      <origin xyz="0.0 0.0685 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="thigh_collision_2">
+      <geometry>
+        <sphere radius="0.07"/>
+      </geometry>
+      <origin xyz="0.0 0.137 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="thigh_collision_3">
+      <geometry>
+        <sphere radius="0.07"/>
+      </geometry>
+      <origin xyz="0.0 0.2055 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="thigh_collision_4">
+      <geometry>
+        <sphere radius="0.07"/>
+      </geometry>
+      <origin xyz="0.0 0.274 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="thigh_collision_5">
+      <geometry>
+        <sphere radius="0.07"/>
+      </geometry>
+      <origin xyz="0.0 0.3425 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="thigh_collision_6">
+      <geometry>
+        <sphere radius="0.07"/>
+      </geometry>
+      <origin xyz="0.0 0.411 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="pelvis">
     <inertial>
@@ -65,6 +179,24 @@
         <color rgba="0.85 0.55 0.2 1.0"/>
       </material>
     </visual>
+    <collision name="pelvis_collision_0">
+      <geometry>
+        <sphere radius="0.1"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="pelvis_collision_1">
+      <geometry>
+        <sphere radius="0.1"/>
+      </geometry>
+      <origin xyz="0.0 0.0765 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="pelvis_collision_2">
+      <geometry>
+        <sphere radius="0.1"/>
+      </geometry>
+      <origin xyz="0.0 0.153 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="trunk">
     <inertial>
@@ -81,6 +213,36 @@
         <color rgba="0.9 0.65 0.25 1.0"/>
       </material>
     </visual>
+    <collision name="trunk_collision_0">
+      <geometry>
+        <sphere radius="0.11"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="trunk_collision_1">
+      <geometry>
+        <sphere radius="0.11"/>
+      </geometry>
+      <origin xyz="0.0 0.108 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="trunk_collision_2">
+      <geometry>
+        <sphere radius="0.11"/>
+      </geometry>
+      <origin xyz="0.0 0.216 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="trunk_collision_3">
+      <geometry>
+        <sphere radius="0.11"/>
+      </geometry>
+      <origin xyz="0.0 0.324 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="trunk_collision_4">
+      <geometry>
+        <sphere radius="0.11"/>
+      </geometry>
+      <origin xyz="0.0 0.432 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="arm">
     <inertial>
@@ -97,6 +259,66 @@
         <color rgba="0.25 0.65 0.35 1.0"/>
       </material>
     </visual>
+    <collision name="arm_collision_0">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_1">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.036888888889 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_2">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.073777777778 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_3">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.110666666667 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_4">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.147555555556 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_5">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.184444444444 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_6">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.221333333333 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_7">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.258222222222 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_8">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.295111111111 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="arm_collision_9">
+      <geometry>
+        <sphere radius="0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.332 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="forearm">
     <inertial>
@@ -113,6 +335,60 @@
         <color rgba="0.3 0.72 0.4 1.0"/>
       </material>
     </visual>
+    <collision name="forearm_collision_0">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="forearm_collision_1">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.033875 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="forearm_collision_2">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.06775 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="forearm_collision_3">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.101625 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="forearm_collision_4">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.1355 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="forearm_collision_5">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.169375 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="forearm_collision_6">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.20325 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="forearm_collision_7">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.237125 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="forearm_collision_8">
+      <geometry>
+        <sphere radius="0.035"/>
+      </geometry>
+      <origin xyz="0.0 0.271 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="hand">
     <inertial>
@@ -129,6 +405,54 @@
         <color rgba="0.75 0.3 0.3 1.0"/>
       </material>
     </visual>
+    <collision name="hand_collision_0">
+      <geometry>
+        <sphere radius="0.03"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="hand_collision_1">
+      <geometry>
+        <sphere radius="0.03"/>
+      </geometry>
+      <origin xyz="0.0 0.027428571429 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="hand_collision_2">
+      <geometry>
+        <sphere radius="0.03"/>
+      </geometry>
+      <origin xyz="0.0 0.054857142857 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="hand_collision_3">
+      <geometry>
+        <sphere radius="0.03"/>
+      </geometry>
+      <origin xyz="0.0 0.082285714286 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="hand_collision_4">
+      <geometry>
+        <sphere radius="0.03"/>
+      </geometry>
+      <origin xyz="0.0 0.109714285714 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="hand_collision_5">
+      <geometry>
+        <sphere radius="0.03"/>
+      </geometry>
+      <origin xyz="0.0 0.137142857143 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="hand_collision_6">
+      <geometry>
+        <sphere radius="0.03"/>
+      </geometry>
+      <origin xyz="0.0 0.164571428571 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="hand_collision_7">
+      <geometry>
+        <sphere radius="0.03"/>
+      </geometry>
+      <origin xyz="0.0 0.192 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="pelvis_center"/>
   <link name="hand_tip"/>

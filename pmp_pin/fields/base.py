@@ -94,6 +94,25 @@ class Field(ABC):
         """Signed distance to the field's constraint (negative = violated), or None."""
         return None
 
+    def plan_metrics(self, trajectory) -> dict:
+        """Metrics of a planned motion (``metrics.json`` keys) the field measures (default: none).
+
+        Args:
+            trajectory: The plan (:class:`~pmp_pin.simulate.Trajectory`).
+        """
+        return {}
+
+    def limit_label(self, state: RobotState, t: float, pull: np.ndarray) -> str:
+        """What ``limiting`` calls this field when it stops a reach (default: its name).
+
+        Args:
+            state: The final state of the reach.
+            t: Its time [s].
+            pull: The focal field's velocity ``C tau_focal`` there; a field with parts (the
+                obstacles) names the part opposing it most.
+        """
+        return self.name
+
     def not_started(self) -> TaskError:
         """The error of a field evaluated before it captured its start state."""
         return TaskError(

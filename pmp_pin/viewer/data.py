@@ -34,6 +34,7 @@ class SceneData:
         support_axes: World axes of the ground coordinates, e.g. ``(1,)`` or ``(0, 1)``, or None.
         name: Title of the scene (the run's name).
         source: Where the arrays came from, for error messages (a file, or None).
+        obstacles: The run's obstacles (:class:`pmp_pin.obstacles.Obstacle`), drawn as they are.
     """
 
     t: np.ndarray
@@ -48,6 +49,7 @@ class SceneData:
     support_axes: tuple[int, ...] | None = None
     name: str = "scene"
     source: str | None = None
+    obstacles: tuple = ()
 
     def __post_init__(self):
         def fail(message: str):
@@ -79,6 +81,7 @@ class SceneData:
             if getattr(self, key).shape != (k,):
                 fail(f"{key} has shape {getattr(self, key).shape}, expected ({k},)")
         self._check_support(fail)
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
 
     def _check_support(self, fail) -> None:
         if (self.support_vertices is None) != (self.support_axes is None):
@@ -97,7 +100,7 @@ class SceneData:
     # ------------------------------------------------------------------ constructors
     @classmethod
     def from_trajectory(
-        cls, trajectory, task_axes, support=None, *, name: str = "scene"
+        cls, trajectory, task_axes, support=None, *, name: str = "scene", obstacles=()
     ) -> SceneData:
         """Arrays of a planned motion.
 
@@ -107,6 +110,7 @@ class SceneData:
             task_axes: World axes of the task coordinates (``robot.task_axes``).
             support: A :class:`pmp_pin.support.Support`, or None.
             name: Title of the scene.
+            obstacles: The run's obstacles.
         """
         return cls(
             t=trajectory.t,
@@ -120,13 +124,21 @@ class SceneData:
             support_vertices=None if support is None else support.vertices,
             support_axes=None if support is None else tuple(support.axes),
             name=name,
+            obstacles=tuple(obstacles),
         )
 
     @classmethod
     def from_arrays(
-        cls, arrays: Mapping[str, np.ndarray], *, name: str = "scene", source: str | None = None
+        cls,
+        arrays: Mapping[str, np.ndarray],
+        *,
+        name: str = "scene",
+        source: str | None = None,
+        obstacles=(),
     ) -> SceneData:
         """Arrays of a run folder's ``trajectory.npz`` (see :func:`pmp_pin.output.trajectory_arrays`).
+
+        The obstacles come from the folder's ``config.yaml`` (``obstacles``).
 
         Raises:
             ViewerError: naming ``source`` and the missing keys.
@@ -146,6 +158,7 @@ class SceneData:
             ),
             name=name,
             source=source,
+            obstacles=tuple(obstacles),
         )
 
     # ------------------------------------------------------------------ reads

@@ -120,7 +120,11 @@ def export_scene(result, path: str | Path, *, notes: list[str] | None = None, **
         raise ViewerError(f"run {result.name!r} has no planned motion to show", file=str(path))
     robot = result.scenario.robot
     data = SceneData.from_trajectory(
-        result.trajectory, robot.task_axes, result.scenario.support, name=result.name
+        result.trajectory,
+        robot.task_axes,
+        result.scenario.support,
+        name=result.name,
+        obstacles=result.scenario.obstacles,
     )
     try:
         report = export(robot, data, path, **options)
@@ -175,7 +179,9 @@ def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
             "no trajectory.npz: not a run folder written by pmp-pin run", file=str(run_dir)
         )
     robot, config = _run_robot(run_dir, robots)
-    data = _run_data(run_dir / "trajectory.npz", config.name)
+    from ..obstacles import obstacles_of
+
+    data = _run_data(run_dir / "trajectory.npz", config.name, obstacles_of(config))
     try:
         return export(robot, data, out, **options).path
     except MeshPathError as exc:
@@ -207,14 +213,14 @@ def _run_robot(run_dir: Path, robots: dict) -> tuple[Robot, Config]:
     return robots[key].with_load(config.spec.task.load), config
 
 
-def _run_data(npz_path: Path, name: str) -> SceneData:
+def _run_data(npz_path: Path, name: str, obstacles=()) -> SceneData:
     try:
         with np.load(npz_path, allow_pickle=False) as npz:
             arrays = {key: npz[key] for key in npz.files}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise RunDirError(f"cannot read: {exc}", file=str(npz_path)) from exc
     try:
-        return SceneData.from_arrays(arrays, name=name, source=str(npz_path))
+        return SceneData.from_arrays(arrays, name=name, source=str(npz_path), obstacles=obstacles)
     except ViewerError as exc:
         raise RunDirError(exc.message, file=str(npz_path)) from exc
 

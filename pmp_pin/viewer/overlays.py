@@ -9,7 +9,8 @@ its plane). Overlays live under ``/meshcat/pmp/<key>``:
 - ``ee_path``: the end-effector's path;
 - ``com`` / ``com_path``: the CoM's ground projection (animated marker) and its path;
 - ``support`` / ``support_outline``: the support polygon (filled, outlined), or for a segment a band
-  across it (``support``) with a bar at each end (``support_lower`` / ``support_upper``).
+  across it (``support``) with a bar at each end (``support_lower`` / ``support_upper``);
+- ``obstacles/<name>``: the config's obstacles (:mod:`~pmp_pin.viewer.obstacles`).
 
 Overlays are drawn over the robot (no depth test): the feet stand on the ground overlays and the
 end-effector's own geometry holds the target at the end of the reach.
@@ -24,6 +25,7 @@ import numpy as np
 from .data import SceneData
 from .frames import Frames
 from .ground import Ground
+from .obstacles import add_obstacles
 from .shapes import material, polygon, sphere, thin_out, tube
 
 ROOT = "pmp"
@@ -153,6 +155,7 @@ def add_overlays(
             static("support_outline", outline_tube, COLORS["support"], 0.9, on_top=True)
             layer.legend.append(("support polygon", COLORS["support"]))
             layer.points.append(outline)
+    add_obstacles(root, data.obstacles, layer)
     return layer
 
 
