@@ -18,7 +18,11 @@ Measured:
    reference's 2e3 N/m anchors), and the default (stiff anchors) for the feet drift;
 4. the same Talos reach with Pink (pin-pink + daqp, ``pip install -e ".[bench]"``): feet, CoM and
    posture tasks, configuration and velocity limits, dt = 1 ms, 1000 steps; hand error, feet drift,
-   CoM margin and joint-limit margin for both.
+   CoM margin and joint-limit margin for both;
+5. Talos plans with the self-collision field against the same plans without it (the forward reach
+   and the reach across the body of ``configs/humanoids/talos_self_collision.yaml``), and the
+   table reach with its obstacle against the same reach without it: the ratio of their times and
+   how many exact (coal) distances the broad phase leaves per step.
 """
 
 from __future__ import annotations
@@ -45,6 +49,8 @@ from pmp_pin.state import RobotState  # noqa: E402
 
 FIG3 = ROOT / "configs" / "paper" / "fig3.yaml"
 TALOS = ROOT / "configs" / "humanoids" / "talos_reach.yaml"
+TALOS_SELF = ROOT / "configs" / "humanoids" / "talos_self_collision.yaml"
+TALOS_TABLE = ROOT / "configs" / "humanoids" / "talos_table.yaml"
 SOFT_FEET = ["fields.feet.stiffness=2000", "fields.feet.rotational_stiffness=200"]
 REFERENCE = ["integrator.method=euler", "integrator.dt=1e-4"]
 
@@ -211,6 +217,48 @@ def bench_talos(repeat: int) -> dict:
     }
 
 
+def bench_collision(repeat: int) -> dict:
+    """Plans with a distance field against the same plans without it (one process, one run)."""
+    cases = (  # (what, config, overrides with the field, overrides without it)
+        (
+            "forward reach, self-collision",
+            TALOS,
+            ["variants=null", "fields.self_collision={}"],
+            ["variants=null"],
+        ),
+        (
+            "reach across the body, self-collision",
+            TALOS_SELF,
+            ["variants=null"],
+            ["variants=null", "fields.self_collision=null"],
+        ),
+        ("table reach, obstacle", TALOS_TABLE, [], ["obstacles=null"]),
+    )
+    out = []
+    for label, path, with_field, without in cases:
+        plain = build_scenario(load_config(path, without))
+        field_on = build_scenario(load_config(path, with_field))
+        field = next(f for f in field_on.composer.fields if hasattr(f, "distances"))
+        t_plain, _ = best_time(lambda sc=plain: plan(sc), repeat)
+        before = field.distances.evaluations
+        t_on, p = best_time(lambda sc=field_on: plan(sc), repeat)
+        plans = repeat + 1
+        steps = p.trajectory.steps + p.trajectory.relaxation.steps
+        out.append(
+            {
+                "case": label,
+                "config": str(path.relative_to(ROOT)),
+                "pairs": field.distances.n_pairs,
+                "seconds_without": t_plain,
+                "seconds_with": t_on,
+                "ratio": t_on / t_plain,
+                "coal_per_step": (field.distances.evaluations - before) / plans / steps,
+                "min_distance_mm": 1000 * p.metrics[field.metric],
+            }
+        )
+    return {"cases": out}
+
+
 def bench_pink(fast_case: dict, repeat: int) -> dict:
     """The same Talos reach with Pink, timed in this process."""
     import pink
@@ -369,6 +417,16 @@ def targets(results: dict) -> list[str]:
         ),
         ("feet drift <= 0.05 mm", f"{feet:.4f} mm (Talos, default anchors)", feet <= 0.05),
     ]
+    c = results.get("collision")
+    if c is not None:
+        ratios = [r["ratio"] for r in c["cases"] if "self-collision" in r["case"]]
+        rows.append(
+            (
+                "Talos plan with self-collision <= 3x without",
+                ", ".join(f"{x:.2f}x" for x in ratios),
+                max(ratios) <= 3.0,
+            )
+        )
     lines = ["## Targets", "", "| target | this run | |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {'met' if ok else 'NOT met'} |" for name, value, ok in rows]
     return [*lines, ""]
@@ -459,6 +517,25 @@ def report(results: dict) -> str:
         f"Implicit vs reference (same anchors): hand path within {t['hand_path_vs_reference_mm']:.3f} mm, "
         f"Q_peak {t['q_peak_vs_reference_pct']:+.2f} %.",
     ]
+    if "collision" in results:
+        lines += [
+            "",
+            "## Self-collision and obstacles (Talos)",
+            "",
+            "The same plan with and without the distance field. The broad phase bounds every pair",
+            "from below (bounding spheres, and the last exact distance minus how far the pair can",
+            "have moved since) and leaves coal only the pairs that may be within their activation",
+            "distance; the plan's metric (the smallest distance over the samples) is included.",
+            "",
+            "| plan | config | pairs | without [ms] | with [ms] | ratio | coal distances per step | min distance [mm] |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in results["collision"]["cases"]:
+            lines.append(
+                f"| {r['case']} | `{r['config']}` | {r['pairs']} | {1000 * r['seconds_without']:.1f} | "
+                f"{1000 * r['seconds_with']:.1f} | {r['ratio']:.2f}x | {r['coal_per_step']:.1f} | "
+                f"{r['min_distance_mm']:.1f} |"
+            )
     if "pink" in results:
         k = results["pink"]
         pk, ours = k["pink"], k["pmp_pin"]
@@ -504,6 +581,8 @@ def main(argv=None) -> int:
     talos = bench_talos(repeat)
     fast_case = talos.pop("_fast_case")
     results["talos"] = talos
+    print("self-collision and obstacles ...", flush=True)
+    results["collision"] = bench_collision(repeat)
     if not args.no_pink:
         try:
             import pink  # noqa: F401

@@ -138,14 +138,16 @@ def placement_view(geom_data: pin.GeometryData) -> np.ndarray | None:
         ):
             return None
     buffer = (ctypes.c_double * (12 * n)).from_address(base)
-    view = np.frombuffer(buffer, dtype=np.float64).reshape(n, 12)
-    for i in range(n):  # the same numbers as the accessors (after any placement update)
-        if not (
-            np.array_equal(view[i, :9].reshape(3, 3, order="F"), geom_data.oMg[i].rotation)
-            and np.array_equal(view[i, 9:], geom_data.oMg[i].translation)
-        ):
-            return None
-    return view
+    return np.frombuffer(buffer, dtype=np.float64).reshape(n, 12)
+
+
+def same_placements(view: np.ndarray, geom_data: pin.GeometryData) -> bool:
+    """Whether the rows of ``view`` hold the placements Pinocchio's accessors give."""
+    return all(
+        np.array_equal(view[i, :9].reshape(3, 3, order="F"), oMg.rotation)
+        and np.array_equal(view[i, 9:], oMg.translation)
+        for i, oMg in enumerate(geom_data.oMg)
+    )
 
 
 @_jit
@@ -357,9 +359,16 @@ class DistanceSet:
         self._world = np.zeros((n, 3))
         self._found = np.zeros(len(self.pairs), dtype=np.int64)
         self._bound = np.zeros(len(self.pairs))
+        self._d = np.zeros(len(self.pairs))
+        self._p_a = np.zeros((len(self.pairs), 3))
+        self._p_b = np.zeros((len(self.pairs), 3))
+        self._normal = np.zeros((len(self.pairs), 3))
         self._view = placement_view(self.data)
+        self._checked = False
         self._copy = np.zeros((n, 12)) if self._view is None else None
         self._jac = np.zeros((6, model.nv))
+        self.evaluations = 0
+        """Exact (coal) distances computed so far (the broad phase's work left to coal)."""
 
     @property
     def n_pairs(self) -> int:
@@ -369,6 +378,10 @@ class DistanceSet:
     def place(self, data: pin.Data) -> None:
         """Place every geometry from the joint placements of ``data`` (a state's kinematics)."""
         pin.updateGeometryPlacements(self.model, data, self.geom, self.data)
+        if self._view is not None and not self._checked:  # the first placement: the values too
+            self._checked = True
+            if not same_placements(self._view, self.data):  # pragma: no cover - another layout
+                self._view, self._copy = None, np.zeros((self.geom.ngeoms, 12))
         if self._copy is not None:  # pragma: no cover - a Pinocchio with another layout
             for i, oMg in enumerate(self.data.oMg):
                 self._copy[i, :9] = oMg.rotation.ravel(order="F")
@@ -409,27 +422,29 @@ class DistanceSet:
 
         Returns:
             ``d`` [m] (m,), witness points on ``a`` and on ``b`` [m] (m, 3), unit normals from
-            ``a`` to ``b`` (m, 3). The cache of the broad phase is updated.
+            ``a`` to ``b`` (m, 3): views of buffers, valid until the next call. The cache of the
+            broad phase is updated.
         """
         m = len(ks)
-        d = np.empty(m)
-        p_a, p_b, normal = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+        d, p_a, p_b, normal = self._d[:m], self._p_a[:m], self._p_b[:m], self._normal[:m]
         geom, data = self.geom, self.data
-        for i, k in enumerate(ks):
-            res = pin.computeDistance(geom, data, int(k))
+        for i in range(m):
+            res = pin.computeDistance(geom, data, int(ks[i]))
             d[i] = res.min_distance
             p_a[i] = res.getNearestPoint1()
             p_b[i] = res.getNearestPoint2()
             normal[i] = res.normal
-        remember(self.placements, self.pairs, ks, d, self.d_ref, self.rel_ref)
+        if m:
+            remember(self.placements, self.pairs, ks, d, self.d_ref, self.rel_ref)
+        self.evaluations += m
         return d, p_a, p_b, normal
 
     def closest(self, mask: np.ndarray, first_reach: float) -> tuple[float, int]:
         """The smallest distance over the pairs where ``mask`` and its pair, at the last placement.
 
-        The pairs that may be closer than ``first_reach`` [m] are evaluated in increasing order
-        of their lower bound until the bound exceeds the best distance found; when none may be,
-        the reach is quadrupled until one is. Returns ``(inf, -1)`` when ``mask`` selects no pair.
+        Among the pairs that may be closer than ``first_reach`` [m] (when none may be, the reach is
+        quadrupled until one is), the one of smallest lower bound is evaluated, then every pair
+        whose bound is below its distance. Returns ``(inf, -1)`` when ``mask`` selects no pair.
         """
         if not mask.any():
             return np.inf, -1
@@ -439,15 +454,17 @@ class DistanceSet:
             if len(ks) or not np.isfinite(reach):
                 break
             reach = 4.0 * reach if reach < 1e3 else np.inf
-        order = np.argsort(self.bounds[: len(ks)], kind="stable")
-        ks, bounds = ks[order], self.bounds[: len(ks)][order]
-        best, where = np.inf, -1
-        for k, bound in zip(ks, bounds, strict=True):
-            if not bound < best:
-                break
-            d = float(self.distances(np.array([k], dtype=np.int64))[0][0])
-            if d < best:
-                best, where = d, int(k)
+        bounds = self.bounds[: len(ks)]
+        first = int(np.argmin(bounds))  # the likeliest closest pair, then those that may beat it
+        best = float(self.distances(ks[first : first + 1])[0][0])
+        where = int(ks[first])
+        rest = ks[bounds < best]
+        rest = rest[rest != where]
+        if len(rest):
+            d = self.distances(rest)[0]
+            i = int(np.argmin(d))
+            if d[i] < best:
+                best, where = float(d[i]), int(rest[i])
         return best, where
 
 

@@ -11,9 +11,9 @@ robot:
 support:
   feet: [left_sole_link, right_sole_link]
 task:
-  # [m] world frame; the gripper frame is 0.15 m above its fingertips: this holds them 9 cm above
+  # [m] world frame; the gripper frame is 0.15 m above its fingertips: this holds them 4 cm above
   # the table top (z = 0.76 m)
-  target: [0.45, -0.45, 1.00]
+  target: [0.45, -0.40, 0.95]
   duration: 2.0
 fields:
   focal: {stiffness: 5000.0}

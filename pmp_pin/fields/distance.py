@@ -168,16 +168,23 @@ class DistanceField(Field):
         return best, ds.names[a], ds.names[b]
 
     def plan_metrics(self, trajectory) -> dict:
-        """``{metric: the smallest distance over the plan's samples [m]}`` (None without pairs)."""
+        """The plan's smallest distance over its samples [m] and its pair (None without pairs).
+
+        ``{metric: d_min, metric + "_pair": "<a>/<b>"}``, e.g. ``self_collision_min_distance_m``
+        and ``self_collision_min_distance_pair``.
+        """
         self._started()
         if self._scratch is None:
             self._scratch = RobotState(self.robot, with_com=False)
-        best = np.inf
+        best: tuple[float, str, str] | None = None
         for q in trajectory.q:
-            m = self.margin(self._scratch.update(q))
-            if m is not None:
-                best = min(best, m)
-        return {self.metric: float(best) if np.isfinite(best) else None}
+            found = self.closest_pair(self._scratch.update(q))
+            if found is not None and (best is None or found[0] < best[0]):
+                best = found
+        pair = self.metric.removesuffix("_m") + "_pair"
+        if best is None:
+            return {self.metric: None, pair: None}
+        return {self.metric: float(best[0]), pair: f"{best[1]}/{best[2]}"}
 
     def pair_label(self, a: str, b: str) -> str:
         """The ``limiting`` label of a pair of geometries named ``a`` and ``b``."""
