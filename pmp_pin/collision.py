@@ -14,9 +14,10 @@ pairs whose distance matters. Per configuration:
 
 A field that acts within an activation distance ``d_on`` only needs the pairs whose bound is below
 ``d_on``: the others contribute exactly nothing. Convex hulls make each distance a few
-microseconds (GJK on the hull instead of a BVH traversal of the mesh: 100 times faster on Talos),
-give signed distances when parts overlap and a gradient that is continuous; a hull is a
-conservative approximation of its mesh (never closer than the mesh).
+microseconds (GJK on the hull instead of coal's BVH traversal of the mesh, far slower on Talos)
+and give signed distances when parts overlap; a hull is a conservative approximation of its mesh
+(never closer than the mesh). Between two flat faces turning parallel the nearest points jump from
+one corner to another: the distance has a kink there (a sphere, strictly convex, has none).
 
 The gradient of a signed distance ``d`` of two convex bodies is ``n^T (J_b(p_b) - J_a(p_a))``:
 ``n`` the unit normal from ``a`` to ``b``, ``J_x(p)`` the world-aligned translational Jacobian of
@@ -122,8 +123,9 @@ def placement_view(geom_data: pin.GeometryData) -> np.ndarray | None:
     """A live (G, 12) view of ``geom_data.oMg``: each row a rotation (column-major) and a translation.
 
     Pinocchio keeps the placements in one contiguous vector of SE3 (9 + 3 doubles each); the view
-    lets a compiled kernel read all of them without a Python access per geometry. The layout is
-    checked against Pinocchio's accessors: None when it differs (the caller then copies them).
+    lets a compiled kernel read all of them without a Python access per geometry. The addresses
+    are checked against Pinocchio's accessors here (None when they differ: the caller then copies
+    the placements), the values at the first placement (:func:`same_placements`).
     """
     n = len(geom_data.oMg)
     if n == 0:

@@ -458,8 +458,10 @@ class Config:
         for key in ("package_dirs", "allow_mesh_paths"):
             robot[key] = [str(self.resolve(d)) for d in robot.get(key, [])]
         for obstacle in data.get("obstacles") or []:
-            if obstacle.get("mesh"):
+            if obstacle.get("mesh"):  # absolute, and readable from the run folder's copy too
                 obstacle["mesh"] = str(self.resolve(obstacle["mesh"]))
+                if obstacle["mesh"] not in robot["allow_mesh_paths"]:
+                    robot["allow_mesh_paths"].append(obstacle["mesh"])
         if self.spec.variants:
             data["variants"] = copy.deepcopy(self.raw["variants"])
         return data

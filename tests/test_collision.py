@@ -354,6 +354,10 @@ def test_a_mesh_obstacle_is_its_convex_hull_and_must_lie_beside_the_config(tmp_p
     assert len(verts) >= 4 and faces.max() < len(verts)
     hull = rock.geometry()
     assert type(hull).__name__ == "Convex"
+    out = tmp_path / "run"  # the run folder's config.yaml reads the same mesh (view rebuilds it)
+    assert main(["run", str(path), "--out", str(out), "--quiet", "--no-plots"]) == 0
+    assert main(["view", str(out), "--out", str(tmp_path / "again.html")]) == 0
+    assert "/meshcat/pmp/obstacles/rock" in (tmp_path / "again.html").read_text()
     outside = tmp_path / "elsewhere"  # a config one folder down may not read the mesh above it
     outside.mkdir()
     base["obstacles"][0]["mesh"] = "../rock.stl"

@@ -11,7 +11,7 @@ gradient of ``d`` (the force ``f n`` on ``b`` at its witness point, ``-f n`` on 
 (symmetric positive semi-definite): the implicit step takes the barrier implicitly.
 
 **The start posture is at rest.** ``d_on = min(distance, d_0 / 2)`` with ``d_0`` the pair's distance
-in the start posture: a pair that starts close (Talos' thighs, 12 mm apart in ``half_sitting``)
+in the start posture: a pair that starts close (Talos' thighs in ``half_sitting``)
 gets a shorter barrier and is not pushed before anything moves; a pair already in contact at the
 start (``d_0 <= 0``: the model's own geometries overlap, as MoveIt's setup assistant finds for
 "default" collisions) is left out and listed in :attr:`DistanceField.ignored`.
@@ -102,7 +102,8 @@ class DistanceField(Field):
 
     # ------------------------------------------------------------------ evaluation
     def _near(self, state: RobotState):
-        """The pairs within their activation distance: indices, distances, witnesses, normals."""
+        """The pairs the broad phase keeps (a superset of those within their activation distance):
+        indices, distances, witness points, normals."""
         ds = self.distances
         ds.place(state.data)
         ks = ds.candidates(self._reach).copy()
