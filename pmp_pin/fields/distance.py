@@ -102,8 +102,10 @@ class DistanceField(Field):
 
     # ------------------------------------------------------------------ evaluation
     def _near(self, state: RobotState):
-        """The pairs the broad phase keeps (a superset of those within their activation distance):
-        indices, distances, witness points, normals."""
+        """Indices, distances, witness points and normals of the pairs the broad phase keeps.
+
+        A superset of the pairs within their activation distance (the others add nothing).
+        """
         ds = self.distances
         ds.place(state.data)
         ks = ds.candidates(self._reach).copy()
