@@ -298,3 +298,34 @@ def test_a_failing_command_is_shown_and_the_rest_still_replayed(browser, tmp_pat
         assert page.page_errors == []  # caught, not thrown
     finally:
         page.page.close()
+
+
+def test_obstacles_are_drawn_at_their_pose(browser, planar, tmp_path):
+    """An obstacle is a mesh node at its world placement (issue 17), and it is really drawn."""
+    from dataclasses import replace
+
+    from pmp_pin.obstacles import Obstacle
+
+    box = Obstacle("box", "box", (0.3, 0.2, 0.1), xyz=(0.0, 0.6, 1.4), rpy=(-0.5, 0.0, 0.0))
+    ball = Obstacle("ball", "capsule", (0.05, 0.1), xyz=(0.0, 0.3, 0.6))
+    data = replace(planar_reach(planar), obstacles=(box, ball))
+    page, _ = _open(browser, planar, data, tmp_path / "scene.html")
+    try:
+        assert page.page_errors == [] and page.page.evaluate("window.__pmp_errors") == []
+        paths = [page.info["overlays"][f"obstacle:{o.name}"] for o in (box, ball)]
+        got = page.world_matrices(paths)
+        for path, obstacle in zip(paths, (box, ball), strict=True):
+            np.testing.assert_allclose(got[path], obstacle.placement.homogeneous, atol=1e-6)
+        page.seek(0.0, render=True)
+        shown = page.screenshot()
+        page.page.evaluate(
+            """paths => paths.forEach(p => p.split("/").filter(s => s.length)
+                .reduce((n, name) => n.children[name], viewer.scene_tree).set_property("visible", false))""",
+            paths,
+        )
+        page.next_frames()
+        page.page.evaluate("() => { viewer.needs_render = true; }")
+        page.next_frames()
+        assert np.abs(shown.astype(int) - page.screenshot().astype(int)).sum() > 0
+    finally:
+        page.page.close()
