@@ -34,6 +34,10 @@ Measured:
    one process without the sweep (the per-task overhead); 200 adapted tasks
    (configs/sweeps/adapted.yaml) through ``pmp-pin sweep``; both sweeps through a Dask
    ``LocalCluster`` against the local pool.
+9. Talos plans with the self-collision field against the same plans without it (the forward reach
+   and the reach across the body of ``configs/humanoids/talos_self_collision.yaml``), and the
+   table reach with its obstacle against the same reach without it: the ratio of their times and
+   how many exact (coal) distances the broad phase leaves per step.
 """
 
 from __future__ import annotations
@@ -66,6 +70,8 @@ FIG3 = ROOT / "configs" / "paper" / "fig3.yaml"
 TALOS = ROOT / "configs" / "humanoids" / "talos_reach.yaml"
 SWEEP_MAP = ROOT / "configs" / "sweeps" / "workspace.yaml"
 SWEEP_ADAPTED = ROOT / "configs" / "sweeps" / "adapted.yaml"
+TALOS_SELF = ROOT / "configs" / "humanoids" / "talos_self_collision.yaml"
+TALOS_TABLE = ROOT / "configs" / "humanoids" / "talos_table.yaml"
 SOFT_FEET = ["fields.feet.stiffness=2000", "fields.feet.rotational_stiffness=200"]
 REFERENCE = ["integrator.method=euler", "integrator.dt=1e-4"]
 
@@ -319,6 +325,48 @@ def bench_feasibility(repeat: int) -> dict:
             "dynamically_feasible": m["dynamically_feasible"],
         }
     return out
+
+
+def bench_collision(repeat: int) -> dict:
+    """Plans with a distance field against the same plans without it (one process, one run)."""
+    cases = (  # (what, config, overrides with the field, overrides without it)
+        (
+            "forward reach, self-collision",
+            TALOS,
+            ["variants=null", "fields.self_collision={}"],
+            ["variants=null"],
+        ),
+        (
+            "reach across the body, self-collision",
+            TALOS_SELF,
+            ["variants=null"],
+            ["variants=null", "fields.self_collision=null"],
+        ),
+        ("table reach, obstacle", TALOS_TABLE, [], ["obstacles=null"]),
+    )
+    out = []
+    for label, path, with_field, without in cases:
+        plain = build_scenario(load_config(path, without))
+        field_on = build_scenario(load_config(path, with_field))
+        field = next(f for f in field_on.composer.fields if hasattr(f, "distances"))
+        t_plain, _ = best_time(lambda sc=plain: plan(sc), repeat)
+        before = field.distances.evaluations
+        t_on, p = best_time(lambda sc=field_on: plan(sc), repeat)
+        plans = repeat + 1
+        steps = p.trajectory.steps + p.trajectory.relaxation.steps
+        out.append(
+            {
+                "case": label,
+                "config": str(path.relative_to(ROOT)),
+                "pairs": field.distances.n_pairs,
+                "seconds_without": t_plain,
+                "seconds_with": t_on,
+                "ratio": t_on / t_plain,
+                "coal_per_step": (field.distances.evaluations - before) / plans / steps,
+                "min_distance_mm": 1000 * p.metrics[field.metric],
+            }
+        )
+    return {"cases": out}
 
 
 def bench_pink(fast_case: dict, repeat: int) -> dict:
@@ -740,6 +788,16 @@ def targets(results: dict) -> list[str]:
                 max(sw["dask_ratio_adapted"], sw["dask_ratio_map"]) <= 1.3,
             ),
         ]
+    c = results.get("collision")
+    if c is not None:
+        ratios = [r["ratio"] for r in c["cases"] if "self-collision" in r["case"]]
+        rows.append(
+            (
+                "Talos plan with self-collision <= 3x without",
+                ", ".join(f"{x:.2f}x" for x in ratios),
+                max(ratios) <= 3.0,
+            )
+        )
     lines = ["## Targets", "", "| target | this run | |", "|---|---|---|"]
     lines += [f"| {name} | {value} | {'met' if ok else 'NOT met'} |" for name, value, ok in rows]
     return [*lines, ""]
@@ -871,6 +929,25 @@ def report(results: dict) -> str:
             "The split costs most where the plan leaves the feet's cones (a QP per sample that",
             "fails, or is on a cone's boundary); a feasible plan mostly takes the closed form.",
         ]
+    if "collision" in results:
+        lines += [
+            "",
+            "## Self-collision and obstacles (Talos)",
+            "",
+            "The same plan with and without the distance field. The broad phase bounds every pair",
+            "from below (bounding spheres, and the last exact distance minus how far the pair can",
+            "have moved since) and leaves coal only the pairs that may be within their activation",
+            "distance; the plan's metric (the smallest distance over the samples) is included.",
+            "",
+            "| plan | config | pairs | without [ms] | with [ms] | ratio | coal distances per step | min distance [mm] |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in results["collision"]["cases"]:
+            lines.append(
+                f"| {r['case']} | `{r['config']}` | {r['pairs']} | {1000 * r['seconds_without']:.1f} | "
+                f"{1000 * r['seconds_with']:.1f} | {r['ratio']:.2f}x | {r['coal_per_step']:.1f} | "
+                f"{r['min_distance_mm']:.1f} |"
+            )
     if "pink" in results:
         k = results["pink"]
         pk, ours = k["pink"], k["pmp_pin"]
@@ -1048,6 +1125,8 @@ def run_all(args, repeat: int) -> dict:
         results["execution"] = bench_execution(repeat)
     print("talos feasibility ...", flush=True)
     results["feasibility"] = bench_feasibility(repeat)
+    print("self-collision and obstacles ...", flush=True)
+    results["collision"] = bench_collision(repeat)
     if not args.no_pink:
         try:
             import pink  # noqa: F401

@@ -161,6 +161,7 @@ def plan(
                 metrics["effectors"][f.frame]["orientation_error_deg"] = error
         elif isinstance(f, GazeField):
             metrics.update(gaze_metrics(scenario, f, traj))
+        metrics.update(f.plan_metrics(traj))
     metrics.update(torque_metrics(torques))
     dynamics = dynamics_profile(scenario, torques)
     metrics.update(dynamics.metrics())
@@ -230,10 +231,11 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
     The pull of the focal field moves the robot with velocity ``C tau_focal``; a field that opposes
     it takes power ``-(C tau_focal) . tau_field``. The field (or, for the range walls, the joint)
     taking the largest share names the limit: ``com``, ``rom:<joint>``, ``feet`` (another
-    effector's pull: its field's name, ``focal:<frame>``). When none takes more than
-    :data:`LIMIT_SHARE` of the pull's power the target is simply out of reach: ``reach``. With
-    several effectors this is the limit of the one that missed its target by most (see
-    :func:`effector_limits`).
+    effector's pull: its field's name, ``focal:<frame>``), or what another field calls itself
+    (:meth:`~pmp_pin.fields.base.Field.limit_label`: ``obstacle:<name>``,
+    ``self_collision:<link>/<link>``). When none takes more than :data:`LIMIT_SHARE` of the pull's
+    power the target is simply out of reach: ``reach``. With several effectors this is the limit
+    of the one that missed its target by most (see :func:`effector_limits`).
 
     A reach that arrived is limited by what makes it dynamically infeasible, the first of
     ``metrics["dynamic_violations"]`` (``normal_force``, ``zmp``, ``friction``, ``contact``,
@@ -275,6 +277,7 @@ def _limit(scenario: Scenario, traj: Trajectory, focal: str) -> str:
     if power <= 1e-12:
         return "reach"
     scores: dict[str, float] = {}
+    state = comp.state.update(traj.q[-1])
     for f in comp.fields:
         if f.name == focal:
             continue
@@ -287,7 +290,8 @@ def _limit(scenario: Scenario, traj: Trajectory, focal: str) -> str:
         elif isinstance(f, FootAnchorField):
             scores["feet"] = -float(pull @ tau) / power
         else:
-            scores[f.name] = -float(pull @ tau) / power
+            label = f.limit_label(state, float(traj.t[-1]), pull)
+            scores[label] = scores.get(label, 0.0) - float(pull @ tau) / power
     if not scores:
         return "reach"
     best = max(scores, key=scores.get)

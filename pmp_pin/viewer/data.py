@@ -41,6 +41,7 @@ class SceneData:
         effector_p_target: Their moving targets [m], shape (E, N, k), or None.
         effector_goal: Their final targets [m], shape (E, k), or None.
         segment_goals: The targets of a sequence's segments [m], shape (S, k), or None.
+        obstacles: The run's obstacles (:class:`pmp_pin.obstacles.Obstacle`), drawn as they are.
     """
 
     t: np.ndarray
@@ -59,6 +60,7 @@ class SceneData:
     effector_p_target: np.ndarray | None = None
     effector_goal: np.ndarray | None = None
     segment_goals: np.ndarray | None = None
+    obstacles: tuple = ()
 
     def __post_init__(self):
         def fail(message: str):
@@ -91,6 +93,7 @@ class SceneData:
                 fail(f"{key} has shape {getattr(self, key).shape}, expected ({k},)")
         self._check_support(fail)
         self._check_effectors(fail, n, k)
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
 
     def _check_effectors(self, fail, n: int, k: int) -> None:
         given = [key for key in EFFECTOR_KEYS if getattr(self, key) is not None]
@@ -135,7 +138,7 @@ class SceneData:
     # ------------------------------------------------------------------ constructors
     @classmethod
     def from_trajectory(
-        cls, trajectory, task_axes, support=None, *, name: str = "scene"
+        cls, trajectory, task_axes, support=None, *, name: str = "scene", obstacles=()
     ) -> SceneData:
         """Arrays of a planned motion.
 
@@ -145,6 +148,7 @@ class SceneData:
             task_axes: World axes of the task coordinates (``robot.task_axes``).
             support: A :class:`pmp_pin.support.Support`, or None.
             name: Title of the scene.
+            obstacles: The run's obstacles.
 
         Raises:
             ViewerError: for a ``trajectory`` without those arrays.
@@ -168,13 +172,21 @@ class SceneData:
             support_axes=None if support is None else tuple(support.axes),
             name=name,
             **_effector_fields(getattr(trajectory, "effectors", ())),
+            obstacles=tuple(obstacles),
         )
 
     @classmethod
     def from_arrays(
-        cls, arrays: Mapping[str, np.ndarray], *, name: str = "scene", source: str | None = None
+        cls,
+        arrays: Mapping[str, np.ndarray],
+        *,
+        name: str = "scene",
+        source: str | None = None,
+        obstacles=(),
     ) -> SceneData:
         """Arrays of a run folder's ``trajectory.npz`` (see :func:`pmp_pin.output.trajectory_arrays`).
+
+        The obstacles come from the folder's ``config.yaml`` (``obstacles``).
 
         Raises:
             ViewerError: naming ``source`` and the missing keys.
@@ -195,6 +207,7 @@ class SceneData:
             name=name,
             source=source,
             **_saved_effector_fields(arrays),
+            obstacles=tuple(obstacles),
         )
 
     # ------------------------------------------------------------------ reads

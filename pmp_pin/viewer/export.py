@@ -129,7 +129,11 @@ def export_scene(result, path: str | Path, *, notes: list[str] | None = None, **
         raise ViewerError(f"run {result.name!r} has no planned motion to show", file=str(path))
     robot = result.scenario.robot
     data = SceneData.from_trajectory(
-        result.trajectory, robot.task_axes, result.scenario.support, name=result.name
+        result.trajectory,
+        robot.task_axes,
+        result.scenario.support,
+        name=result.name,
+        obstacles=result.scenario.obstacles,
     )
     executed = getattr(result, "executions", {}).get("final")
     if executed is not None:
@@ -245,7 +249,9 @@ def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
             "no trajectory.npz: not a run folder written by pmp-pin run", file=str(run_dir)
         )
     robot, config = _run_robot(run_dir, robots)
-    data = _run_data(run_dir / "trajectory.npz", config.name)
+    from ..obstacles import obstacles_of
+
+    data = _run_data(run_dir / "trajectory.npz", config.name, obstacles_of(config))
     if (run_dir / "executed.npz").exists():
         options = {**options, "ghost": _ghost(_read_npz(run_dir / "executed.npz"))}
     try:
@@ -294,14 +300,14 @@ def _ghost(arrays: dict[str, np.ndarray]) -> GhostData:
     return GhostData.from_arrays(arrays, label=label)
 
 
-def _run_data(npz_path: Path, name: str) -> SceneData:
+def _run_data(npz_path: Path, name: str, obstacles=()) -> SceneData:
     try:
         with np.load(npz_path, allow_pickle=False) as npz:
             arrays = {key: npz[key] for key in npz.files}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
         raise RunDirError(f"cannot read: {exc}", file=str(npz_path)) from exc
     try:
-        return SceneData.from_arrays(arrays, name=name, source=str(npz_path))
+        return SceneData.from_arrays(arrays, name=name, source=str(npz_path), obstacles=obstacles)
     except ViewerError as exc:
         raise RunDirError(exc.message, file=str(npz_path)) from exc
 

@@ -13,6 +13,7 @@ its plane). Overlays live under ``/meshcat/pmp/<key>``:
 - with several effectors, for each after the first (``i`` = 1, 2, ...): ``goal_<i>``,
   ``target_<i>`` / ``target_path_<i>`` and ``ee_path_<i>``, as for the first;
 - with a sequence: ``via_<j>``, the target of each segment (small spheres).
+- ``obstacles/<name>``: the config's obstacles (:mod:`~pmp_pin.viewer.obstacles`).
 
 Overlays are drawn over the robot (no depth test): the feet stand on the ground overlays and the
 end-effector's own geometry holds the target at the end of the reach.
@@ -27,6 +28,7 @@ import numpy as np
 from .data import SceneData
 from .frames import Frames
 from .ground import Ground
+from .obstacles import add_obstacles
 from .shapes import material, polygon, sphere, thin_out, tube
 
 ROOT = "pmp"
@@ -157,6 +159,7 @@ def add_overlays(
             static("support_outline", outline_tube, COLORS["support"], 0.9, on_top=True)
             layer.legend.append(("support polygon", COLORS["support"]))
             layer.points.append(outline)
+    add_obstacles(root, data.obstacles, layer)
     return layer
 
 
