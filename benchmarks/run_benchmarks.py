@@ -21,8 +21,10 @@ Measured:
    their static part) and the feasibility metrics, each timed alone on the plan's own data,
    against the rest of the plan;
 5. the same Talos reach with Pink (pin-pink + daqp, ``pip install -e ".[bench]"``): feet, CoM and
-   posture tasks, configuration and velocity limits, dt = 1 ms, 1000 steps; hand error, feet drift,
-   CoM margin and joint-limit margin for both;
+   posture tasks, configuration and velocity limits, at dt = 1 ms and at pmp_pin's 5 ms; Pink's
+   loop timed alone (target update, ``solve_ik``, integration), its metrics computed afterwards
+   from the recorded q's; hand error, tracking lag, feet drift, CoM margin and joint-limit margin
+   for both;
 6. the same Talos plan executed in MuJoCo (``pip install -e ".[sim]"``) at its 1 ms step: model
    build, settle, plan and hold, against the floor of bare ``mj_step`` calls for as many steps.
 7. the cold start: ``pmp-pin run`` of the planar reach (no page, no figures) as a fresh process
@@ -51,9 +53,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from pmp_pin.config import load_config  # noqa: E402
+from pmp_pin.fields.com import ComField  # noqa: E402
 from pmp_pin.runner import plan, run  # noqa: E402
 from pmp_pin.scenario import build_scenario  # noqa: E402
-from pmp_pin.soles import sole_outline, support_polygon  # noqa: E402
 from pmp_pin.state import RobotState  # noqa: E402
 
 FIG3 = ROOT / "configs" / "paper" / "fig3.yaml"
@@ -313,10 +315,81 @@ def bench_feasibility(repeat: int) -> dict:
     return out
 
 
-def bench_pink(fast_case: dict, repeat: int) -> dict:
-    """The same Talos reach with Pink, timed in this process."""
+PINK_STEPS_S = (1e-3, 5e-3)
+"""[s] Pink's steps: 1 ms (a control rate) and pmp_pin's own 5 ms step."""
+
+
+def pink_loop(model, tasks: dict, q0: np.ndarray, target, dt: float, steps: int):
+    """Pink's reach from ``q0``, the loop alone timed: target update, ``solve_ik``, integration.
+
+    Tasks and limits are built (untimed) before the loop; inside it, only the hand target's
+    update, ``pink.solve_ik`` and ``integrate_inplace``, and a copy of q into a preallocated
+    array (the metrics are computed afterwards from those q's, by :func:`pink_metrics`).
+
+    Returns:
+        The loop's wall time [s] and the configurations, shape (steps + 1, nq).
+    """
     import pink
     from pink.limits import ConfigurationLimit, VelocityLimit
+
+    configuration = pink.Configuration(model, model.createData(), q0.copy())
+    for task in tasks.values():
+        task.set_target_from_configuration(configuration)
+    limits = [ConfigurationLimit(model), VelocityLimit(model)]
+    hand_target = tasks["hand"].transform_target_to_world.copy()
+    hand = tasks["hand"]
+    qs = np.empty((steps + 1, model.nq))
+    qs[0] = q0
+    start = time.perf_counter()
+    for k in range(steps):
+        hand_target.translation = target.position((k + 1) * dt)
+        hand.set_target(hand_target)
+        velocity = pink.solve_ik(configuration, tasks.values(), dt, solver="daqp", limits=limits)
+        configuration.integrate_inplace(velocity, dt)
+        qs[k + 1] = configuration.q
+    return time.perf_counter() - start, qs
+
+
+def pink_metrics(scenario, qs: np.ndarray, times: np.ndarray, target, goal) -> dict:
+    """Pink's reach metrics from its configurations, after the timed loop.
+
+    The same measures as pmp_pin's metrics (:mod:`pmp_pin.metrics`), by the same code: the CoM
+    margin from the scenario's balance field (``ComField.margins``: its support polygon), the
+    joint-limit margin from its joint ranges (``JointRanges.min_margin``); the feet drift is the
+    largest distance of a sole frame from where it started. At every one of Pink's steps
+    (pmp_pin's at its recorded samples).
+    """
+    robot = scenario.robot
+    model, data = robot.model, robot.model.createData()
+    feet = [robot.frame_id(f) for f in scenario.feet]
+    ee = robot.ee_frame_id
+    n = len(qs)
+    p_feet, p_ee, com = np.zeros((n, len(feet), 3)), np.zeros((n, 3)), np.zeros((n, 3))
+    for k, q in enumerate(qs):
+        pin.framesForwardKinematics(model, data, q)
+        p_feet[k] = [data.oMf[f].translation for f in feet]
+        p_ee[k] = data.oMf[ee].translation
+        com[k] = pin.centerOfMass(model, data, q, False)
+    balance = next(f for f in scenario.composer.fields if isinstance(f, ComField))
+    rom_margin, _ = scenario.ranges.min_margin(qs)
+    lag = np.linalg.norm(p_ee - np.array([target.position(t) for t in times]), axis=1)
+    return {
+        "final_error_mm": 1000 * float(np.linalg.norm(p_ee[-1] - goal)),
+        "max_tracking_lag_mm": 1000 * float(lag.max()),
+        "feet_drift_mm": 1000 * float(np.linalg.norm(p_feet - p_feet[0], axis=2).max()),
+        "com_margin_mm": 1000 * float(balance.margins(com).min()),
+        "rom_margin_deg": float(np.degrees(rom_margin)),
+    }
+
+
+def bench_pink(fast_case: dict, repeat: int) -> dict:
+    """The same Talos reach with Pink at 1 ms and at pmp_pin's 5 ms step, timed in this process.
+
+    Pink's time is its bare loop (:func:`pink_loop`, best of ``repeat``); pmp_pin's is the whole
+    default plan timed above (the start posture's relaxation, the integration, the inverse
+    dynamics, the contact split, the feasibility and reach metrics). Pink starts from pmp_pin's
+    relaxed start posture.
+    """
     from pink.tasks import ComTask, FrameTask, PostureTask
 
     from pmp_pin.moving_target import MovingTarget
@@ -324,74 +397,50 @@ def bench_pink(fast_case: dict, repeat: int) -> dict:
     scenario = fast_case["scenario"]
     robot = scenario.robot
     model = robot.model
-    feet = scenario.feet
     q0 = fast_case["plan"].trajectory.q[0].copy()  # the same (relaxed) start
     state = RobotState(robot).update(q0)
-    outlines = {f: sole_outline(robot, f) for f in feet}
-    support = support_polygon(state, feet, outlines)
-    hand = robot.end_effector
     p0 = state.frame_position(robot.ee_frame_id)
     goal = p0 + np.array([0.30, 0.0, 0.0])
-    target = MovingTarget(p0, goal, 0.0, 1.0)
-    foot0 = {f: state.frame_position(robot.frame_id(f)) for f in feet}
-    ranges = scenario.ranges
-    dt, steps = 1e-3, 1000
+    duration = 1.0
+    target = MovingTarget(p0, goal, 0.0, duration)
 
-    def solve():
-        data = model.createData()
-        configuration = pink.Configuration(model, data, q0.copy())
-        tasks = {
-            "hand": FrameTask(hand, position_cost=1.0, orientation_cost=0.0),
+    def tasks():
+        out = {
+            "hand": FrameTask(robot.end_effector, position_cost=1.0, orientation_cost=0.0),
             "com": ComTask(cost=1.0),
             "posture": PostureTask(cost=1e-3),
         }
-        for f in feet:
-            tasks[f] = FrameTask(f, position_cost=10.0, orientation_cost=10.0)
-        for task in tasks.values():
-            task.set_target_from_configuration(configuration)
-        limits = [ConfigurationLimit(model), VelocityLimit(model)]
-        drift, com_margin, rom_margin = 0.0, np.inf, np.inf
-        hand_target = tasks["hand"].transform_target_to_world.copy()
-        for k in range(steps):
-            t = (k + 1) * dt
-            hand_target.translation = target.position(t)
-            tasks["hand"].set_target(hand_target)
-            velocity = pink.solve_ik(
-                configuration, tasks.values(), dt, solver="daqp", limits=limits
-            )
-            configuration.integrate_inplace(velocity, dt)
-            q = configuration.q
-            st = state.update(q)
-            drift = max(
-                drift,
-                max(np.linalg.norm(st.frame_position(robot.frame_id(f)) - foot0[f]) for f in feet),
-            )
-            com_margin = min(com_margin, float(support.signed_distance(st.com[:2])))
-            rom_margin = min(rom_margin, float(ranges.margins(q).min()))
-        final = np.linalg.norm(
-            state.update(configuration.q).frame_position(robot.ee_frame_id) - goal
-        )
-        return {
-            "final_error_mm": 1000 * final,
-            "feet_drift_mm": 1000 * drift,
-            "com_margin_mm": 1000 * com_margin,
-            "rom_margin_deg": float(np.degrees(rom_margin)),
-        }
+        for f in scenario.feet:
+            out[f] = FrameTask(f, position_cost=10.0, orientation_cost=10.0)
+        return out
 
-    seconds, pink_metrics = best_time(solve, repeat)
+    out = {}
+    for dt in PINK_STEPS_S:
+        steps = round(duration / dt)
+        pink_loop(model, tasks(), q0, target, dt, steps)  # untimed: first touches
+        runs = [pink_loop(model, tasks(), q0, target, dt, steps) for _ in range(repeat)]
+        seconds = min(s for s, _ in runs)
+        qs = runs[-1][1]
+        metrics = pink_metrics(scenario, qs, dt * np.arange(steps + 1), target, goal)
+        out[f"pink_{round(1000 * dt)}ms"] = {
+            "dt_s": dt,
+            "seconds": seconds,
+            "steps": steps,
+            "speedup": seconds / fast_case["seconds"],
+            **metrics,
+        }
     ours = fast_case["plan"].metrics
-    return {
-        "pink": {"seconds": seconds, "steps": steps, **pink_metrics},
-        "pmp_pin": {
-            "seconds": fast_case["seconds"],
-            "steps": fast_case["steps"],
-            "final_error_mm": 1000 * ours["final_error_m"],
-            "feet_drift_mm": 1000 * ours["foot_max_drift_m"],
-            "com_margin_mm": 1000 * ours["com_min_margin_m"],
-            "rom_margin_deg": float(np.degrees(ours["rom_min_margin_rad"])),
-        },
-        "speedup": seconds / fast_case["seconds"],
+    out["pmp_pin"] = {
+        "dt_s": ours["dt_s"],
+        "seconds": fast_case["seconds"],
+        "steps": fast_case["steps"],
+        "final_error_mm": 1000 * ours["final_error_m"],
+        "max_tracking_lag_mm": 1000 * ours["max_tracking_lag_m"],
+        "feet_drift_mm": 1000 * ours["foot_max_drift_m"],
+        "com_margin_mm": 1000 * ours["com_min_margin_m"],
+        "rom_margin_deg": float(np.degrees(ours["rom_min_margin_rad"])),
     }
+    return out
 
 
 PLAIN_REACH = ROOT / "benchmarks" / "plain_reach.py"
@@ -508,8 +557,11 @@ def targets(results: dict) -> list[str]:
         ),
         (
             "Talos 1 s reach >= 20x faster than Pink",
-            "not measured (no pink)" if k is None else f"{k['speedup']:.1f}x",
-            k is not None and k["speedup"] >= 20,
+            "not measured (no pink)"
+            if k is None
+            else f"{k['pink_5ms']['speedup']:.1f}x Pink at the same 5 ms step "
+            f"({k['pink_1ms']['speedup']:.1f}x Pink at 1 ms); Pink's loop alone, our whole plan",
+            k is not None and k["pink_5ms"]["speedup"] >= 20,
         ),
         (
             "every run within 3x of the kernel floor",
@@ -697,32 +749,56 @@ def report(results: dict) -> str:
             "fails, or is on a cone's boundary); a feasible plan mostly takes the closed form.",
         ]
     if "pink" in results:
-        k = results["pink"]
-        pk, ours = k["pink"], k["pmp_pin"]
-        lines += [
-            "",
-            "## Side by side with Pink (same Talos reach, same start posture)",
-            "",
-            "Pink: right-hand frame task following the same minimum-jerk target, both soles as frame",
-            "tasks (cost 10), CoM task, posture task (1e-3), configuration and velocity limits, daqp,",
-            "dt = 1 ms, 1000 steps. pmp_pin: the default run above.",
-            "",
-            "| | time [ms] | steps | final error [mm] | feet drift [mm] | CoM margin [mm] | joint-limit margin [deg] |",
-            "|---|---|---|---|---|---|---|",
-            f"| Pink | {1000 * pk['seconds']:.1f} | {pk['steps']} | {pk['final_error_mm']:.3f} | "
-            f"{pk['feet_drift_mm']:.4f} | {pk['com_margin_mm']:.1f} | {pk['rom_margin_deg']:.2f} |",
-            f"| pmp_pin | {1000 * ours['seconds']:.1f} | {ours['steps']} | {ours['final_error_mm']:.3f} | "
-            f"{ours['feet_drift_mm']:.4f} | {ours['com_margin_mm']:.1f} | {ours['rom_margin_deg']:.2f} |",
-            "",
-            f"pmp_pin is **{k['speedup']:.1f}x** faster here. Where Pink is better: its tasks are",
-            "exact constraints of a QP solved every millisecond (the feet do not drift at all when the",
-            "QP is feasible, and any other task or limit adds without tuning a field), and it gives",
-            "joint velocities directly for control; pmp_pin plans the whole motion offline, its feet",
-            "are held by stiff springs (a drift of micrometres), and its limits are soft walls.",
-        ]
+        lines += pink_report(results["pink"])
     if "cold" in results:
         lines += cold_report(results["cold"])
     return "\n".join(lines) + "\n"
+
+
+def pink_report(k: dict) -> list[str]:
+    """The side-by-side with Pink, saying what each side's time includes."""
+    ours = k["pmp_pin"]
+    rows = [(f"Pink, {1000 * k[key]['dt_s']:.0f} ms", k[key]) for key in ("pink_1ms", "pink_5ms")]
+    rows.append((f"pmp_pin, {1000 * ours['dt_s']:.0f} ms", ours))
+    lines = [
+        "",
+        "## Side by side with Pink (same Talos reach, same start posture)",
+        "",
+        "Pink: right-hand frame task following the same minimum-jerk target (+0.3 m forward in",
+        "1 s), both soles as frame tasks (cost 10), CoM task, posture task (1e-3), configuration",
+        "and velocity limits, daqp; at 1 ms (1000 steps) and at pmp_pin's 5 ms step (200 steps),",
+        "from pmp_pin's relaxed start posture.",
+        "",
+        "What each time includes. Pink: its loop alone (per step the hand target's update,",
+        "`solve_ik`, `integrate_inplace` and a copy of q), best of several runs; building the",
+        "tasks and limits is not timed, and its metrics are computed afterwards from the recorded",
+        "q's, at every step. pmp_pin: the whole default plan above (relaxing the start posture,",
+        "the integration, the RNEA torques, the contact split in the wrench cones, the feasibility",
+        "and reach metrics), its metrics at its recorded samples. Both take the CoM margin from",
+        "the same support polygon and the joint-limit margin from the same joint ranges; the feet",
+        "drift is the largest distance of a sole frame from where it started (pmp_pin: from its",
+        "anchor); the tracking lag is the largest hand distance to the moving target.",
+        "",
+        "| | time [ms] | steps | final error [mm] | tracking lag [mm] | feet drift [mm] | "
+        "CoM margin [mm] | joint-limit margin [deg] | pmp_pin faster |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for title, r in rows:
+        faster = f"{r['speedup']:.1f}x" if "speedup" in r else ""
+        lines.append(
+            f"| {title} | {1000 * r['seconds']:.1f} | {r['steps']} | {r['final_error_mm']:.3f} | "
+            f"{r['max_tracking_lag_mm']:.2f} | {r['feet_drift_mm']:.4f} | "
+            f"{r['com_margin_mm']:.1f} | {r['rom_margin_deg']:.2f} | {faster} |"
+        )
+    lines += [
+        "",
+        "Where Pink is better: its tasks are solved as a QP at every step, so it tracks the",
+        "target without lag, any other task or limit adds without tuning a field, and it gives",
+        "joint velocities directly for control. pmp_pin plans the whole motion offline as a",
+        "lagging follower of the target, its feet are held by stiff springs, its limits are soft",
+        "walls.",
+    ]
+    return lines
 
 
 def cold_report(c: dict) -> list[str]:
