@@ -156,25 +156,44 @@ def attractor(jac, cols, target, current, stiffness, e_sat2, max_force, tau, sti
 
 @_jit
 def log3(rot):
-    """The rotation vector of a rotation matrix (``pin.log3``), robust near 0 and near pi."""
+    """The rotation vector of a rotation matrix (``pin.log3``), robust near 0 and near pi.
+
+    With ``R = cos(t) I + sin(t) [k]x + (1 - cos(t)) k k^T``: below a quarter turn, ``t = acos``
+    of the trace and the vector ``t / (2 sin t)`` times the skew part ``2 sin(t) k``. Beyond it
+    (where ``acos`` and the skew part lose digits as ``t -> pi``), ``t = atan2(sin, cos)``, the
+    axis is the largest column of the symmetric part ``(1 - cos t) k k^T`` normalised, and its
+    sign is the skew part's (either sign at exactly pi).
+    """
     cos = 0.5 * (rot[0, 0] + rot[1, 1] + rot[2, 2] - 1.0)
     cos = min(1.0, max(-1.0, cos))
-    theta = math.acos(cos)
     out = np.empty(3)
     out[0] = rot[2, 1] - rot[1, 2]
     out[1] = rot[0, 2] - rot[2, 0]
     out[2] = rot[1, 0] - rot[0, 1]
-    if theta < 1e-6:
-        scale = 0.5 + theta * theta / 12.0
-    elif theta < math.pi - 1e-3:
-        scale = theta / (2.0 * math.sin(theta))
-    else:  # near pi: the axis from the diagonal, the sign from the skew part
+    if cos >= 0.0:
+        theta = math.acos(cos)
+        if theta < 1e-6:
+            scale = 0.5 + theta * theta / 12.0
+        else:
+            scale = theta / (2.0 * math.sin(theta))
         for i in range(3):
-            axis = math.sqrt(max(0.0, (rot[i, i] - cos) / (1.0 - cos)))
-            out[i] = theta * (axis if out[i] >= 0.0 else -axis)
+            out[i] *= scale
         return out
-    for i in range(3):
-        out[i] *= scale
+    sin = 0.5 * math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
+    theta = math.atan2(sin, cos)
+    i = 0
+    for j in range(1, 3):
+        if rot[j, j] > rot[i, i]:
+            i = j
+    axis = np.empty(3)
+    for j in range(3):
+        axis[j] = 0.5 * (rot[i, j] + rot[j, i])
+    axis[i] = rot[i, i] - cos
+    norm = math.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+    if axis[0] * out[0] + axis[1] * out[1] + axis[2] * out[2] < 0.0:
+        norm = -norm
+    for j in range(3):
+        out[j] = theta * axis[j] / norm
     return out
 
 
