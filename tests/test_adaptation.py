@@ -72,7 +72,9 @@ def test_line_search_halves_until_the_objective_decreases():
     assert [h.evaluations for h in result.history] == [1, 5, 9]
     assert result.evaluations == 9 and result.stop_reason == "2 steps done"
     assert calls == [(1, 1 + 0.025**2), (2, 1 + 0.021875**2)]
-    assert result.best == 2 and result.adapted.q_peak == pytest.approx(1 + 0.021875**2, rel=1e-15)
+    assert result.best == 2 and result.adapted.q_peak == pytest.approx(
+        1 + 0.021875**2, rel=1e-15, abs=0
+    )
 
 
 def test_line_search_gives_up_after_five_halvings():
@@ -138,7 +140,7 @@ def test_the_step_grows_and_the_smallest_compliance_is_clipped():
     )
     assert result.stop_reason == "line search found no decrease" and result.evaluations == 24
     cvec = np.array([h.cvec for h in result.history])  # reported relative to the largest
-    assert cvec.min() == pytest.approx(1e-2, rel=1e-12)
+    assert cvec.min() == pytest.approx(1e-2, rel=1e-12, abs=0)
     assert np.all(cvec >= 1e-2 * (1 - 1e-12)) and np.all(cvec.max(axis=1) == 1.0)
     assert result.best == 5
 
@@ -174,7 +176,7 @@ def test_the_result_is_the_lowest_feasible_peak_not_the_lowest_peak(limit):
     assert q_peak[~feasible].min() < q_peak[feasible].min()
     assert result.best == int(np.flatnonzero(feasible)[np.argmin(q_peak[feasible])])
     assert result.adapted.com_margin == 0.01
-    assert result.reduction == pytest.approx(1 - q_peak[result.best] / 10.0, rel=1e-12)
+    assert result.reduction == pytest.approx(1 - q_peak[result.best] / 10.0, rel=1e-12, abs=0)
 
 
 # ------------------------------------------------------------------------------ soft_peak
@@ -184,16 +186,16 @@ def test_soft_peak_closed_forms():
     # two values a > b: S = a + s T log(1 + exp(-(a - b) / (s T))).
     s, temperature = 50.0, 0.02
     st = s * temperature
-    assert soft_peak(np.array([-7.5]), s, temperature) == pytest.approx(7.5, rel=1e-15)
+    assert soft_peak(np.array([-7.5]), s, temperature) == pytest.approx(7.5, rel=1e-15, abs=0)
     same = np.full((4, 5), -3.0)
-    assert soft_peak(same, s, temperature) == pytest.approx(3 + st * math.log(20), rel=1e-15)
+    assert soft_peak(same, s, temperature) == pytest.approx(3 + st * math.log(20), rel=1e-15, abs=0)
     a, b = 4.0, 3.2
     two = soft_peak(np.array([[b], [-a]]), s, temperature)
-    assert two == pytest.approx(a + st * math.log1p(math.exp(-(a - b) / st)), rel=1e-15)
+    assert two == pytest.approx(a + st * math.log1p(math.exp(-(a - b) / st)), rel=1e-15, abs=0)
     # scaling tau and s together scales S; the sign of tau does not matter
     tau = np.random.default_rng(4).normal(scale=20.0, size=(7, 30))
     assert soft_peak(3 * tau, 3 * s, temperature) == pytest.approx(
-        3 * soft_peak(tau, s, temperature), rel=1e-14
+        3 * soft_peak(tau, s, temperature), rel=1e-14, abs=0
     )
     assert soft_peak(-tau, s, temperature) == soft_peak(tau, s, temperature)
 
@@ -210,9 +212,7 @@ def test_soft_peak_bounds_and_its_small_temperature_limit():
         soft = soft_peak(tau, s, temperature)
         assert m <= soft <= m + st * math.log(n) * (1 + 1e-15)
         assert soft - m <= st * (n - 1) * math.exp(-gap / st) * (1 + 1e-12) + 1e-15 * m
-    assert soft_peak(tau, s, 1e-4) == pytest.approx(m, rel=1e-15)
-    # no overflow: |tau| / (s T) = 1e7 here
+    assert soft_peak(tau, s, 1e-4) == pytest.approx(m, rel=1e-15, abs=0)
+    # no overflow: |tau| / (s T) = 1e7 here, and the runner-up 1 N m below adds exp(-1000) = 0
     big = np.array([1e4, -2e3, 9.999e3])
-    assert soft_peak(big, 1.0, 1e-3) == pytest.approx(
-        1e4 + 1e-3 * math.log1p(math.exp(-1.0 / 1e-3 * 1.0)), rel=1e-15
-    )
+    assert soft_peak(big, 1.0, 1e-3) == 1e4

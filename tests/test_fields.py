@@ -172,6 +172,32 @@ def test_foot_anchor_holds_and_pulls_back(talos):
     assert field.torque(state, 0.0)[2] == pytest.approx(-2 * field.stiffness * 1e-3, rel=1e-6)
 
 
+@pytest.mark.parametrize("short_of_pi", [1e-3, 1e-6, 1e-9])
+def test_orientation_target_follows_the_geodesic_near_a_half_turn(humanoid, short_of_pi):
+    # A target rotation pi - delta away (about a slanted axis): the moving target must follow the
+    # short geodesic R0 exp(rho(d) theta k) (SciPy's rotation vector), arrive exactly, and the
+    # error and the potential see the angle theta, not 2 pi - theta.
+    from scipy.spatial.transform import Rotation
+
+    from pmp_pin.moving_target import rho
+
+    axis = np.array([0.3, -0.5, 0.81]) / np.linalg.norm([0.3, -0.5, 0.81])
+    theta = np.pi - short_of_pi
+    rpy = Rotation.from_rotvec(theta * axis).as_euler("xyz", degrees=True)  # extrinsic = pin's rpy
+    field = OrientationField(humanoid, 2.0, rpy_deg=tuple(rpy), stiffness=50.0)
+    state = pp.RobotState(humanoid)
+    field.start(state, 0.0)
+    r0 = state.frame_rotation(field.frame_id)
+    rotvec = Rotation.from_matrix(r0.T @ field.goal).as_rotvec()  # the step in the frame's axes
+    assert np.linalg.norm(rotvec) == pytest.approx(theta, rel=1e-15, abs=0)
+    for t in (0.0, 0.5, 1.0, 1.5, 2.0):
+        expected = r0 @ Rotation.from_rotvec(rho(t / 2.0) * rotvec).as_matrix()
+        np.testing.assert_allclose(field.target(t), expected, atol=1e-15 * 4)
+    np.testing.assert_allclose(field.target(2.0), field.goal, atol=1e-15 * 4)
+    assert field.error(state, 0.0) == pytest.approx(theta, rel=1e-15, abs=0)
+    assert field.potential(state, 2.0) == pytest.approx(0.5 * 50.0 * theta**2, rel=1e-14, abs=0)
+
+
 def test_focal_field_pulls_the_hand_toward_the_moving_target(planar):
     field = pp.FocalField(
         planar, 1.0, offset=np.array([0.3, 0.0]), stiffness=1000.0, max_force=None

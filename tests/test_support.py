@@ -52,8 +52,8 @@ def test_polygon_geometry():
     np.testing.assert_allclose(np.linalg.norm(TRIANGLE.normals, axis=1), 1.0, rtol=1e-15)
     # outward normals: the centre is inside every half-plane
     assert np.all(TRIANGLE.edge_distances(TRIANGLE.center) > 0)
-    assert SQUARE.width == pytest.approx(1.0, rel=1e-15)
-    assert TRIANGLE.width == pytest.approx(2.4, rel=1e-15)  # the smallest altitude, 12 / 5
+    assert SQUARE.width == pytest.approx(1.0, rel=1e-15, abs=0)
+    assert TRIANGLE.width == pytest.approx(2.4, rel=1e-15, abs=0)  # the smallest altitude, 12 / 5
 
 
 def test_interval_signed_distance():
@@ -63,7 +63,7 @@ def test_interval_signed_distance():
     expected = np.array([0.15, 0.0, -0.05, -0.15, 0.0, 0.05])
     np.testing.assert_allclose(support.signed_distance(ys[:, None]), expected, atol=1e-15)
     assert float(support.signed_distance(np.array([0.3]))) == pytest.approx(-0.05, abs=1e-15)
-    assert support.width == pytest.approx(0.3, rel=1e-15)
+    assert support.width == pytest.approx(0.3, rel=1e-15, abs=0)
     np.testing.assert_array_equal(support.ground(np.array([[1.0, 2.0, 3.0]])), [[2.0]])
 
 
