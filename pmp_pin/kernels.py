@@ -172,10 +172,7 @@ def log3(rot):
     out[2] = rot[1, 0] - rot[0, 1]
     if cos >= 0.0:
         theta = math.acos(cos)
-        if theta < 1e-6:
-            scale = 0.5 + theta * theta / 12.0
-        else:
-            scale = theta / (2.0 * math.sin(theta))
+        scale = 0.5 + theta * theta / 12.0 if theta < 1e-6 else theta / (2.0 * math.sin(theta))
         for i in range(3):
             out[i] *= scale
         return out
