@@ -306,12 +306,22 @@ def test_variants_get_one_folder_each_and_a_summary(tmp_path, capsys):
             assert (out / name / file).is_file(), f"{name}/{file}"
     summary = json.loads((out / "summary.json").read_text())
     assert list(summary) == ["near", "far"]
-    assert summary["near"]["final_error_m"] < summary["far"]["path_max_deviation_m"] + 1.0
     table = (out / "summary.md").read_text()
-    assert "| near |" in table and "| far |" in table
-    far = yaml.safe_load((out / "far" / "config.yaml").read_text())
-    assert far["compliance"] == [1, 1, 1, 1, 2, 2, 2]
-    assert far["task"]["duration"] == 0.3  # inherited from the base
+    runs = {name: json.loads((out / name / "metrics.json").read_text()) for name in summary}
+    for name, metrics in runs.items():
+        # the summary holds each variant's own numbers, and its table shows them
+        assert {"final_error_m", "path_max_deviation_m", "q_peak_nm"} <= set(summary[name])
+        assert summary[name] == {k: metrics[k] for k in summary[name]}
+        row = next(line for line in table.splitlines() if line.startswith(f"| {name} |"))
+        assert f"| {1000 * metrics['final_error_m']:.2f} |" in row
+        assert f"| {1000 * metrics['path_max_deviation_m']:.2f} |" in row
+    near, far = runs["near"], runs["far"]
+    assert near["reached"] and near["final_error_m"] <= near["reach_tolerance_m"]
+    # a farther target with more compliant arms: another plan, not a copy of the first
+    assert far["distance_m"] > near["distance_m"] and far["q_peak_nm"] != near["q_peak_nm"]
+    saved = yaml.safe_load((out / "far" / "config.yaml").read_text())
+    assert saved["compliance"] == [1, 1, 1, 1, 2, 2, 2]
+    assert saved["task"]["duration"] == 0.3  # inherited from the base
 
 
 def test_internal_error_exits_1_with_one_line(tmp_path, capsys, monkeypatch):

@@ -55,29 +55,32 @@ def static_trajectory(robot, q, n=3):
 
 @pytest.mark.parametrize("load", [0.0, 20.0, 40.0])
 def test_planar_gravity_torques_match_the_closed_form(planar, load):
-    robot = planar.with_load(load)
-    model = robot.model
-    model.gravity.linear = np.array([0.0, 0.0, -G])
+    # The shipped URDF is the paper's body: Pinocchio's gravity torques on it are the closed form
+    # (measured: 3e-13 N m of up to 640 N m). Gravity is Pinocchio's default, the closed form's G.
+    model = pin.Model(planar.with_load(load).model)  # a copy: the fixture is shared
+    np.testing.assert_array_equal(model.gravity.linear, [0.0, 0.0, -G])
     data = model.createData()
     rng = np.random.default_rng(11)
     for _ in range(5):
         q = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit)
-        tau = pin.rnea(model, data, q, np.zeros(7), np.zeros(7))
-        np.testing.assert_allclose(tau, pin.computeGeneralizedGravity(model, data, q), atol=1e-10)
+        tau = pin.computeGeneralizedGravity(model, data, q)
         # Pinocchio's joint torque about +x is the closed form's (y-z plane, +x = from y to z).
-        np.testing.assert_allclose(tau, planar_gravity_closed_form(q, load), atol=1e-9)
+        expected = planar_gravity_closed_form(q, load)
+        np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-14 * np.abs(expected).max())
 
 
 def test_torque_profile_of_a_static_posture_is_the_gravity_torque(planar):
+    # measured: 5e-16 relative
     composer = pp.Composer(planar, [pp.RomField(planar)], pp.compliance_vector(planar))
     prof = torque_profile(composer, static_trajectory(planar, planar.q0))
-    expected = planar_gravity_closed_form(planar.q0) * 9.81 / G
-    np.testing.assert_allclose(prof.tau, np.tile(expected, (3, 1)), rtol=1e-3)
-    np.testing.assert_allclose(prof.tau, prof.tau_static)
-    assert prof.q_peak == pytest.approx(np.abs(expected).max(), rel=1e-3)
+    expected = planar_gravity_closed_form(planar.q0)
+    np.testing.assert_allclose(prof.tau, np.tile(expected, (3, 1)), rtol=1e-14, atol=0)
+    np.testing.assert_allclose(prof.tau, prof.tau_static, rtol=1e-14, atol=0)
+    assert prof.q_peak == pytest.approx(np.abs(expected).max(), rel=1e-14, abs=0)
 
 
-def test_single_pendulum_against_its_analytic_torque():
+def pendulum():
+    """A point mass [kg] on a massless rod [m] swinging about x, as a pmp_pin Robot."""
     model = pin.Model()
     length, mass = 0.8, 3.0
     jid = model.addJoint(0, pin.JointModelRX(), pin.SE3.Identity(), "swing")
@@ -89,14 +92,34 @@ def test_single_pendulum_against_its_analytic_torque():
             "tip", jid, 0, pin.SE3(np.eye(3), np.array([0, length, 0])), pin.FrameType.OP_FRAME
         )
     )
-    data = model.createData()
+    model.lowerPositionLimit = np.array([-np.pi])
+    model.upperPositionLimit = np.array([np.pi])
+    return pp.Robot.from_model(model, "tip", task_axes="yz"), length, mass
+
+
+def test_single_pendulum_torques_and_ground_wrench_in_closed_form():
+    # torque_profile on a pendulum: tau = m l^2 a + m g l cos(q), its static part m g l cos(q),
+    # and the ground wrench F = m p_ddot - m g_vec, M = p x F with p = l (0, cos q, sin q).
+    # measured: 7e-15 N m, 7e-15 N / N m
+    robot, length, mass = pendulum()
+    composer = pp.Composer(robot, [pp.RomField(robot)], pp.compliance_vector(robot))
     rng = np.random.default_rng(2)
-    for _ in range(10):
-        q, v, a = rng.normal(size=3)
-        tau = pin.rnea(model, data, np.array([q]), np.array([v]), np.array([a]))[0]
-        # I a + m g l cos(q): the point mass at distance l along the rotating y axis
-        analytic = mass * length**2 * a + mass * 9.81 * length * np.cos(q)
-        assert tau == pytest.approx(analytic, rel=1e-12, abs=1e-12)
+    n = 10
+    q, v, a = rng.normal(size=(3, n))
+    traj = static_trajectory(robot, robot.q0, n)
+    traj.q, traj.v, traj.a = q[:, None], v[:, None], a[:, None]
+    prof = torque_profile(composer, traj)
+    gravity = mass * G * length * np.cos(q)
+    np.testing.assert_allclose(prof.tau[:, 0], mass * length**2 * a + gravity, rtol=0, atol=5e-14)
+    np.testing.assert_allclose(prof.tau_static[:, 0], gravity, rtol=0, atol=5e-14)
+    p = length * np.column_stack([0 * q, np.cos(q), np.sin(q)])
+    p_ddot = length * np.column_stack(
+        [0 * q, -np.sin(q) * a - np.cos(q) * v**2, np.cos(q) * a - np.sin(q) * v**2]
+    )
+    force = mass * p_ddot + mass * np.array([0.0, 0.0, G])
+    np.testing.assert_allclose(
+        prof.ground_wrench, np.column_stack([force, np.cross(p, force)]), rtol=0, atol=5e-14
+    )
 
 
 def test_planned_motion_torques_obey_the_equations_of_motion(planar):
@@ -117,11 +140,13 @@ def test_planned_motion_torques_obey_the_equations_of_motion(planar):
         mass = pin.crba(model, data, q)
         mass = np.triu(mass) + np.triu(mass, 1).T
         nle = pin.nonLinearEffects(model, data, q, v)
-        np.testing.assert_allclose(prof.tau[k], mass @ a + nle, atol=1e-9)
-    # q_dot and q_ddot are the integrator's own: they integrate back to q.
+        # measured: 8e-14 N m of up to 70 N m
+        np.testing.assert_allclose(prof.tau[k], mass @ a + nle, rtol=0, atol=2e-12)
+    # q_dot and q_ddot are the integrator's own: they integrate back to q (the trapezoid rule
+    # over a sample interval; measured: 3e-7 rad of steps up to 1.2e-3 rad).
     dq = np.diff(traj.q, axis=0)
     mid_v = 0.5 * (traj.v[1:] + traj.v[:-1]) * np.diff(traj.t)[:, None]
-    assert np.abs(dq - mid_v).max() < 1e-4
+    assert np.abs(dq - mid_v).max() < 1e-5
 
 
 SOLE = np.array([[0.1, 0.05], [-0.1, 0.05], [-0.1, -0.05], [0.1, -0.05]])  # [m] a 20 x 10 cm sole
@@ -158,11 +183,12 @@ def test_ground_wrench_is_the_rate_of_momentum_minus_gravity(humanoid, planar):
             mass = pin.computeTotalMass(model)
             force = check.dhg.linear - mass * model.gravity.linear
             moment = check.dhg.angular + np.cross(check.com[0], force)
-            np.testing.assert_allclose(ground(data), np.r_[force, moment], atol=1e-9)
+            # measured: 6e-14 of up to 230 N, N m
+            np.testing.assert_allclose(ground(data), np.r_[force, moment], rtol=0, atol=2e-12)
             if robot.floating_base:  # the batched free-flyer form gives the same
                 tau = pin.rnea(model, data, q, v, a)
                 batched = ground.from_base_rows(q[None], tau[None, :6])[0]
-                np.testing.assert_allclose(batched, np.r_[force, moment], atol=1e-9)
+                np.testing.assert_allclose(batched, np.r_[force, moment], rtol=0, atol=2e-12)
 
 
 def test_contact_split_torques_and_wrenches_reproduce_rnea(humanoid):
@@ -184,11 +210,15 @@ def test_contact_split_torques_and_wrenches_reproduce_rnea(humanoid):
             @ prof.contact_wrenches[k, i]
             for i, s in enumerate(surfaces)
         )
-        np.testing.assert_allclose(supplied[:6], tau[:6], atol=1e-7 * np.abs(tau[:6]).max())
-        np.testing.assert_allclose(prof.tau[k], (tau - supplied)[robot.actuated_v_idx], atol=1e-9)
+        # the split's balance: WrenchDistributor.BALANCE (1e-10 relative; measured 2e-15 N)
+        scale = np.abs(tau[:6]).max()
+        np.testing.assert_allclose(supplied[:6], tau[:6], rtol=0, atol=1e-10 * scale)
+        np.testing.assert_allclose(
+            prof.tau[k], (tau - supplied)[robot.actuated_v_idx], rtol=0, atol=1e-12
+        )
         for i, s in enumerate(surfaces):
             assert s.contains(prof.contacts.wrench_contact[k, i], tolerance=1e-6)
-    assert prof.base_residual < 1e-7 * np.abs(prof.ground_wrench).max()
+    assert prof.base_residual < 1e-10 * np.abs(prof.ground_wrench).max()
 
 
 def test_single_support_reduces_to_the_fixed_base_answer(planar):
@@ -212,6 +242,6 @@ def test_single_support_reduces_to_the_fixed_base_answer(planar):
     data = planar.model.createData()
     for k in range(n):
         fixed = pin.rnea(planar.model, data, q[k, 7:], v[k, 6:], a[k, 6:])
-        np.testing.assert_allclose(prof.tau[k], fixed, atol=1e-9)
-    assert prof.base_residual < 1e-9
+        np.testing.assert_allclose(prof.tau[k], fixed, rtol=0, atol=1e-12)  # measured: 0
+    assert prof.base_residual < 2e-12  # measured: 6e-14 N m
     assert prof.contact_wrenches.shape == (n, 1, 6)
