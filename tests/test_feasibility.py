@@ -54,8 +54,8 @@ def test_static_zmp_is_the_com_ground_projection(config):
     torques, dyn = plan_dynamics(scenario, traj)
     com = pin.centerOfMass(robot.model, robot.model.createData(), robot.q0)
     axes = list(dyn.support.axes)
-    np.testing.assert_allclose(dyn.zmp, np.tile(com[axes], (3, 1)), atol=1e-9)
-    np.testing.assert_allclose(dyn.normal_force, robot.total_mass() * G, rtol=1e-12)
+    np.testing.assert_allclose(dyn.zmp, np.tile(com[axes], (3, 1)), rtol=0, atol=1e-15)  # 4e-17
+    np.testing.assert_allclose(dyn.normal_force, robot.total_mass() * G, rtol=1e-14)  # 3e-16
     assert dyn.metrics()["friction_max_ratio"] < 1e-12
     # the plane's height does not matter without a horizontal force
     moved = zmp_on_ground(torques.ground_wrench, 0.37)[:, axes]
@@ -94,10 +94,11 @@ def test_planar_cop_from_the_ankle_torque_with_the_foot_weight():
         m_x = mass * (p[0] * (acc[1] + G) - p[1] * acc[0]) + m_f * G * y_f
         cop = (m_x + h * f_y) / f_z
         wrench = ground(data)
-        np.testing.assert_allclose(wrench[[1, 2, 3]], [f_y, f_z, m_x], rtol=1e-12, atol=1e-10)
-        assert zmp_on_ground(wrench[None], h)[0, 1] == pytest.approx(cop, abs=1e-12)
+        # measured: 7e-15 N, N m; 1e-16 m; 2e-15 N m
+        np.testing.assert_allclose(wrench[[1, 2, 3]], [f_y, f_z, m_x], rtol=0, atol=2e-13)
+        assert zmp_on_ground(wrench[None], h)[0, 1] == pytest.approx(cop, abs=3e-15)
         # the ankle torque is the moment of everything above the foot about the ankle
-        assert tau + m_f * G * y_f == pytest.approx(m_x, abs=1e-10)
+        assert tau + m_f * G * y_f == pytest.approx(m_x, abs=5e-14)
 
 
 def test_fig3_uniform_plan_tips_the_foot_and_the_adapted_one_does_not():
@@ -126,19 +127,23 @@ def test_friction_normal_force_and_effort_metrics_against_hand_computed_values()
     pin.computeCentroidalMomentumTimeVariation(model, data, robot.q0, np.zeros(model.nv), a)
     force = data.dhg.linear - robot.total_mass() * model.gravity.linear
     assert m["normal_force_min_n"] == pytest.approx(force[2], rel=1e-12)
-    assert m["friction_max_ratio"] == pytest.approx(np.hypot(*force[:2]) / force[2], rel=1e-9)
+    assert m["friction_max_ratio"] == pytest.approx(
+        np.hypot(*force[:2]) / force[2], rel=5e-15, abs=0
+    )  # measured: 2e-16
     assert m["friction_max_ratio_feet"] == {"foot": pytest.approx(m["friction_max_ratio"])}
     # effort: the static torques of the closed form over the URDF's 1000 N m
     static = scenario_motion(scenario)
     _, still = plan_dynamics(scenario, static)
     expected = np.abs(planar_gravity_closed_form(robot.q0)) / 1000.0
     sm = still.metrics()
-    assert sm["effort_max_ratio"] == pytest.approx(expected.max(), rel=1e-3)
+    assert sm["effort_max_ratio"] == pytest.approx(expected.max(), rel=1e-14, abs=0)  # 2e-16
     assert sm["effort_limiting_joint"] == robot.actuated_dof_names[int(np.argmax(expected))]
     # a dof without a limit (0 in the URDF) is skipped
     model.effortLimit[int(np.argmax(expected))] = 0.0
     _, skipped = plan_dynamics(scenario, static)
-    assert skipped.metrics()["effort_max_ratio"] == pytest.approx(np.sort(expected)[-2], rel=1e-3)
+    assert skipped.metrics()["effort_max_ratio"] == pytest.approx(
+        np.sort(expected)[-2], rel=1e-14, abs=0
+    )
 
 
 def test_metrics_name_every_cause_in_order_and_never_hold_nan():
@@ -203,7 +208,7 @@ def test_wrench_cone_of_a_rectangle_is_the_closed_form():
     expected = caron_rectangle_rows(half_x, half_y, mu)
     assert len(faces) == 16
     for row in expected:
-        assert np.max(faces @ row) == pytest.approx(1.0, abs=1e-9)
+        assert np.max(faces @ row) == pytest.approx(1.0, abs=1e-14)  # measured: 2e-16
 
 
 def test_the_friction_pyramid_is_inscribed_in_the_coulomb_cone():
@@ -226,7 +231,7 @@ def test_the_friction_pyramid_is_inscribed_in_the_coulomb_cone():
             1.0,
         ]
     )
-    assert np.max(faces @ np.r_[on_face, 0, 0, 0]) == pytest.approx(0.0, abs=1e-9)
+    assert np.max(faces @ np.r_[on_face, 0, 0, 0]) == pytest.approx(0.0, abs=5e-15)  # 1e-16
 
 
 def test_sole_simplification_keeps_the_corners_and_stays_inside():

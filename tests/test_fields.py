@@ -59,7 +59,8 @@ def test_torque_is_minus_gradient_of_potential(robot):
             assert tau.shape == (robot.nv,)
             grad = numeric_gradient(robot, field, state, q, t)
             scale = max(1.0, np.abs(tau).max())
-            np.testing.assert_allclose(tau, -grad, atol=2e-5 * scale, err_msg=field.name)
+            # measured: central differences (h = 1e-6) within 8e-8 x scale
+            np.testing.assert_allclose(tau, -grad, rtol=0, atol=2e-6 * scale, err_msg=field.name)
             tau_lin, _ = field.linearize(state, t)
             np.testing.assert_allclose(tau_lin, tau, atol=1e-12 * scale)
 
@@ -88,7 +89,11 @@ def test_rom_stiffness_is_the_exact_derivative(planar):
         dq[k] = h
         up = field.torque(state.update(q + dq), 0)
         down = field.torque(state.update(q - dq), 0)
-        np.testing.assert_allclose(-(up - down) / (2 * h), stiff[:, k], rtol=1e-5, atol=1e-6)
+        # measured: within 8e-10 of each column's largest entry (up to 9e3 N m/rad)
+        scale = np.abs(stiff[:, k]).max()
+        np.testing.assert_allclose(
+            -(up - down) / (2 * h), stiff[:, k], rtol=0, atol=2e-8 * scale + 1e-12
+        )
 
 
 def test_rom_torque_is_minus_plus_gain_at_limits_and_zero_mid_range(planar):
@@ -101,9 +106,10 @@ def test_rom_torque_is_minus_plus_gain_at_limits_and_zero_mid_range(planar):
             q = 0.5 * (lo + hi)
             q[i] = value
             tau = field.torque(state.update(q), 0.0)
-            # (1 - e^-k) K at a limit, 2 K e^(-k/2) ~ 4e-9 K mid-range
-            assert tau[i] == pytest.approx(expected, abs=gain * 2e-8), (i, value)
-            assert np.abs(np.delete(tau, i)).max() < gain * 1e-10
+            # (1 - e^-k) K at a limit (e^-50 = 2e-22), the two walls cancel mid-range
+            # (measured: 2e-12 N m)
+            assert tau[i] == pytest.approx(expected, abs=gain * 2e-13), (i, value)
+            assert np.abs(np.delete(tau, i)).max() < gain * 2e-13
 
 
 def test_rom_skips_joints_without_finite_limits(humanoid):
@@ -156,7 +162,8 @@ def test_com_field_at_the_com_is_conservative_in_a_polygon(humanoid):
         assert abs(field.margin(state)) < 0.05  # near the walls, where the field is strong
         tau = field.torque(state, 0.0)
         grad = numeric_gradient(humanoid, field, state, q, 0.0)
-        np.testing.assert_allclose(tau, -grad, atol=1e-5 * np.abs(tau).max())
+        # measured: 3e-10 x max |tau|
+        np.testing.assert_allclose(tau, -grad, rtol=0, atol=1e-8 * np.abs(tau).max())
 
 
 def test_foot_anchor_holds_and_pulls_back(talos):
@@ -168,8 +175,11 @@ def test_foot_anchor_holds_and_pulls_back(talos):
     dq = np.zeros(talos.nv)
     dq[2] = 1e-3  # lift the base by 1 mm: both feet rise, the springs pull down
     state.update(pin.integrate(talos.model, talos.q0, dq))
-    assert field.drift(state) == pytest.approx(1e-3, rel=1e-6)
-    assert field.torque(state, 0.0)[2] == pytest.approx(-2 * field.stiffness * 1e-3, rel=1e-6)
+    # a translation moves the springs exactly (measured: 1e-13 relative)
+    assert field.drift(state) == pytest.approx(1e-3, rel=2e-12, abs=0)
+    assert field.torque(state, 0.0)[2] == pytest.approx(
+        -2 * field.stiffness * 1e-3, rel=2e-12, abs=0
+    )
 
 
 @pytest.mark.parametrize("short_of_pi", [1e-3, 1e-6, 1e-9])
@@ -221,7 +231,7 @@ def test_focal_pull_saturates_at_max_force_and_stays_conservative(planar):
         field.force(state, 0.01), 1000.0 * (field.target.position(0.01) - field.position(state))
     )
     grad = numeric_gradient(planar, field, state, planar.q0, 0.5)
-    np.testing.assert_allclose(field.torque(state, 0.5), -grad, atol=1e-6)
+    np.testing.assert_allclose(field.torque(state, 0.5), -grad, rtol=0, atol=2e-7)  # 7e-9
 
 
 def test_a_wall_that_looks_ahead_acts_on_the_extrapolated_state(planar, talos):

@@ -23,7 +23,7 @@ def test_closed_form_solves_eq1_with_the_terminal_attractor_go():
         k3 = f(t + h / 2, p + h / 2 * k2)
         k4 = f(t + h, p + h * k3)
         p, t = p + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), t + h
-    np.testing.assert_allclose(p, target.position(t), atol=1e-9)
+    np.testing.assert_allclose(p, target.position(t), rtol=0, atol=2e-13)  # measured: 7e-15
 
 
 def test_arrives_at_exactly_T_with_zero_speed_and_stays():
@@ -52,8 +52,11 @@ def test_bell_shaped_speed_peaks_at_half_time_with_1_875_d_over_T():
 def test_derivatives_of_rho_by_finite_differences():
     d = np.linspace(0.01, 0.99, 50)
     h = 1e-6
-    np.testing.assert_allclose(rho_dot(d), (rho(d + h) - rho(d - h)) / (2 * h), atol=1e-7)
-    np.testing.assert_allclose(rho_ddot(d), (rho_dot(d + h) - rho_dot(d - h)) / (2 * h), atol=1e-6)
+    # measured: 1e-9 and 6e-10 (rounding over h)
+    fd = (rho(d + h) - rho(d - h)) / (2 * h)
+    np.testing.assert_allclose(rho_dot(d), fd, rtol=0, atol=3e-8)
+    fd = (rho_dot(d + h) - rho_dot(d - h)) / (2 * h)
+    np.testing.assert_allclose(rho_ddot(d), fd, rtol=0, atol=2e-8)
     assert rho(0.0) == 0 and rho(1.0) == 1 and rho(0.5) == pytest.approx(0.5)
 
 

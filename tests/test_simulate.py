@@ -40,7 +40,7 @@ def test_paper_reach_ends_within_1mm_with_a_bell_shaped_speed(fast):
     assert m["reached"] and m["final_error_m"] < 1e-3
     speed = np.linalg.norm(np.gradient(traj.p_ee, traj.t, axis=0), axis=1)
     assert traj.t[np.argmax(speed)] == pytest.approx(T / 2, abs=0.01)
-    assert speed.max() == pytest.approx(1.875 * D / T, rel=0.01)
+    assert speed.max() == pytest.approx(1.875 * D / T, rel=2e-3)  # measured: 7e-5
     assert speed[0] < 0.01 and speed[-1] < 0.01
     half = len(speed) // 2
     # bell: rises then falls, with at most tiny wiggles

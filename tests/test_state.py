@@ -48,7 +48,8 @@ def test_frame_jacobian_is_the_derivative_of_the_frame_position(talos):
         dq = np.zeros(talos.nv)
         dq[i] = eps
         p1 = state.update(pin.integrate(talos.model, q, dq)).frame_position(fid)
-        np.testing.assert_allclose((p1 - p0) / eps, jac[:, i], atol=1e-5)
+        # forward differences: measured 3.5e-8 m (h |p''| / 2)
+        np.testing.assert_allclose((p1 - p0) / eps, jac[:, i], rtol=0, atol=1e-6)
 
 
 def test_views_are_live_and_reads_are_copies(talos):
