@@ -305,7 +305,8 @@ def test_the_qp_moves_the_load_when_the_closed_form_leaves_a_cone():
 @pytest.mark.parametrize(
     ("wrench", "why"),
     [
-        (weight_at(np.array([0.0, 0.0, 0.9]), horizontal=(0.8 * 80 * G, 0.0)), "friction"),
+        # pushed at the ground: friction alone (at the CoM's height the CoP would leave too)
+        (weight_at(np.array([0.0, 0.0, 0.0]), horizontal=(0.8 * 80 * G, 0.0)), "friction"),
         (weight_at(np.array([0.0, 0.2, 0.9])), "CoP outside the soles"),
         (-weight_at(np.array([0.0, 0.0, 0.9])), "pulling on the ground"),
         (weight_at(np.array([0.0, 0.0, 0.9])) + np.array([[0, 0, 0, 0, 0, 120.0]]), "yaw"),
