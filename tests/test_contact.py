@@ -30,8 +30,8 @@ def test_asymmetric_stance_shares_the_load_by_the_least_squares_rule():
     left, right = sol.wrench_contact[0] / WEIGHT
     share = 0.5 * (1 + y_c * d / (d**2 + R2))
     tau_x = y_c * R2 / (2 * (d**2 + R2))
-    np.testing.assert_allclose(left, [0, 0, share, tau_x, -x_c / 2, 0], atol=1e-14)
-    np.testing.assert_allclose(right, [0, 0, 1 - share, tau_x, -x_c / 2, 0], atol=1e-14)
+    np.testing.assert_allclose(left, [0, 0, share, tau_x, -x_c / 2, 0], rtol=0, atol=2e-15)
+    np.testing.assert_allclose(right, [0, 0, 1 - share, tau_x, -x_c / 2, 0], rtol=0, atol=2e-15)
     np.testing.assert_allclose(balance(sol, pos), wrench[0], rtol=0, atol=1e-12 * WEIGHT)
 
 
@@ -62,14 +62,13 @@ def test_friction_limited_push_is_split_up_to_the_pyramid_and_no_further(angle, 
                 assert np.hypot(w[i, 0], w[i, 1]) <= MU * w[i, 2] * (1 + 1e-9)
 
 
-@pytest.mark.parametrize(
-    ("axis", "edge", "feet_cop"),
-    [
-        (1, 0.15, [0.05, 0.05]),  # the left sole's outer edge: all the load on its edge
-        (0, 0.10, [0.10, 0.10]),  # the toes: both feet push at their toes
-    ],
-)
-def test_centre_of_pressure_at_a_sole_edge(axis, edge, feet_cop):
+@pytest.mark.parametrize(("axis", "edge"), [(1, 0.15), (0, 0.10)])
+def test_centre_of_pressure_at_a_sole_edge(axis, edge):
+    # The total CoP just inside the left sole's outer edge (y = 0.15) or the toes (x = 0.1):
+    # feasible up to the edge, infeasible beyond it.
+    # At the toes both feet carry half the weight with their CoPs at the total's x.
+    # At the outer edge the left sole pushes at its edge (local y = 0.05) and the right sole
+    # takes the rest, also at its edge (world y = -0.05): the moments give f_r = -offset / 0.2.
     surfaces, rot, pos = two_feet()
     for offset, feasible in ((-1e-4, True), (-1e-6, True), (1e-6, False), (1e-4, False)):
         point = np.array([0.0, 0.0, 0.9])
@@ -81,17 +80,14 @@ def test_centre_of_pressure_at_a_sole_edge(axis, edge, feet_cop):
         if not feasible:
             continue
         w = sol.wrench_contact[0]
-        assert np.all(w[:, 2] >= 0)  # the feet only push
         # each foot's CoP in its sole frame: x = -tau_y / f_z, y = tau_x / f_z
         cop = np.where(axis == 0, -w[:, 4], w[:, 3]) / w[:, 2]
-        loaded = w[:, 2] > 1e-3 * WEIGHT
-        np.testing.assert_allclose(cop[loaded], np.array(feet_cop)[loaded], atol=2e-4)
-        assert np.all(cop[loaded] <= np.array(feet_cop)[loaded] * (1 + 1e-9))
-        if axis == 1:
-            # the right foot is nearly unloaded: with the feet's CoPs y_l <= 0.15 and
-            # y_r <= -0.05 (world), the total's distance to the edge is
-            # -offset = f_l (0.15 - y_l) + f_r (0.15 - y_r) >= 0.2 f_r (per unit weight)
-            assert w[1, 2] <= -offset / 0.2 * WEIGHT * (1 + 1e-6)
+        if axis == 0:
+            np.testing.assert_allclose(w[:, 2], WEIGHT / 2, rtol=1e-12)
+            np.testing.assert_allclose(cop, edge + offset, rtol=0, atol=1e-12)
+        else:
+            np.testing.assert_allclose(cop, 0.05, rtol=0, atol=1e-9)
+            assert w[1, 2] == pytest.approx(-offset / 0.2 * WEIGHT, rel=1e-6, abs=0)
 
 
 def test_the_quick_necessary_test_never_rejects_a_feasible_wrench():

@@ -44,9 +44,9 @@ def test_cholesky_and_lu_agree_on_symmetric_positive_definite_systems(n):
     expected = reference(stiff, compliance, tau, dt)
     chol, largest = solve(stiff, compliance, tau, dt, True)
     lu, _ = solve(stiff, compliance, tau, dt, False)
-    scale = np.abs(expected).max()
-    np.testing.assert_allclose(chol, expected, rtol=0, atol=1e-14 * scale * n)
-    np.testing.assert_allclose(lu, expected, rtol=0, atol=1e-14 * scale * n)
+    scale = np.abs(expected).max()  # measured: within 1e-16 x scale x n of LAPACK
+    np.testing.assert_allclose(chol, expected, rtol=0, atol=1e-15 * scale * n)
+    np.testing.assert_allclose(lu, expected, rtol=0, atol=1e-15 * scale * n)
     assert chol[0] == 0.0 and largest == np.abs(chol).max()
 
 
@@ -57,12 +57,12 @@ def test_the_symmetric_path_reads_only_the_lower_triangle():
     stiff, tau, compliance = spd(rng, n), rng.normal(size=n), rng.uniform(0.5, 1.5, n)
     garbage = stiff + np.triu(rng.normal(scale=1e5, size=(n, n)), 1)
     expected = reference(stiff, compliance, tau, 1e-2)
-    np.testing.assert_allclose(solve(garbage, compliance, tau, 1e-2, True)[0], expected, rtol=1e-12)
+    np.testing.assert_allclose(solve(garbage, compliance, tau, 1e-2, True)[0], expected, rtol=5e-14)
     # the LU path reads all of K: it solves the unsymmetric system it is given
     np.testing.assert_allclose(
         solve(garbage, compliance, tau, 1e-2, False)[0],
         reference(garbage, compliance, tau, 1e-2),
-        rtol=1e-11,
+        rtol=1e-14,
     )
 
 
@@ -75,7 +75,7 @@ def test_lu_solves_unsymmetric_systems_and_takes_over_from_a_failed_cholesky():
     np.testing.assert_allclose(
         solve(unsymmetric, compliance, tau, dt, False)[0],
         reference(unsymmetric, compliance, tau, dt),
-        rtol=1e-11,
+        rtol=2e-14,
     )
     # a zero first pivot (I + K = [[0, 1], [1, 1]]): LU must swap rows
     swap = np.array([[-1.0, 1.0], [1.0, 0.0]])
@@ -91,7 +91,7 @@ def test_lu_solves_unsymmetric_systems_and_takes_over_from_a_failed_cholesky():
     np.testing.assert_allclose(
         solve(indefinite, compliance, tau, dt, True)[0],
         reference(indefinite, compliance, tau, dt),
-        rtol=1e-11,
+        rtol=2e-14,
     )
 
 
@@ -158,4 +158,4 @@ def test_log3_at_exactly_pi():
         rot = 2 * np.outer(axis, axis) - np.eye(3)  # exactly pi about ``axis``
         got = log3(np.ascontiguousarray(rot))
         assert np.linalg.norm(got) == pytest.approx(math.pi, rel=1e-15, abs=0)
-        np.testing.assert_allclose(pin.exp3(got), rot, atol=1e-15)
+        np.testing.assert_allclose(pin.exp3(got), rot, rtol=0, atol=1e-15)

@@ -61,7 +61,7 @@ def test_interval_signed_distance():
     support = Support.interval(1, -0.05, 0.25)
     ys = np.array([0.1, 0.25, 0.3, -0.2, -0.05, 0.0])
     expected = np.array([0.15, 0.0, -0.05, -0.15, 0.0, 0.05])
-    np.testing.assert_allclose(support.signed_distance(ys[:, None]), expected, atol=1e-15)
+    np.testing.assert_allclose(support.signed_distance(ys[:, None]), expected, rtol=0, atol=1e-15)
     assert float(support.signed_distance(np.array([0.3]))) == pytest.approx(-0.05, abs=1e-15)
     assert support.width == pytest.approx(0.3, rel=1e-15, abs=0)
     np.testing.assert_array_equal(support.ground(np.array([[1.0, 2.0, 3.0]])), [[2.0]])
