@@ -41,8 +41,8 @@ def test_the_results_page_is_up_to_date():
     """docs/results.md is what tools/make_results.py computes from these sources.
 
     Its ``--check`` runs the four figure configs and the closest-to-paper scenario (no figures),
-    reads the committed sweep tables and compares the page it would write with the committed one;
-    it also fails when the page names another digest of its sources (~10 s).
+    reads the committed sweep tables and compares the page it would write with the committed one
+    (~10 s): numbers and verdicts, not the provenance lines (digest, date, run times).
     """
     result = subprocess.run(
         [sys.executable, "tools/make_results.py", "--check"],
@@ -63,5 +63,5 @@ def test_the_page_check_tells_a_changed_number_from_another_cpus_rounding():
     assert mr.compare_pages(page, page.replace("| 210.9 -> 68.3 |", "| 210.9 -> 70.3 |"))
     assert mr.compare_pages(page, page.replace("**NOT reproduced**", "reproduced", 1))
     stale = page.replace(mr.DIGEST_LINE.format(mr.sources_digest()), "- sources: digest `0`")
-    assert mr.compare_pages(page, stale) == []  # the environment is not compared; the digest is
-    assert mr.DIGEST_LINE.format(mr.sources_digest()) in page
+    assert mr.compare_pages(page, stale) == []  # the environment is not compared
+    assert re.search(r"- sources: digest `[0-9a-f]{16}`", page)  # provenance: which sources

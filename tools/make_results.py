@@ -20,8 +20,10 @@ its figures to ``<runs>/figures/`` unless ``--docs`` is given (and has no sweep 
 The sensitivity study and the closest-to-paper scenario (``tools/results_sweeps.py``) read the
 sweep tables committed in ``docs/data/``; ``--sweeps`` runs those sweeps again first (a few
 minutes). ``--check`` recomputes the page without writing anything (no figures, the tables read,
-~10 s) and exits 1 when ``docs/results.md`` differs from it or was made from other sources (the
-digest of ``DIGEST_FILES`` on the page): the test suite runs it, so a stale page fails CI.
+~10 s) and exits 1 when ``docs/results.md`` differs from it: a number beyond its last digit's
+rounding, a verdict, a line. The digest of ``DIGEST_FILES`` on the page says which sources made it
+(provenance, not compared: a change of code that moves no number leaves the page current). The test
+suite runs the check, so a stale page fails CI.
 
     python tools/make_results.py --sweeps           # everything, the sweeps included
     python tools/make_results.py --check            # is docs/results.md up to date?
@@ -1207,8 +1209,8 @@ def environment(total_s: float, overrides: list[str], figures: list[FigureRun]) 
         DIGEST_LINE.format(sources_digest())
         + " (SHA-256 of "
         + ", ".join(f"`{p}`" for p in DIGEST_FILES)
-        + "): `python tools/make_results.py --check` recomputes it and every number above, and "
-        "fails when the page is stale",
+        + "): `python tools/make_results.py --check` recomputes every number above, and "
+        "fails when one differs",
         f"- date: {dt.datetime.now(dt.UTC).strftime('%Y-%m-%d %H:%M UTC')}",
         f"- machine: {platform.system()} {platform.release()} ({platform.machine()}), {cpu}, "
         f"{os.cpu_count()} logical CPUs, {default_workers()} adaptation workers",
@@ -1375,7 +1377,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--check",
         action="store_true",
         help="recompute the page (no figures, the sweeps' tables read) and fail when docs/results.md "
-        "differs or its sources digest is stale",
+        "differs (its numbers and verdicts; the digest and run times are provenance)",
     )
     return parser
 
@@ -1425,9 +1427,6 @@ def check(args) -> int:
     docs = args.docs or ROOT / "docs"
     committed = (docs / "results.md").read_text()
     problems = []
-    digest = sources_digest()
-    if DIGEST_LINE.format(digest) not in committed:
-        problems.append(f"the page was made from other sources (the digest now is {digest})")
     runs = Path(tempfile.mkdtemp(prefix="pmp_results_check."))
     try:
         figs = [FigureRun(k, args.configs / f"{k}.yaml") for k in FIGURES]
