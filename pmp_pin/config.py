@@ -92,6 +92,18 @@ class RobotSpec(_Spec):
         return value
 
 
+def _margin(value: Any) -> Any:
+    """A support margin is a number or ``auto``: say so for any other string."""
+    if isinstance(value, str) and value != "auto":
+        raise ValueError(f"must be a number of metres >= 0 or 'auto', got {_yaml_scalar(value)}")
+    return value
+
+
+SupportMargin = Annotated[NonNegativeFloat | Literal["auto"] | None, BeforeValidator(_margin)]
+"""The CoM walls' inset [m]: a number, ``auto`` (a share of the support's width) or unset (``auto``
+for a robot held by its feet, 0 otherwise: see :func:`pmp_pin.scenario.support_margin`)."""
+
+
 class SupportSpec(_Spec):
     """``support:`` the balance constraint (omit for no CoM field)."""
 
@@ -99,7 +111,7 @@ class SupportSpec(_Spec):
     com_frame: str | None = None
     feet: list[str] = []
     foot_polygon: list[tuple[FiniteFloat, FiniteFloat]] | None = None
-    margin: NonNegativeFloat = 0.0
+    margin: SupportMargin = None
     friction: PositiveFloat = 0.7
 
     @model_validator(mode="after")
@@ -230,6 +242,15 @@ class AdaptationSpec(_Spec):
     workers: Annotated[int, Field(ge=1, le=64)] | None = None
     min_compliance: PositiveFloat = 1.0e-5
     dt: PositiveFloat | None = None
+    objective: Literal["q_peak", "effort"] = "q_peak"
+    constraints: list[Literal["zmp", "friction", "effort"]] = []
+
+    @field_validator("constraints")
+    @classmethod
+    def _distinct_constraints(cls, value: list[str]) -> list[str]:
+        if len(set(value)) != len(value):
+            raise ValueError(f"must be distinct, got {value}")
+        return value
 
 
 class ExecutionSpec(_Spec):

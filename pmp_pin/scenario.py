@@ -15,7 +15,7 @@ import pinocchio as pin
 from .compliance import compliance_vector
 from .composer import Composer
 from .config import Config, RunSpec
-from .errors import ConfigError, MeshPathError, PmpError, suggestion
+from .errors import ConfigError, MeshPathError, ModelError, PmpError, suggestion
 from .fields import ComField, FocalField, FootAnchorField, RomField
 from .fields.base import Field
 from .grid import DEFAULT_RECORD_DT
@@ -308,6 +308,27 @@ def _check_compliance(config: Config, robot: Robot) -> None:
         )
 
 
+AUTO_MARGIN_SHARE = 0.2
+"""``support.margin: auto`` insets the CoM walls by this share of the support's smallest width."""
+
+
+def support_margin(value: float | str | None, robot: Robot, feet: list[str], width: float) -> float:
+    """The CoM walls' inset [m] (``support.margin``) for a support of smallest width ``width``.
+
+    A number is used as given. ``auto`` is :data:`AUTO_MARGIN_SHARE` of the width: room for the
+    centre of pressure, which the ground needs beyond the capture point the walls hold (the limbs'
+    and trunk's angular momentum, and the capture point's own return when the task brakes the
+    body; see ``docs/method.md``, *Room for the centre of pressure*). Unset is ``auto`` for a robot
+    held by its feet (whose dynamic balance this keeps) and 0 otherwise: the paper's planar body
+    keeps the paper's support.
+    """
+    if value is None:
+        value = "auto" if feet and robot.floating_base else 0.0
+    if value == "auto":
+        return AUTO_MARGIN_SHARE * float(width)
+    return float(value)
+
+
 def _support(config: Config, robot: Robot, feet: list[str], outlines: dict):
     """The support region: an interval (planar) or the feet's polygon (built at the start)."""
     sup = config.spec.support
@@ -315,28 +336,27 @@ def _support(config: Config, robot: Robot, feet: list[str], outlines: dict):
     if sup.com_interval is not None:
         axis = robot.task_axes[0]
         lo, hi = sup.com_interval
-        if lo + sup.margin >= hi - sup.margin:
+        margin = support_margin(sup.margin, robot, feet, hi - lo)
+        if lo + margin >= hi - margin:
             raise ConfigError(
-                f"{sup.margin:g} m on both sides of com_interval [{lo:g}, {hi:g}] "
+                f"{margin:g} m on both sides of com_interval [{lo:g}, {hi:g}] "
                 "leaves no support; use a margin below half the interval",
                 key="support.margin",
                 file=label,
             )
-        return Support.interval(axis, lo + sup.margin, hi - sup.margin)
+        return Support.interval(axis, lo + margin, hi - margin)
     if not feet:
         raise ConfigError(
             "needs com_interval (planar) or feet (support polygon)", key="support", file=label
         )
     from .soles import support_polygon
 
-    margin = sup.margin
-
     def polygon(state):
         poly = support_polygon(state, feet, outlines)
-        if margin > 0:
-            shrunk = poly.vertices - margin * _vertex_normals(poly)
-            return Support.polygon(shrunk, axes=poly.axes)
-        return poly
+        try:
+            return poly.inset(support_margin(sup.margin, robot, feet, poly.width))
+        except ModelError as exc:
+            raise ConfigError(exc.message, key="support.margin", file=label) from None
 
     return polygon
 
@@ -387,12 +407,3 @@ def root_frame(robot: Robot) -> str | None:
         if frame.parentJoint == 0 and frame.type == pin.FrameType.BODY:
             return frame.name
     return None
-
-
-def _vertex_normals(poly: Support) -> np.ndarray:
-    """Outward directions at each polygon vertex (bisectors of the adjacent edge normals)."""
-    n = poly.normals
-    prev = np.roll(n, 1, axis=0)
-    bis = n + prev
-    cos_half = np.sqrt(np.maximum((1 + np.sum(n * prev, axis=1)) / 2, 1e-6))
-    return bis / np.linalg.norm(bis, axis=1)[:, None] / cos_half[:, None]

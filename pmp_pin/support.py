@@ -89,6 +89,43 @@ class Support:
             offsets.append(n @ a)
         return cls(tuple(int(a) for a in axes), np.array(normals), np.array(offsets), verts)
 
+    def inset(self, margin: float) -> Support:
+        """The region of the points at least ``margin`` [m] inside every edge.
+
+        Each half-plane ``n_i . p <= b_i`` becomes ``n_i . p <= b_i - margin``; a polygon's corners
+        are those of the intersection (clipped edge by edge), so short edges (a sole's rounded
+        corners) that the inset swallows disappear.
+
+        Raises:
+            ModelError: when nothing is left (``margin`` at least half the smallest width).
+        """
+        margin = number("support margin", margin, "m", minimum=0.0)
+        if margin == 0.0:
+            return self
+        if self.dim == 1:
+            lo, hi = float(self.vertices[0, 0]), float(self.vertices[1, 0])
+            if not lo + margin < hi - margin:
+                raise ModelError(
+                    f"a margin of {margin:g} m on both sides of [{lo:g}, {hi:g}] leaves no support"
+                )
+            return Support.interval(self.axes[0], lo + margin, hi - margin)
+        poly = self.vertices
+        for n, b in zip(self.normals, self.offsets - margin, strict=True):
+            poly = _clip(poly, n, b)
+            if len(poly) < 3:
+                break
+        if len(poly) < 3 or self._area(poly) < 1e-12:
+            raise ModelError(
+                f"a margin of {margin:g} m leaves no support inside {self.describe()} "
+                f"(smallest width {self.width:.3f} m)"
+            )
+        return Support.polygon(poly, axes=self.axes)  # type: ignore[arg-type]
+
+    @staticmethod
+    def _area(poly: np.ndarray) -> float:
+        x, y = poly[:, 0], poly[:, 1]
+        return 0.5 * abs(float(x @ np.roll(y, -1) - y @ np.roll(x, -1)))
+
     # ------------------------------------------------------------------ geometry
     @property
     def dim(self) -> int:
@@ -153,3 +190,17 @@ class Support:
             return f"{names[self.axes[0]]} in [{lo:.3f}, {hi:.3f}] m"
         corners = ", ".join(f"({x:.3f}, {y:.3f})" for x, y in self.vertices)
         return f"polygon [{corners}] m"
+
+
+def _clip(poly: np.ndarray, normal: np.ndarray, offset: float) -> np.ndarray:
+    """The part of a convex polygon (V, 2), in order, where ``normal . p <= offset``."""
+    keep = poly @ normal - offset  # <= 0 inside
+    out = []
+    for i in range(len(poly)):
+        a, b = poly[i], poly[(i + 1) % len(poly)]
+        da, db = keep[i], keep[(i + 1) % len(poly)]
+        if da <= 0:
+            out.append(a)
+        if (da < 0 < db) or (db < 0 < da):  # the edge crosses the line
+            out.append(a + (da / (da - db)) * (b - a))
+    return np.array(out).reshape(-1, 2)

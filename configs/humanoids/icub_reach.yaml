@@ -6,7 +6,14 @@ description: "iCub, both soles held: right-hand reaches forward, sideways, down,
 robot:
   example_robot_data: icub
   end_effector: r_hand_dh_frame
-  posture: {l_shoulder_pitch: -15, r_shoulder_pitch: -15}   # [deg] off their upper limit (5 deg)
+  # [deg] every joint at least 10 range-wall lengths from its limits, so the relaxation before the
+  # Go signal keeps this posture: shoulder pitches off their upper limit (5 deg), shoulder rolls off
+  # their lower one (0 deg; example-robot-data: 20), wrists pitched down off their upper one (10 deg;
+  # example-robot-data: 0). From example-robot-data's posture the relaxation ran its 2 s without
+  # converging, turned the base 13 deg about z and moved the CoM 21 mm back, to 18 mm from the
+  # heels: the first acceleration of a forward reach then put the ZMP behind them.
+  posture: {l_shoulder_pitch: -15, r_shoulder_pitch: -15, l_shoulder_roll: 35, r_shoulder_roll: 35,
+            l_wrist_pitch: -20, r_wrist_pitch: -20}
 support:
   feet: [l_sole, r_sole]
   foot_polygon: [[0.08, 0.03], [0.08, -0.03], [-0.045, -0.03], [-0.045, 0.03]]   # [m]

@@ -7,7 +7,7 @@ robot:
   example_robot_data: talos
   end_effector: gripper_right_base_link
   locked_joints: [gripper_left_joint, gripper_right_joint, head_1_joint, head_2_joint]
-  posture: {arm_left_2_joint: 25, arm_right_2_joint: -25}
+  posture: {arm_left_2_joint: 25, arm_right_2_joint: -25, arm_left_4_joint: -90}   # as talos_reach
 support:
   feet: [left_sole_link, right_sole_link]
 task:

@@ -6,9 +6,13 @@ robot:
   example_robot_data: talos            # free-flyer root, SRDF posture half_sitting
   end_effector: gripper_right_base_link
   locked_joints: [gripper_left_joint, gripper_right_joint, head_1_joint, head_2_joint]
-  posture: {arm_left_2_joint: 25, arm_right_2_joint: -25}   # [deg] arms off their limits
+  # [deg] arms off their limits; the free left arm holds its forearm forward (elbow 90 deg): hanging
+  # out straight, its weight alone takes 0.66 of the shoulder roll's 22 N m, and the trunk's lean in
+  # `down` and `low` took it past the limit (docs/method.md, Room for the centre of pressure)
+  posture: {arm_left_2_joint: 25, arm_right_2_joint: -25, arm_left_4_joint: -90}
 support:
   feet: [left_sole_link, right_sole_link]   # held by foot anchors; polygon from the soles' meshes
+  # margin unset: auto, the CoM walls 20 % of the soles' width inside them (room for the CoP)
 task:
   offset: [0.30, 0.0, 0.0]
   duration: 1.0
