@@ -12,7 +12,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .adaptation import AdaptationResult, Adapter, Outcome, soft_peak
+from .adaptation import (
+    AdaptationResult,
+    Adapter,
+    Outcome,
+    constraint_excess,
+    constraint_penalty,
+    soft_peak,
+)
 from .config import Config
 from .dynamics import TorqueProfile, torque_profile
 from .errors import ConfigError, DivergenceError, PmpError
@@ -241,6 +248,7 @@ def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
             check_execution(scenario)
         except PmpError as exc:
             raise exc.at(key="execution", file=scenario.config.file_label) from None
+    check_adaptation(scenario)
     n_steps = int(np.ceil((scenario.duration + scenario.settle) / scenario.integrator.dt))
     with progress_bar(
         n_steps, f"{scenario.name}: plan", enabled=progress and n_steps >= 2000
@@ -287,8 +295,24 @@ def execute_plans(scenario: Scenario, result: RunResult) -> dict:
 
 
 def adaptation_metrics(adaptation: AdaptationResult, first: Plan, adapted: Plan) -> dict:
-    """The adaptation keys of the run contract, plus the history."""
-    return {
+    """The adaptation keys of the run contract, plus the history.
+
+    With ``objective: effort``, ``effort_initial_ratio``, ``effort_adapted_ratio`` and
+    ``effort_reduction`` say what it lowered (the ``q_peak_*`` keys stay).
+    """
+    extra: dict = {
+        "adaptation_objective": adaptation.objective,
+        "adaptation_constraints": list(adaptation.constraints),
+    }
+    if adaptation.objective == "effort":
+        e0 = first.metrics["effort_max_ratio"]
+        e1 = adapted.metrics["effort_max_ratio"]
+        extra |= {
+            "effort_initial_ratio": e0,
+            "effort_adapted_ratio": e1,
+            "effort_reduction": 1.0 - e1 / e0,
+        }
+    return extra | {
         "q_peak_initial_nm": first.torques.q_peak,
         "q_peak_adapted_nm": adapted.torques.q_peak,
         "q_peak_nm": adapted.torques.q_peak,
@@ -303,6 +327,71 @@ def adaptation_metrics(adaptation: AdaptationResult, first: Plan, adapted: Plan)
         "adaptation_history": [h.as_dict() for h in adaptation.history],
         "initial": {k: v for k, v in first.metrics.items() if k != "relaxation"},
     }
+
+
+def dynamic_outcome(scenario, torques, spec, effort_scale, friction) -> dict:
+    """The dynamic part of an adaptation plan's :class:`~pmp_pin.adaptation.Outcome`.
+
+    The feasibility series of the plan (:func:`pmp_pin.feasibility.dynamics_profile`, ~0.2 ms on
+    Talos): the exact extremes the result is judged by, the effort surrogate and the penalty of
+    each of ``spec.constraints``.
+    """
+    dyn = dynamics_profile(scenario, torques)
+    out: dict = {}
+    if dyn.effort_ratio is not None:
+        out["effort"] = float(dyn.effort_ratio.max())
+        if spec.objective == "effort":
+            out["effort_surrogate"] = soft_peak(dyn.effort_ratio, effort_scale, spec.temperature)
+    if dyn.zmp_margin is not None:
+        margin = dyn.zmp_margin
+        out["zmp_margin"] = float(np.min(margin)) if np.all(np.isfinite(margin)) else -np.inf
+    if dyn.normal_force is not None:
+        out["normal_force"] = float(dyn.normal_force.min())
+        ratio = dyn.friction_ratio
+        out["friction_ratio"] = float(np.max(ratio)) if np.all(np.isfinite(ratio)) else np.inf
+    if dyn.contact_feasible is not None:
+        out["contact_ok"] = bool(dyn.contact_feasible.all())
+    if dyn.no_support:
+        out["contact_ok"] = False
+    if spec.constraints:
+        excess = constraint_excess(dyn, friction)
+        out["penalties"] = {c: constraint_penalty(excess[c]) for c in spec.constraints}
+    return out
+
+
+def check_adaptation(scenario: Scenario) -> None:
+    """Refuse an ``adaptation.objective`` or ``constraints`` the scenario has nothing to measure.
+
+    ``effort`` needs actuated joints with a URDF effort limit; ``zmp`` and ``friction`` need a
+    ground (``support:``; for a floating base, ``support.feet``).
+
+    Raises:
+        ConfigError: naming ``adaptation.objective`` or ``adaptation.constraints``.
+    """
+    spec = scenario.config.spec.adaptation
+    if spec is None:
+        return
+    robot = scenario.robot
+    label = scenario.config.file_label
+    limit = np.asarray(robot.model.effortLimit)[robot.actuated_v_idx]
+    has_limits = bool(np.any(np.isfinite(limit) & (limit > 0)))
+    support = scenario.config.spec.support
+    has_ground = support is not None and (not robot.floating_base or bool(scenario.feet))
+    for key, names in (("objective", [spec.objective]), ("constraints", spec.constraints)):
+        for name in names:
+            if name == "effort" and not has_limits:
+                raise ConfigError(
+                    "effort needs actuated joints with a URDF effort limit; this robot has none",
+                    key=f"adaptation.{key}",
+                    file=label,
+                )
+            if name in ("zmp", "friction") and not has_ground:
+                raise ConfigError(
+                    f"{name} needs the ground: a support (support.com_interval, or support.feet "
+                    "for a floating base)",
+                    key=f"adaptation.{key}",
+                    file=label,
+                )
 
 
 def compliance_groups(scenario: Scenario) -> tuple[list[str], list[np.ndarray]]:
@@ -387,6 +476,9 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
         inner = Integrator("implicit", ADAPTATION_DT_FACTOR * inner.dt)
     quick = replace(scenario, integrator=inner)
 
+    effort_scale = first.metrics.get("effort_max_ratio")
+    friction = float(scenario.friction)
+
     def evaluate(c: np.ndarray) -> Outcome:
         # Only what the descent reads: a plan's full metrics cost as much as a tenth of it.
         try:
@@ -400,6 +492,7 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
             final_error=float(np.linalg.norm(traj.p_ee[-1] - traj.goal)),
             com_margin=np.inf if traj.com_margin is None else float(traj.com_margin.min()),
             rom_margin=float(rom) if np.isfinite(rom) else np.inf,
+            **dynamic_outcome(quick, torques, spec, effort_scale, friction),
         )
 
     from .adaptation import default_workers
@@ -418,6 +511,9 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
             workers=spec.workers or default_workers(),
             min_compliance=spec.min_compliance,
             group_names=names,
+            objective_name=spec.objective,
+            constraints=tuple(spec.constraints),
+            friction=friction,
             progress=lambda step, q: bar(step),
         )
         try:
@@ -429,11 +525,60 @@ def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
                 "diverge): use a smaller adaptation.dt",
                 key="adaptation.dt",
             ) from None
-    adapted = plan(
-        scenario,
-        adapter.compliance(np.array(result.adapted.log_cvec)),
-        relaxed=relaxed,
-        record_fields=True,
-    )
+    # The reported plan is re-planned at the run's step; with constraints it must meet them by its
+    # own metrics, so the next feasible steps of the history stand in when the finer plan does not.
+    order = replan_order(result)[:REPLAN_TRIES] if spec.constraints else [result.best]
+    adapted = None
+    for index in order:
+        candidate = plan(
+            scenario,
+            adapter.compliance(np.array(result.history[index].log_cvec)),
+            relaxed=relaxed,
+            record_fields=True,
+        )
+        if adapted is None:  # the adapted step's plan, reported when no step meets them
+            adapted = candidate
+        if not spec.constraints or meets_constraints(candidate.metrics, spec.constraints, friction):
+            result.best, adapted = index, candidate
+            break
+    assert adapted is not None
     scenario.composer.with_compliance(first.compliance)
     return result, adapted
+
+
+REPLAN_TRIES = 3
+"""Steps of the history re-planned at the run's step before reporting the best one anyway."""
+
+
+def replan_order(result: AdaptationResult) -> list[int]:
+    """The adapted step first, then the other feasible steps by their value (best first)."""
+    key = "q_peak" if result.objective == "q_peak" else "effort"
+    others = sorted(
+        (i for i, h in enumerate(result.history) if h.feasible and i != result.best),
+        key=lambda i: getattr(result.history[i], key),
+    )
+    return [result.best, *others] if result.adapted.feasible else [result.best]
+
+
+def meets_constraints(metrics: dict, constraints, friction: float) -> bool:
+    """Whether a plan's metrics satisfy the adaptation's dynamic constraints (and reach).
+
+    The same tests as :meth:`pmp_pin.adaptation.Adapter.feasible`, on the reported plan.
+    """
+    if not metrics["reached"]:
+        return False
+    for key in ("com_min_margin_m", "rom_min_margin_rad"):
+        if metrics.get(key) is not None and metrics[key] < 0:
+            return False
+    checks = {
+        "zmp": lambda m: (
+            (m["normal_force_min_n"] is None or m["normal_force_min_n"] > 0)
+            and (m["zmp_min_margin_m"] is None or m["zmp_min_margin_m"] >= 0)
+        ),
+        "friction": lambda m: (
+            (m["friction_max_ratio"] is None or m["friction_max_ratio"] <= friction)
+            and not m["contact_infeasible_samples"]
+        ),
+        "effort": lambda m: m["effort_max_ratio"] is None or m["effort_max_ratio"] <= 1.0,
+    }
+    return all(checks[c](metrics) for c in constraints)

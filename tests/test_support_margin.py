@@ -57,7 +57,7 @@ def test_inset_of_an_interval_and_too_large_margins():
     with pytest.raises(pp.ModelError, match="leaves no support"):
         foot.inset(0.16)
     square = pp.Support.polygon([[0.1, 0.05], [-0.1, 0.05], [-0.1, -0.05], [0.1, -0.05]])
-    with pytest.raises(pp.ModelError, match="smallest width 0.100 m"):
+    with pytest.raises(pp.ModelError, match=r"smallest width 0\.100 m"):
         square.inset(0.05)
     assert square.inset(0.0) is square
 
@@ -89,8 +89,8 @@ def test_the_planar_body_keeps_the_papers_support():
 
 
 def test_a_margin_that_leaves_no_support_names_the_key():
-    with pytest.raises(pp.ConfigError, match="support.margin") as info:
+    with pytest.raises(pp.ConfigError, match=r"support\.margin") as info:
         com_support(["support.margin=0.2"])
     assert "leaves no support" in str(info.value)
-    with pytest.raises(pp.ConfigError, match="support.margin.*'auto'"):
+    with pytest.raises(pp.ConfigError, match=r"support\.margin.*'auto'"):
         load_config(TALOS, ["support.margin=wide"])

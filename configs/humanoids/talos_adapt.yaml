@@ -17,6 +17,8 @@ fields:
   focal: {stiffness: 5000.0}
 adaptation:
   steps: 15
+  objective: q_peak                      # the paper's (effort: the largest |tau_i| / tau_max,i)
+  constraints: [zmp, friction, effort]   # the adapted plan must be dynamically feasible
   groups:
     legs: [leg_left_1_joint, leg_left_2_joint, leg_left_3_joint, leg_left_4_joint, leg_left_5_joint,
            leg_left_6_joint, leg_right_1_joint, leg_right_2_joint, leg_right_3_joint,
