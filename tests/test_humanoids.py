@@ -5,6 +5,8 @@ Talos adaptation is shortened to 3 steps here (the config asks for 15), which st
 peak torque.
 """
 
+import functools
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -18,10 +20,42 @@ HUMANOIDS = ROOT / "configs" / "humanoids"
 LEGS_AND_TRUNK = ("knee", "leg_left_4", "leg_right_4", "torso_2", "waist_pitch", "torso_pitch")
 
 
+SHIPPED = sorted(HUMANOIDS.glob("*.yaml"))
+"""Every shipped humanoid config."""
+DEMONSTRATIONS: dict[str, str] = {}
+"""Plans of ``configs/humanoids/`` kept dynamically infeasible on purpose, ``"config/variant": why``
+(``config/-`` without variants). Such a config says so in a comment, and docs/method.md lists it;
+this test checks they stay infeasible, so the list cannot go stale. None today."""
+
+
+@functools.cache
+def shipped_run(path):
+    """The result of a shipped config, run once per test session."""
+    return run(load_config(path), progress=False)
+
+
 @pytest.fixture(scope="module", params=["talos", "g1", "icub"])
 def reaches(request):
-    config = load_config(HUMANOIDS / f"{request.param}_reach.yaml")
-    return request.param, run(config, progress=False)
+    return request.param, shipped_run(HUMANOIDS / f"{request.param}_reach.yaml")
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_every_shipped_humanoid_plan_is_dynamically_feasible(path):
+    # Their CoM walls leave room for the centre of pressure (support.margin: auto) and their start
+    # postures neither drift in the relaxation nor load a free arm's shoulder near its limit; an
+    # adaptation takes the dynamic constraints. Measured: ZMP >= 6.9 mm inside the soles, effort
+    # <= 0.85 of the limits, |F_t| / F_n <= 0.12, every contact split inside the cones.
+    assert len(SHIPPED) >= 4
+    result = shipped_run(path)
+    for name, r in (result.variants or {"-": result}).items():
+        m = r.metrics
+        where = f"{path.stem}/{name}"
+        assert m["reached"] and m["com_min_margin_m"] > 0 and m["rom_min_margin_rad"] > 0, where
+        if where in DEMONSTRATIONS:
+            assert not m["dynamically_feasible"], f"{where} is feasible: update DEMONSTRATIONS"
+            continue
+        assert m["dynamically_feasible"], (where, m["dynamic_violations"])
+        assert m["contact_infeasible_samples"] == 0 and m["limiting"] is None, where
 
 
 def test_every_reach_meets_the_acceptance(reaches):
@@ -129,11 +163,12 @@ def test_talos_torque_adaptation_per_joint_group_lowers_the_peak():
     assert m["adaptation_groups"] == ["legs", "torso", "right_arm", "left_arm"]
     assert len(m["cvec_adapted"]) == 4
     # Q_peak cannot fall below the static torque of the posture (56 N m at the knees); with the
-    # balance walls looking ahead the uniform plan has no braking transient left (96 N m with the
-    # feet's wrenches in their cones), and three steps remove a fifth of what the motion adds above
-    # that floor (measured: 20 %).
+    # balance walls looking ahead the uniform plan has no braking transient left (99 N m with the
+    # feet's wrenches in their cones), and three steps remove a third of what the motion adds above
+    # that floor (measured: 36 %), keeping the plan dynamically feasible (its constraints).
     floor = m["q_peak_static_nm"]
-    assert m["q_peak_adapted_nm"] < m["q_peak_initial_nm"] - 0.15 * (m["q_peak_initial_nm"] - floor)
+    assert m["q_peak_adapted_nm"] < m["q_peak_initial_nm"] - 0.3 * (m["q_peak_initial_nm"] - floor)
+    assert m["dynamically_feasible"]
     assert m["reached"] and m["foot_max_drift_m"] < 0.5e-3 and m["com_min_margin_m"] > 0
 
 
