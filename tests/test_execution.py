@@ -168,7 +168,8 @@ def test_same_gravity_torques_and_mass_matrix(pair):
             full = np.zeros((model.nv, model.nv))
             mujoco.mj_fullM(model, data, full)
             qvel = mj.qvel(q, v)
-            assert 0.5 * qvel @ full @ qvel == pytest.approx(
+            rotors = 0.5 * qvel @ (model.dof_armature * qvel)  # the servos' armature, alone
+            assert 0.5 * qvel @ full @ qvel - rotors == pytest.approx(
                 0.5 * v @ pin.crba(robot.model, pdata, q) @ v, rel=1e-10
             )
     finally:
@@ -195,6 +196,11 @@ def test_joints_limits_actuators_and_soles(talos, talos_mj):
         act = mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_ACTUATOR, j.name)
         effort = model.effortLimit[j.idx_v]
         assert np.allclose(mj.model.actuator_forcerange[act], [-effort, effort])
+        # the servo's spring is explicit: armature 4 kp dt^2 (URDFs give none), omega dt <= 1/2
+        kp = mj.model.actuator_gainprm[act, 0]
+        armature = mj.model.dof_armature[mj.model.jnt_dofadr[jid]]
+        assert armature == pytest.approx(max(model.armature[j.idx_v], 4 * kp * 1e-6), rel=1e-12)
+        assert mj.model.opt.timestep * np.sqrt(kp / armature) <= 0.5 + 1e-12
     assert np.all(np.isfinite(mj.effort)) and mj.effort.min() > 0
     for foot in mj.feet:  # the sole's hull, flat on the ground, points at most 5 cm apart
         ring = np.vstack([foot.sole, foot.sole[:1]])
@@ -246,6 +252,26 @@ def test_standing_cop_is_where_the_ankle_torque_puts_it(standing):
     foot_y = mj.model.body_ipos[mj.feet[0].body][1]
     expected = (g_ankle + mj.foot_mass * 9.81 * foot_y) / (mj.total_mass() * 9.81)
     assert np.mean(ex.cop[-1000:, 0, 1]) == pytest.approx(expected, abs=2e-3)  # -7.4 mm
+
+
+def test_a_light_link_between_two_servos_does_not_chatter_on_the_ground():
+    # G1's ankle-pitch link (0.074 kg, 7e-6 kg m^2) sits between two 350 N m/rad servos; MuJoCo
+    # integrates their springs explicitly (omega dt = 7 at 1 ms without armature). Standing at the
+    # end of its forward reach (arm out, 2/3 of the weight on the right foot) it then rocked from
+    # foot to foot at 14 Hz and walked 62 mm in 2 s. With the servos' armature (4 kp dt^2): 0.04 mm.
+    from pmp_pin.runner import plan
+
+    config = load_config(
+        ROOT / "configs" / "humanoids" / "g1_reach.yaml", ["execution={engine: mujoco}"]
+    )
+    scenario = build_scenario(config.variant("forward"))
+    q = plan(scenario).trajectory.q[-1]
+    mj, tracking = mujoco_model(scenario, q)
+    ex = execute(mj, standing_plan(scenario, 2.0, q), tracking)
+    m = execution_metrics(ex, scenario.robot.task_axes, ex.p_ee[0][list(scenario.robot.task_axes)])
+    assert not m["fell"]
+    assert m["foot_max_slip_m"] < 0.3e-3 and m["foot_max_tilt_deg"] < 0.3
+    assert any("armature raised" in note for note in mj.notes)
 
 
 def test_feed_forward_is_what_the_actuators_apply_at_rest(standing):

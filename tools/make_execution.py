@@ -81,27 +81,22 @@ def planar_cop(result, plan) -> list[float] | None:
 def foot_cop_outside(result, plan) -> float | None:
     """How far outside its sole [m] the plan's contact split puts a foot's CoP (max), or None.
 
-    Each foot's wrench ``[F; M]`` (at the foot frame, world axes: ``torques.contact_wrenches``)
-    has its centre of pressure at ``p_foot + (-M_y, M_x) / F_z`` on the ground; the sole is the
-    foot's outline at the start (the feet are held). 0 when every CoP is inside its sole.
+    Each foot's wrench ``[f; tau]`` at its contact frame (origin in the sole plane:
+    ``torques.contacts.wrench_contact``) has its centre of pressure at ``(-tau_y, tau_x) / f_z`` in
+    that frame, where the sole's outline (before the cone's simplification) is given. 0 when every
+    loaded foot's CoP is inside its sole.
     """
-    from pmp_pin.execution.run import foot_outlines
-    from pmp_pin.soles import support_polygon
-    from pmp_pin.state import RobotState
+    from pmp_pin.support import Support
 
-    wrenches = plan.torques.contact_wrenches
-    if wrenches is None:
+    contacts = plan.torques.contacts
+    if contacts is None:
         return None
-    scenario = result.scenario
-    outlines = foot_outlines(scenario)
-    state = RobotState(scenario.robot).update(plan.trajectory.q[0])
     worst = 0.0
-    for i, foot in enumerate(scenario.feet):
-        sole = support_polygon(state, [foot], outlines)
-        p = state.frame_position(scenario.robot.frame_id(foot))[:2]
-        w = wrenches[:, i]
+    for i, surface in enumerate(plan.torques.surfaces):
+        sole = Support.polygon(surface.outline)
+        w = contacts.wrench_contact[:, i]
         loaded = w[:, 2] > 1.0
-        cop = p + np.column_stack([-w[loaded, 4], w[loaded, 3]]) / w[loaded, 2:3]
+        cop = np.column_stack([-w[loaded, 4], w[loaded, 3]]) / w[loaded, 2:3]
         if len(cop):
             worst = max(worst, float(-sole.signed_distance(cop).min()))
     return max(worst, 0.0)
@@ -128,6 +123,8 @@ def rows_of(name: str, result) -> dict[str, dict]:
                 q_peak_nm=plan.torques.q_peak,
                 plan_final_error_m=plan.metrics["final_error_m"],
                 effort_max_ratio=_effort_ratio(r.scenario.robot, plan),
+                dynamically_feasible=plan.metrics["dynamically_feasible"],
+                zmp_min_margin_m=plan.metrics["zmp_min_margin_m"],
             )
             outside = foot_cop_outside(r, plan)
             if outside is not None:
@@ -199,16 +196,18 @@ def render(rows: dict[str, dict], environment: str) -> str:
     lines += [
         "## Every executed plan",
         "",
-        "| config | plan | Q_peak [N m] | max effort ratio | MuJoCo | hand final error [mm] | "
-        "hand tracking max [mm] | foot slip [mm] | foot tilt [deg] | saturated [s] | "
-        "saturated joints |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| config | plan | Q_peak [N m] | max effort ratio | ZMP margin [mm] | dynamically "
+        "feasible | MuJoCo | hand final error [mm] | hand tracking max [mm] | foot slip [mm] | "
+        "foot tilt [deg] | saturated [s] | saturated joints |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for config, items in by_config.items():
         for _, row in items:
             label = row["plan"] if row["run"] == config else f"{row['run']}: {row['plan']}"
             lines.append(
                 f"| {config} | {label} | {row['q_peak_nm']:.1f} | {row['effort_max_ratio']:.2f} | "
+                f"{1000 * row['zmp_min_margin_m']:.1f} | "
+                f"{'yes' if row['dynamically_feasible'] else '**no**'} | "
                 f"{_fell(row)} | {_mm(row['hand_final_error_m'])} | "
                 f"{_mm(row['hand_max_tracking_error_m'])} | {_mm(row['foot_max_slip_m'])} | "
                 f"{row['foot_max_tilt_deg']:.2f} | {row['torque_saturated_s']:.3f} | "
@@ -216,14 +215,15 @@ def render(rows: dict[str, dict], environment: str) -> str:
             )
     lines += [
         "",
+        "*ZMP margin*, *dynamically feasible*: the plan's `zmp_min_margin_m` and",
+        "`dynamically_feasible` (`docs/method.md`, *Dynamic feasibility*).",
         "*Max effort ratio*: the plan's largest `|tau_i| / tau_max,i` (URDF effort limits); above 1",
         "the actuators cannot apply the plan's torques and MuJoCo clamps them. *Fell*: a foot tilted",
         "more than 10 deg (`tilt`) or the CoM dropped below half its height (`com`); the execution",
         "stops there.",
         "",
     ]
-    if "talos" in by_config:
-        lines += _talos_text(dict(by_config["talos"]))
+    lines += _humanoid_text(by_config)
     for config, items in by_config.items():
         if config not in FIGURES:
             continue
@@ -264,25 +264,54 @@ def _fig3_text(rows: dict) -> list[str]:
     return ["## The paper's Fig. 3 with a free foot", "", text, ""]
 
 
-def _talos_text(rows: dict) -> list[str]:
-    items = list(rows.values())
-    fell = [r["run"] for r in items if r["fell"]]
-    up = [r["run"] for r in items if not r["fell"]]
-    parts = [f"Talos stays up in {', '.join(up) or 'no variant'}"]
-    parts.append(f"and falls in {', '.join(fell) or 'none'}.")
-    cops = ", ".join(f"{r['run']} {_mm(r['foot_cop_outside_m'])} mm" for r in items)
-    parts.append(
-        "The plan's contact split (`torque_profile`) gives each foot a wrench whose centre of "
-        f"pressure lies outside that foot's sole by up to: {cops} (0: inside). Such a foot must "
-        "roll, whatever the total ZMP does."
-    )
-    over = [f"{r['run']} {r['effort_max_ratio']:.2f}" for r in items if r["effort_max_ratio"] > 1]
-    if over:
+HUMANOIDS = ("talos", "g1", "icub")
+"""The humanoid configs the page sums up."""
+ROLL_MM = 1.0
+"""[mm] a foot's planned CoP further than this outside its sole makes the foot roll."""
+
+
+def _humanoid_text(by_config: dict) -> list[str]:
+    """What happened to each humanoid config's plans, and what the plans asked of the feet."""
+    lines = ["## Humanoids", ""]
+    for config in HUMANOIDS:
+        if config not in by_config:
+            continue
+        items = [row for _, row in by_config[config]]
+        fell = [f"{r['run']} (at {r['fell_at_s']:.2f} s)" for r in items if r["fell"]]
+        up = [r["run"] for r in items if not r["fell"]]
+        feasible = [r["run"] for r in items if r.get("dynamically_feasible")]
+        parts = [
+            f"**{config}**: dynamically feasible plans: {', '.join(feasible) or 'none'}; "
+            f"executed, it stays up in {', '.join(up) or 'no plan'}"
+            + (f" and falls in {', '.join(fell)}." if fell else " and falls in none.")
+        ]
+        worst = max(items, key=lambda r: r["hand_max_tracking_error_m"])
         parts.append(
-            "Some plans also need more torque than the URDF effort limits (max effort ratio: "
-            f"{', '.join(over)}), which MuJoCo clamps."
+            f"The hand strays at most {_mm(worst['hand_max_tracking_error_m'])} mm from the plan "
+            f"({worst['run']}), a foot tilts at most "
+            f"{max(r['foot_max_tilt_deg'] for r in items):.2f} deg."
         )
-    return ["## Talos", "", " ".join(parts), ""]
+        rolls = [
+            f"{r['run']} {_mm(r['foot_cop_outside_m'])} mm"
+            for r in items
+            if r.get("foot_cop_outside_m", 0.0) > ROLL_MM / 1000
+        ]
+        if rolls:
+            parts.append(
+                "The plan's contact split gives a foot a wrench whose centre of pressure lies "
+                f"outside that foot's sole by up to: {', '.join(rolls)}: such a foot must roll, "
+                "whatever the total ZMP does."
+            )
+        over = [
+            f"{r['run']} {r['effort_max_ratio']:.2f}" for r in items if r["effort_max_ratio"] > 1
+        ]
+        if over:
+            parts.append(
+                "Some plans need more torque than the URDF effort limits (max effort ratio: "
+                f"{', '.join(over)}), which MuJoCo clamps."
+            )
+        lines += [" ".join(parts), ""]
+    return lines
 
 
 def environment() -> str:
@@ -314,7 +343,7 @@ def check(fresh: dict[str, dict], stored: dict[str, dict]) -> list[str]:
         if old is None:
             problems.append(f"{key}: not on the page")
             continue
-        for k in (*KEYS, "q_peak_nm", "foot_cop_outside_m"):
+        for k in (*KEYS, "q_peak_nm", "foot_cop_outside_m", "dynamically_feasible"):
             if k not in row and k not in old:
                 continue
             if not _close(row.get(k), old.get(k), k):

@@ -6,8 +6,9 @@
 * one MuJoCo body per Pinocchio joint, placed by ``model.jointPlacements`` under its parent's body,
   with the joint's inertia (mass, centre of mass, full tensor) as an explicit inertial;
 * the joint itself: a hinge for a revolute joint (about its axis; a continuous joint is an unlimited
-  hinge), a slide for a prismatic one, with the position limits, ``model.armature``,
-  ``model.damping`` and ``model.friction`` (dry friction loss);
+  hinge), a slide for a prismatic one, with the position limits, ``model.armature`` (at least
+  :func:`servo_armature` of its servo), ``model.damping`` and ``model.friction`` (dry friction
+  loss);
 * one actuator per actuated degree of freedom, a joint-space PD servo (gain ``kp`` on the control,
   bias ``-kp q - kd q_dot``) whose force is clamped to the URDF effort limit (``forcerange``); the
   feed-forward torque rides on the control (:mod:`~pmp_pin.execution.tracker`);
@@ -53,6 +54,10 @@ CONTACT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
 MIN_INERTIA = 1.0e-6
 """[kg m^2] smallest principal inertia of a body: a Pinocchio point mass (zero rotational inertia,
 as iCub's leg links have) gets this much about every axis."""
+SERVO_ARMATURE = 4.0
+"""A dof's armature is at least ``SERVO_ARMATURE kp dt^2`` [kg m^2]: MuJoCo integrates the servo's
+spring ``kp`` explicitly, which a dof alone needs ``omega dt = dt sqrt(kp / I) <= 1`` for (a
+reflected rotor inertia that URDFs omit; see :func:`servo_armature`)."""
 UNLIMITED = 1.0e10
 """A position or effort limit beyond this (Pinocchio's ``1.8e308`` default) means no limit."""
 FOOT_CONTYPE, FLOOR_CONTYPE = 2, 1
@@ -443,6 +448,8 @@ def build_model(
 
     joint_maps: list[tuple[int, str, str]] = []
     raised: list[str] = []
+    armed: list[str] = []
+    act_index = {int(iv): k for k, iv in enumerate(robot.actuated_v_idx)}
     for jid in range(1, model.njoints):
         joint = model.joints[jid]
         parent = bodies.get(model.parents[jid], spec.worldbody)
@@ -476,7 +483,12 @@ def build_model(
         mj_joint.type = getattr(mujoco.mjtJoint, f"mjJNT_{mjtype.upper()}")
         mj_joint.axis = axis
         iv = joint.idx_v
-        mj_joint.armature = float(model.armature[iv])
+        armature = float(model.armature[iv])
+        floor = servo_armature(kp[act_index[iv]], dt) if iv in act_index else 0.0
+        if floor > armature:
+            armature = floor
+            armed.append(model.names[jid])
+        mj_joint.armature = armature
         mj_joint.damping = [float(model.damping[iv]), 0.0, 0.0]
         mj_joint.frictionloss = float(model.friction[iv])
         lo, hi = (
@@ -494,6 +506,11 @@ def build_model(
         notes.append(
             f"rotational inertia raised to {MIN_INERTIA:g} kg m^2 (MuJoCo needs it > 0): "
             + ", ".join(raised)
+        )
+    if armed:
+        notes.append(
+            f"armature raised to {SERVO_ARMATURE:g} x kp dt^2 (the servo's spring is explicit): "
+            + ", ".join(armed)
         )
     act_names = [name for _, _, name in joint_maps]
     if act_names != list(robot.actuated_joint_names):  # pragma: no cover - same walk as Robot
@@ -612,6 +629,21 @@ def build_model(
         root_axes=root_axes,
         notes=notes,
     )
+
+
+def servo_armature(kp: float, dt: float) -> float:
+    """The smallest armature [kg m^2] of a dof driven by a servo of stiffness ``kp`` at step ``dt``.
+
+    MuJoCo's ``implicitfast`` integrator treats the servo's damping implicitly but its spring
+    ``kp (ctrl - q)`` explicitly: a dof of inertia ``I`` alone oscillates at ``sqrt(kp / I)``, and an
+    explicit step keeps it only when ``dt sqrt(kp / I)`` is of order 1. A URDF gives the links'
+    inertia without the motors' reflected rotor inertia (armature), so a light link between two
+    servos (G1's ankle-pitch link, 0.074 kg, 7e-6 kg m^2, between two 350 N m/rad servos: ``omega
+    dt`` = 7 at 1 ms) chatters on the ground and walks the feet. ``SERVO_ARMATURE kp dt^2`` is
+    1e-3 kg m^2 for a 1000 N m/rad servo at 1 ms: the plan's torques then miss ``armature q_ddot``,
+    a few mN m.
+    """
+    return SERVO_ARMATURE * float(kp) * float(dt) ** 2
 
 
 def _sole_height(data: pin.Data, frame_id: int, sole: np.ndarray) -> float:
