@@ -55,9 +55,9 @@ MIN_INERTIA = 1.0e-6
 """[kg m^2] smallest principal inertia of a body: a Pinocchio point mass (zero rotational inertia,
 as iCub's leg links have) gets this much about every axis."""
 SERVO_ARMATURE = 4.0
-"""A dof's armature is at least ``SERVO_ARMATURE kp dt^2`` [kg m^2]: MuJoCo integrates the servo's
-spring ``kp`` explicitly, which a dof alone needs ``omega dt = dt sqrt(kp / I) <= 1`` for (a
-reflected rotor inertia that URDFs omit; see :func:`servo_armature`)."""
+"""A dof's armature is at least ``SERVO_ARMATURE kp dt^2`` [kg m^2], so that ``omega dt = dt
+sqrt(kp / armature) <= 1/2``: MuJoCo integrates the servo's spring ``kp`` explicitly (the
+reflected rotor inertia URDFs omit; see :func:`servo_armature`)."""
 UNLIMITED = 1.0e10
 """A position or effort limit beyond this (Pinocchio's ``1.8e308`` default) means no limit."""
 FOOT_CONTYPE, FLOOR_CONTYPE = 2, 1
@@ -640,8 +640,8 @@ def servo_armature(kp: float, dt: float) -> float:
     inertia without the motors' reflected rotor inertia (armature), so a light link between two
     servos (G1's ankle-pitch link, 0.074 kg, 7e-6 kg m^2, between two 350 N m/rad servos: ``omega
     dt`` = 7 at 1 ms) chatters on the ground and walks the feet. ``SERVO_ARMATURE kp dt^2`` is
-    1e-3 kg m^2 for a 1000 N m/rad servo at 1 ms: the plan's torques then miss ``armature q_ddot``,
-    a few mN m.
+    4e-3 kg m^2 for a 1000 N m/rad servo at 1 ms (G1's ankles: 1.4e-3); the plan's torques then
+    miss ``armature q_ddot``, hundredths of a N m at the humanoids' accelerations.
     """
     return SERVO_ARMATURE * float(kp) * float(dt) ** 2
 
