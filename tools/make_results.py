@@ -128,6 +128,8 @@ class PlanFacts:
     joint_names: tuple[str, ...]
     rom_margin_deg: float | None = None
     rom_joint: str | None = None
+    zmp_margin_mm: float | None = None
+    dynamically_feasible: bool | None = None
     excursion_deg: dict[str, float] = field(default_factory=dict)
     start_deg: dict[str, float] = field(default_factory=dict)
 
@@ -216,6 +218,8 @@ def plan_facts(plan, support, robot) -> PlanFacts:
         if m.get("rom_min_margin_rad") is None
         else math.degrees(m["rom_min_margin_rad"]),
         rom_joint=m.get("rom_min_margin_joint"),
+        zmp_margin_mm=None if m.get("zmp_min_margin_m") is None else 1000 * m["zmp_min_margin_m"],
+        dynamically_feasible=m.get("dynamically_feasible"),
         excursion_deg=excursion,
         start_deg=start,
     )
@@ -380,9 +384,9 @@ def result_table(fr: FigureRun) -> list[str]:
     lines = [
         "| run | regime (uniform Cvec) | Q_peak uniform -> adapted [N m] | reduction | "
         "peak joint (uniform / adapted) | static / dynamic part of the peak, uniform -> adapted "
-        "[N m] | CoM range [mm] (uniform / adapted) | CoM margin [mm] | joint-range margin [deg] | "
-        "final error [mm] | path deviation [mm] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "[N m] | CoM range [mm] (uniform / adapted) | CoM margin [mm] | ZMP margin [mm] | "
+        "joint-range margin [deg] | final error [mm] | path deviation [mm] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, f in fr.runs.items():
         d, a = f.default, f.adapted
@@ -418,6 +422,7 @@ def result_table(fr: FigureRun) -> list[str]:
                     + ("" if a is None else f" -> {a.static_peak:.0f} / {a.dynamic_peak:.0f}"),
                     com(d) + ("" if a is None else f" / {com(a)}"),
                     both(lambda p: p.com_margin_mm),
+                    both(lambda p: p.zmp_margin_mm),
                     rom(d) + ("" if a is None else f" / {rom(a)}"),
                     both(lambda p: p.final_error_mm, 3),
                     both(lambda p: p.path_dev_mm, 2),
@@ -848,6 +853,8 @@ def figure_section(fr: FigureRun, docs: Path) -> list[str]:
     if table:
         lines += ["Adapted Cvec (largest = 1):", "", *table, ""]
     lines += ["**Paper's trends against ours**", "", *trends(fr), ""]
+    if fr.key == "fig3":
+        lines += free_foot_section(fr, load_execution())
     for path in fr.figures:
         caption = FIGURE_CAPTIONS.get(path.stem, path.stem)
         lines += [
@@ -857,6 +864,73 @@ def figure_section(fr: FigureRun, docs: Path) -> list[str]:
             "",
         ]
     return lines
+
+
+EXECUTION = ROOT / "docs" / "execution.json"
+"""The executions of ``tools/make_execution.py`` (MuJoCo), which this page reads, never re-runs."""
+
+
+def load_execution() -> dict | None:
+    """The stored executions (``docs/execution.json``), or None when there are none."""
+    import json
+
+    return json.loads(EXECUTION.read_text()) if EXECUTION.is_file() else None
+
+
+def free_foot_execution(rows: dict | None) -> str | None:
+    """What MuJoCo did with Fig. 3's two plans on a free foot, from ``docs/execution.json``."""
+    if rows is None:
+        return None
+    uni, ada = rows.get("fig3 fig3: uniform Cvec"), rows.get("fig3 fig3: adapted Cvec")
+    if uni is None or ada is None:
+        return None
+
+    def outcome(r):
+        if r["fell"]:
+            return f"**tips over** at {r['fell_at_s']:.2f} s ({r['fell_because']})"
+        return (
+            f"stays up (the foot slips {1000 * r['foot_max_slip_m']:.2f} mm and tilts "
+            f"{r['foot_max_tilt_deg']:.2f} deg; the hand ends {1000 * r['hand_final_error_m']:.1f} "
+            "mm from the goal)"
+        )
+
+    lo, hi = uni["foot_m"]
+    return (
+        f"Executed in MuJoCo with the foot resting free on the ground (y = {lo:.2f} to {hi:.2f} m, "
+        f"`docs/execution.md`): the uniform plan, whose centre of pressure must reach "
+        f"{uni['planned_cop_m'][1]:.3f} m, {outcome(uni)}; the adapted plan (CoP within "
+        f"{ada['planned_cop_m'][0]:.3f} to {ada['planned_cop_m'][1]:.3f} m) {outcome(ada)}."
+    )
+
+
+def free_foot_section(fr: FigureRun, execution: dict | None) -> list[str]:
+    """Fig. 3's plans on a foot that rests on the ground: dynamic feasibility and execution."""
+    f = next(iter(fr.runs.values()))
+    d, a = f.default, f.adapted
+    if a is None or d.zmp_margin_mm is None:
+        return []
+
+    def where(p):
+        side = "inside" if p.zmp_margin_mm >= 0 else "outside"
+        verdict = (
+            "dynamically feasible" if p.dynamically_feasible else "**not** dynamically feasible"
+        )
+        return f"{p.zmp_margin_mm:+.1f} mm, {side} the foot: {verdict}"
+
+    lines = [
+        "**The foot resting on the ground** (the paper's body is fixed at the ankle): the ZMP "
+        "margin, the smallest signed distance of the centre of pressure to the foot's ends "
+        f"(`docs/method.md`, *Dynamic feasibility*), is {where(d)} with the uniform Cvec, and "
+        f"{where(a)} with the adapted one.",
+    ]
+    sentence = free_foot_execution(execution)
+    lines.append(
+        sentence
+        if sentence is not None
+        else "Not executed: `docs/execution.json` has no Fig. 3 rows (run "
+        "`tools/make_execution.py`)."
+    )
+    return [" ".join(lines), ""]
 
 
 FIGURE_CAPTIONS = {
