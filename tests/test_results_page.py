@@ -1,6 +1,7 @@
 """docs/results.md states what MuJoCo did with Fig. 3's plans, from docs/execution.json."""
 
 import importlib.util
+import sys
 
 from conftest import ROOT
 
@@ -8,6 +9,7 @@ from conftest import ROOT
 def results_tool():
     spec = importlib.util.spec_from_file_location("make_results", ROOT / "tools/make_results.py")
     tool = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("make_results", tool)  # its dataclasses look their module up
     spec.loader.exec_module(tool)
     return tool
 
