@@ -166,11 +166,11 @@ def test_talos_reaches_with_both_hands_within_a_millimetre(bimanual):
         e = per[path.frame]
         np.testing.assert_array_equal(path.goal, spec.target)  # each hand to its own target
         assert e["reached"] and e["limiting"] is None, path.frame
-        # measured 0.03 mm (right) and 0.03 mm (left), lagging the target by < 0.8 mm
+        # measured 0.015 mm (right) and 0.014 mm (left), lagging the target by < 0.6 mm
         assert e["final_error_m"] < 2e-4, path.frame
         assert np.linalg.norm(path.p[-1] - path.goal) == pytest.approx(e["final_error_m"])
         assert e["max_tracking_lag_m"] < 2e-3, path.frame
-        assert e["distance_m"] > 0.4  # both reaches are long (0.65 m, 0.51 m)
+        assert e["distance_m"] > 0.25  # both hands travel (0.36 m, 0.28 m)
     for key in ("final_error_m", "path_max_deviation_m", "max_tracking_lag_m"):
         assert m[key] == max(e[key] for e in per.values()), key
     assert m["reached"] and m["limiting_effector"] is None
@@ -178,7 +178,7 @@ def test_talos_reaches_with_both_hands_within_a_millimetre(bimanual):
     assert m["limiting"] == next(iter(m["dynamic_violations"]), None)
     assert m["foot_max_drift_m"] < 0.1e-3 and m["com_min_margin_m"] > 0.01
     assert bimanual.torques.base_residual < 1e-6
-    # the head followed the right hand (measured 0.02 deg at the end, 1.0 deg at most)
+    # the head followed the right hand (measured 0.01 deg at the end, 0.5 deg at most)
     assert m["gaze_error_deg"] < 0.1
     assert m["gaze_max_error_deg"] < 3.0
 

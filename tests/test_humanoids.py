@@ -23,14 +23,19 @@ LEGS_AND_TRUNK = ("knee", "leg_left_4", "leg_right_4", "torso_2", "waist_pitch",
 SHIPPED = sorted(HUMANOIDS.glob("*.yaml"))
 """Every shipped humanoid config."""
 DEMONSTRATIONS: dict[str, str] = {
-    "talos_bimanual/-": "written before support.margin: auto; its ZMP leaves the soles (to be fixed)",
-    "talos_self_collision/on": "written before support.margin: auto (to be fixed)",
-    "talos_self_collision/off": "the field off: the hand passes through the thigh",
-    "talos_table/-": "written before support.margin: auto (to be fixed)",
+    "talos_self_collision/off": "the self-collision field off: the hand passes through the left hip",
 }
-"""Plans of ``configs/humanoids/`` kept dynamically infeasible, ``"config/variant": why``
-(``config/-`` without variants). Such a config says so in a comment, and docs/method.md lists it;
-this test checks they stay infeasible, so the list cannot go stale."""
+"""Plans of ``configs/humanoids/`` kept infeasible on purpose, ``"config/variant": why``
+(``config/-`` without variants). Such a config says so in a comment, and docs/method.md and
+docs/collision.md list it; this test checks they stay infeasible (dynamically, or through the body
+or an obstacle: a negative distance), so the list cannot go stale."""
+DISTANCES = ("self_collision_min_distance_m", "obstacle_min_distance_m")
+"""The distance metrics of the fields that keep geometries apart (present when the field is)."""
+
+
+def passes_through(m: dict) -> bool:
+    """Whether a plan takes the robot through itself or an obstacle (a negative distance)."""
+    return any(m.get(key) is not None and m[key] < 0 for key in DISTANCES)
 
 
 @functools.cache
@@ -46,10 +51,12 @@ def reaches(request):
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_every_shipped_humanoid_plan_is_dynamically_feasible(path):
-    # Their CoM walls leave room for the centre of pressure (support.margin: auto) and their start
-    # postures neither drift in the relaxation nor load a free arm's shoulder near its limit; an
-    # adaptation takes the dynamic constraints. Measured: ZMP >= 6.9 mm inside the soles, effort
-    # <= 0.85 of the limits, |F_t| / F_n <= 0.12, every contact split inside the cones.
+    # Their CoM walls leave room for the centre of pressure (support.margin: auto, or wider where a
+    # reach drags the body sideways) and their start postures neither drift in the relaxation nor
+    # load a free arm's shoulder near its limit; an adaptation takes the dynamic constraints where
+    # a contact drives the null space (talos_table). Measured: ZMP >= 6.9 mm inside the soles,
+    # effort <= 0.85 of the limits, |F_t| / F_n <= 0.12, every contact split inside the cones; the
+    # distance fields keep >= 10 mm.
     assert len(SHIPPED) >= 4
     result = shipped_run(path)
     for name, r in (result.variants or {"-": result}).items():
@@ -57,10 +64,15 @@ def test_every_shipped_humanoid_plan_is_dynamically_feasible(path):
         where = f"{path.stem}/{name}"
         assert m["reached"] and m["com_min_margin_m"] > 0 and m["rom_min_margin_rad"] > 0, where
         if where in DEMONSTRATIONS:
-            assert not m["dynamically_feasible"], f"{where} is feasible: update DEMONSTRATIONS"
+            assert not m["dynamically_feasible"] or passes_through(m), (
+                f"{where} is feasible: update DEMONSTRATIONS"
+            )
             continue
         assert m["dynamically_feasible"], (where, m["dynamic_violations"])
         assert m["contact_infeasible_samples"] == 0 and m["limiting"] is None, where
+        assert m["zmp_min_margin_m"] > 0 and m["effort_max_ratio"] < 1, where
+        for key in DISTANCES:
+            assert m.get(key) is None or m[key] > 0.005, (where, key, m.get(key))
 
 
 def test_every_reach_meets_the_acceptance(reaches):
