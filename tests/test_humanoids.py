@@ -75,6 +75,33 @@ def test_every_shipped_humanoid_plan_is_dynamically_feasible(path):
             assert m.get(key) is None or m[key] > 0.005, (where, key, m.get(key))
 
 
+def test_every_shipped_humanoid_config_is_executed_on_the_execution_page():
+    # docs/execution.json is tools/make_execution.py's output (its --check re-runs the plans in
+    # MuJoCo; tests re-run Fig. 3's): every shipped humanoid config has its plans there, and every
+    # one stayed up on free feet, the demonstration too (MuJoCo has contact only at the soles).
+    import importlib.util
+    import json
+
+    spec = importlib.util.spec_from_file_location(
+        "make_execution", ROOT / "tools" / "make_execution.py"
+    )
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    names = {path.resolve(): name for name, (path, extra) in tool.CONFIGS.items() if not extra}
+    stored = json.loads((ROOT / "docs" / "execution.json").read_text())
+    for path in SHIPPED:
+        rows = [r for r in stored.values() if r["config"] == names[path.resolve()]]
+        result = shipped_run(path)
+        runs = result.variants or {result.name: result}
+        assert {r["run"] for r in rows} == set(runs), path.stem
+        for r in rows:
+            assert not r["fell"], (path.stem, r["run"], r["plan"])
+            if r["plan"] != "uniform Cvec":  # the reported plan: the page's is the test's
+                m = runs[r["run"]].metrics
+                assert r["dynamically_feasible"] == m["dynamically_feasible"], path.stem
+                assert r["zmp_min_margin_m"] == pytest.approx(m["zmp_min_margin_m"], abs=2e-4)
+
+
 def test_every_reach_meets_the_acceptance(reaches):
     robot, result = reaches
     assert set(result.variants) == {"forward", "sideways", "down", "low"}

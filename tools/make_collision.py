@@ -9,7 +9,8 @@ The block between ``<!-- BEGIN generated: examples -->`` and ``<!-- END generate
 holds, for each example config with a distance field, the plan with the field and the same plan
 without it (``enabled: false`` for self-collision, which still measures; a gain of 1e-6 N for the
 obstacles): whether it reached, the smallest distance and its pair, what limited it, Q_peak and the
-peak joint acceleration.
+peak joint acceleration. The ``remedies`` block holds the Talos collision configs as they were
+written and as shipped (:data:`REMEDIES`): their dynamic feasibility, what it took.
 """
 
 from __future__ import annotations
@@ -62,6 +63,20 @@ EXAMPLES = [  # (label, config, variant, overrides with the field, overrides wit
 ]
 
 
+REMEDIES = [  # (config, variant, label, overrides): how the collision configs became feasible
+    ("configs/humanoids/talos_table.yaml", None, "2 s, uniform Cvec (before)",
+     ["task.duration=2.0", "adaptation=null"]),
+    ("configs/humanoids/talos_table.yaml", None, "3 s, uniform Cvec", ["adaptation=null"]),
+    ("configs/humanoids/talos_table.yaml", None, "2 s, adapted", ["task.duration=2.0"]),
+    ("configs/humanoids/talos_table.yaml", None, "3 s, adapted (shipped)", []),
+    ("configs/humanoids/talos_self_collision.yaml", "on", "1.5 s, margin auto (before)",
+     ["task.duration=1.5", "support.margin=auto"]),
+    ("configs/humanoids/talos_self_collision.yaml", "on", "2.5 s, margin auto",
+     ["support.margin=auto"]),
+    ("configs/humanoids/talos_self_collision.yaml", "on", "2.5 s, margin 0.07 m (shipped)", []),
+]  # fmt: skip
+
+
 def _plan(path: str, variant: str | None, overrides: list[str]):
     from pmp_pin.config import load_config
     from pmp_pin.runner import run
@@ -104,9 +119,34 @@ def examples() -> str:
     return "\n".join(lines) + "\n"
 
 
+def remedies() -> str:
+    """The collision configs as they were and as shipped: what made them dynamically feasible."""
+    lines = [
+        "| config | plan | ZMP margin [mm] | friction | effort (joint) | Q_peak [N m] "
+        "| peak joint acceleration [rad/s^2] | min distance [mm] | dynamically feasible |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    last = None
+    for path, variant, label, overrides in REMEDIES:
+        result = _plan(path, variant, overrides)
+        m = result.metrics
+        key = "self_collision_min_distance_m" if variant else "obstacle_min_distance_m"
+        acc, joint = _acc(result)
+        where = f"`{path}`" + (f" `{variant}`" if variant else "")
+        lines.append(
+            f"| {where if where != last else ''} | {label} | "
+            f"{1000 * m['zmp_min_margin_m']:.1f} | {m['friction_max_ratio']:.2f} | "
+            f"{m['effort_max_ratio']:.2f} ({m['effort_limiting_joint']}) | {m['q_peak_nm']:.0f} | "
+            f"{acc:.1f} ({joint}) | {1000 * m[key]:.1f} | "
+            f"{'yes' if m['dynamically_feasible'] else '**no**'} |"
+        )
+        last = where
+    return "\n".join(lines) + "\n"
+
+
 def render(text: str) -> str:
     """``text`` with every generated block rewritten."""
-    makers = {"examples": examples}
+    makers = {"examples": examples, "remedies": remedies}
 
     def replace(match: re.Match) -> str:
         return match.group(1) + makers[match.group("name")]() + match.group(4)

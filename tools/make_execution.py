@@ -9,7 +9,10 @@ Usage::
 
 Each config is run with :func:`pmp_pin.runner.run` and ``execution.engine=mujoco`` (the defaults
 of ``execution:``): the paper's Fig. 3 (its uniform and its adapted plan, the foot free on the
-ground) and every variant of the humanoid reaches. The numbers go to ``docs/execution.json``, the
+ground), every plan of every shipped humanoid config (``configs/humanoids/*.yaml``, found by
+:data:`CONFIGS`; the three reaches are named by their robot) and the reach across the body with
+the default ``support.margin`` (what its config's margin is for). The numbers go to
+``docs/execution.json``, the
 page ``docs/execution.md`` is rendered from them, and the execution figures of Fig. 3 and of the
 Talos variants are copied to ``docs/figures/execution/``. ``--check`` runs the configs again and
 compares with ``docs/execution.json`` (MuJoCo is deterministic; tolerances absorb another CPU's
@@ -33,12 +36,32 @@ import pinocchio as pin
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-CONFIGS = {
-    "fig3": ROOT / "configs" / "paper" / "fig3.yaml",
-    "talos": ROOT / "configs" / "humanoids" / "talos_reach.yaml",
-    "g1": ROOT / "configs" / "humanoids" / "g1_reach.yaml",
-    "icub": ROOT / "configs" / "humanoids" / "icub_reach.yaml",
+HUMANOID_DIR = ROOT / "configs" / "humanoids"
+REACHES = {"talos": "talos_reach", "g1": "g1_reach", "icub": "icub_reach"}
+"""The three robots' reach configs, named by their robot on the page."""
+CONFIGS: dict[str, tuple[Path, tuple[str, ...]]] = {
+    "fig3": (ROOT / "configs" / "paper" / "fig3.yaml", ()),
+    **{name: (HUMANOID_DIR / f"{stem}.yaml", ()) for name, stem in REACHES.items()},
+    **{
+        path.stem: (path, ())
+        for path in sorted(HUMANOID_DIR.glob("*.yaml"))
+        if path.stem not in REACHES.values()
+    },
+    # what talos_self_collision's support.margin is for: the same plan with the default margin
+    "talos_self_collision_margin_auto": (
+        HUMANOID_DIR / "talos_self_collision.yaml",
+        ("variants=null", "support.margin=auto", "name=talos_self_collision_margin_auto"),
+    ),
 }
+"""Fig. 3, every shipped humanoid config (``configs/humanoids/*.yaml``) and a comparison, in page
+order: name -> (config, overrides)."""
+NOTES = {
+    "talos_self_collision_margin_auto": (
+        "This is `talos_self_collision` `on` with the default `support.margin` (auto, a fifth of "
+        "the soles' width) instead of its config's 0.07 m: what that margin is for."
+    ),
+}
+"""A sentence that says what a comparison row is."""
 FIGURES = {"fig3", "talos"}
 """Configs whose execution figures the page embeds."""
 DOCS = ROOT / "docs"
@@ -150,7 +173,8 @@ def run_config(name: str, out: Path, figures: bool = True) -> dict[str, dict]:
     from pmp_pin.output import write_run
     from pmp_pin.runner import run
 
-    config = load_config(CONFIGS[name], ["execution.engine=mujoco"])
+    path, overrides = CONFIGS[name]
+    config = load_config(path, ["execution.engine=mujoco", *overrides])
     start = time.perf_counter()
     result = run(config, progress=False)
     folder = write_run(result, out / name, html=False, plots=figures and name in FIGURES)
@@ -220,7 +244,10 @@ def render(rows: dict[str, dict], environment: str) -> str:
         "*Max effort ratio*: the plan's largest `|tau_i| / tau_max,i` (URDF effort limits); above 1",
         "the actuators cannot apply the plan's torques and MuJoCo clamps them. *Fell*: a foot tilted",
         "more than 10 deg (`tilt`) or the CoM dropped below half its height (`com`); the execution",
-        "stops there.",
+        "stops there. Only the soles touch anything in MuJoCo: the links have no contact geometry",
+        "and the config's `obstacles:` are not in its scene, so a plan through the body or an",
+        "obstacle (the demonstration `talos_self_collision` `off`) goes through it there too; what",
+        "the distance fields do shows in the plan only.",
         "",
     ]
     lines += _humanoid_text(by_config)
@@ -264,10 +291,17 @@ def _fig3_text(rows: dict) -> list[str]:
     return ["## The paper's Fig. 3 with a free foot", "", text, ""]
 
 
-HUMANOIDS = ("talos", "g1", "icub")
+HUMANOIDS = tuple(name for name in CONFIGS if name != "fig3")
 """The humanoid configs the page sums up."""
 ROLL_MM = 1.0
 """[mm] a foot's planned CoP further than this outside its sole makes the foot roll."""
+
+
+def _label(row) -> str:
+    """A plan's name in the page's sentences: its variant, or its compliance for a single task."""
+    if row["run"] == row["config"]:
+        return row["plan"]
+    return row["run"] if row["plan"] == "plan" else f"{row['run']} ({row['plan']})"
 
 
 def _humanoid_text(by_config: dict) -> list[str]:
@@ -277,22 +311,37 @@ def _humanoid_text(by_config: dict) -> list[str]:
         if config not in by_config:
             continue
         items = [row for _, row in by_config[config]]
-        fell = [f"{r['run']} (at {r['fell_at_s']:.2f} s)" for r in items if r["fell"]]
-        up = [r["run"] for r in items if not r["fell"]]
-        feasible = [r["run"] for r in items if r.get("dynamically_feasible")]
-        parts = [
-            f"**{config}**: dynamically feasible plans: {', '.join(feasible) or 'none'}; "
-            f"executed, it stays up in {', '.join(up) or 'no plan'}"
-            + (f" and falls in {', '.join(fell)}." if fell else " and falls in none.")
-        ]
         worst = max(items, key=lambda r: r["hand_max_tracking_error_m"])
-        parts.append(
-            f"The hand strays at most {_mm(worst['hand_max_tracking_error_m'])} mm from the plan "
-            f"({worst['run']}), a foot tilts at most "
-            f"{max(r['foot_max_tilt_deg'] for r in items):.2f} deg."
-        )
+        if len(items) == 1 and _label(items[0]) == "plan":  # a single task
+            r = items[0]
+            parts = [
+                f"**{config}**: the plan is "
+                + (
+                    "dynamically feasible"
+                    if r["dynamically_feasible"]
+                    else "**not** dynamically feasible"
+                )
+                + "; executed, it "
+                + (f"falls at {r['fell_at_s']:.2f} s." if r["fell"] else "stays up."),
+                f"The hand strays at most {_mm(r['hand_max_tracking_error_m'])} mm from the "
+                f"plan, a foot tilts at most {r['foot_max_tilt_deg']:.2f} deg.",
+            ]
+        else:
+            fell = [f"{_label(r)} (at {r['fell_at_s']:.2f} s)" for r in items if r["fell"]]
+            up = [_label(r) for r in items if not r["fell"]]
+            feasible = [_label(r) for r in items if r.get("dynamically_feasible")]
+            parts = [
+                f"**{config}**: dynamically feasible plans: {', '.join(feasible) or 'none'}; "
+                f"executed, it stays up in {', '.join(up) or 'no plan'}"
+                + (f" and falls in {', '.join(fell)}." if fell else " and falls in none."),
+                f"The hand strays at most {_mm(worst['hand_max_tracking_error_m'])} mm from the "
+                f"plan ({_label(worst)}), a foot tilts at most "
+                f"{max(r['foot_max_tilt_deg'] for r in items):.2f} deg.",
+            ]
+        if config in NOTES:
+            parts.insert(1, NOTES[config])
         rolls = [
-            f"{r['run']} {_mm(r['foot_cop_outside_m'])} mm"
+            f"{_label(r)} {_mm(r['foot_cop_outside_m'])} mm"
             for r in items
             if r.get("foot_cop_outside_m", 0.0) > ROLL_MM / 1000
         ]
@@ -303,7 +352,7 @@ def _humanoid_text(by_config: dict) -> list[str]:
                 "whatever the total ZMP does."
             )
         over = [
-            f"{r['run']} {r['effort_max_ratio']:.2f}" for r in items if r["effort_max_ratio"] > 1
+            f"{_label(r)} {r['effort_max_ratio']:.2f}" for r in items if r["effort_max_ratio"] > 1
         ]
         if over:
             parts.append(
