@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import ModelError
-from .kernels import frame_jacobian_into
+from .kernels.fields import frame_jacobian_into
 from .robot import Robot
 
 GJK_TOLERANCE = 1.0e-10

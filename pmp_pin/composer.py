@@ -13,7 +13,7 @@ import numpy as np
 
 from .errors import ModelError, TaskError, suggestion
 from .fields.base import Field
-from .kernels import implicit_solve, largest_abs
+from .kernels.linalg import implicit_solve, largest_abs
 from .program import Program
 from .robot import Robot, checked_configuration
 from .state import RobotState
@@ -46,10 +46,6 @@ class Composer:
         self.fields = list(fields)
         self.compliance = compliance
         self.state = RobotState(robot, with_com=any(f.needs_com for f in fields))
-        self.program: Program | None = None
-        """The compiled fields (packed at :meth:`start`), or None."""
-        self._python_fields = list(self.fields)
-        self._scratch: RobotState | None = None
         self._nv = robot.nv
         self._tau = np.zeros(robot.nv)
         self._stiffness = np.zeros((robot.nv, robot.nv))
@@ -61,6 +57,9 @@ class Composer:
         self.look_ahead = True
         """Whether walls with a lookahead act on the extrapolated state (False: on the present one,
         as at rest; the relaxation before the Go signal, which only seeks the equilibrium)."""
+        self._scratch: RobotState | None = None
+        self._program = Program(self.state, [])
+        self._python_fields = list(self.fields)
 
     def field(self, name: str) -> Field:
         """The field called ``name``."""
@@ -90,86 +89,27 @@ class Composer:
         self.state.velocity[:] = 0.0
         for f in self.fields:
             f.start(self.state, t0)
-        self.compile()
+        self._pack()
 
-    def compile(self) -> None:
-        """Pack the fields that have :meth:`~Field.terms` into one :class:`Program`.
+    def _pack(self) -> Program:
+        """Pack the fields that have :meth:`~Field.terms` into the program; the others stay Python.
 
-        Called by :meth:`start`; call it again after changing a started field's parameters.
-        Until then (or without such fields) every field is evaluated in Python.
+        Until the first :meth:`start` every field is evaluated in Python.
         """
         terms = {id(f): f.terms() for f in self.fields}
-        compiled = [f for f in self.fields if terms[id(f)] is not None]
-        self.program = Program(self.state, compiled) if compiled else None
+        self._program = Program(self.state, [f for f in self.fields if terms[id(f)] is not None])
         self._python_fields = [f for f in self.fields if terms[id(f)] is None]
+        return self._program
 
-    def _program(self) -> Program | None:
-        program = self.program
-        if program is not None and program.stale():  # a field restarted behind our back
-            self.compile()
-            program = self.program
-        if program is not None:
-            program.lookahead = program.has_lookahead and self.look_ahead
+    def _current(self) -> Program:
+        """The program, packed again when a field's terms changed behind the composer's back."""
+        program = self._program
+        if program.stale():
+            program = self._pack()
+        program.lookahead = program.has_lookahead and self.look_ahead
         return program
 
     # ------------------------------------------------------------------ evaluation (state updated)
-    def torques(self, t: float) -> dict[str, np.ndarray]:
-        """Torque of each field at the current state, shape (nv,) each."""
-        return {f.name: f.torque(self.state, t) for f in self.fields}
-
-    def torque(self, t: float) -> np.ndarray:
-        """Total torque at the current state, shape (nv,) (a new array)."""
-        tau = np.zeros(self.robot.nv)
-        program = self._program()
-        if program is not None:
-            program.accumulate(t, tau, None)
-        for f in self._python_fields:
-            f.accumulate(self.state, t, tau)
-        return tau
-
-    def velocity(self, t: float) -> np.ndarray:
-        """``q_dot = C tau`` at the current state, shape (nv,) (a new array)."""
-        return self.euler_step(t, 1.0)[0]
-
-    def euler_step(self, t: float, dt: float) -> tuple[np.ndarray, float]:
-        """The explicit step ``dq = dt q_dot(t)`` at the current state and ``max |dq|``.
-
-        ``q_dot = C tau``; with walls that look ahead (their torque depends on the flow's velocity)
-        ``(I + C T K_w) q_dot = C (tau + T K_w v)``, linearised around the last accepted step's
-        velocity ``v`` (see :func:`~pmp_pin.kernels.program_run`). Afterwards :attr:`tau` holds the
-        torque. With only compiled fields this is one kernel call.
-        """
-        dq = np.empty(self._nv)
-        program = self._program()
-        if program is not None and not self._python_fields:
-            return dq, program.velocity(
-                t,
-                dt,
-                self.compliance,
-                self.symmetric,
-                dq,
-                self._tau,
-                self._stiffness,
-                self.work,
-            )
-        tau = self._tau
-        if program is not None and program.lookahead:
-            stiffness, corr = self._stiffness, self._corr
-            tau.fill(0.0)
-            stiffness.fill(0.0)
-            corr.fill(0.0)
-            program.accumulate_flow(t, None, tau, stiffness, corr)
-            for f in self._python_fields:
-                f.accumulate(self.state, t, tau)
-            implicit_solve(
-                stiffness, self.compliance, tau + corr, 1.0, self.work, self.symmetric, dq
-            )
-            dq *= dt
-            return dq, largest_abs(dq)
-        tau[:] = self.torque(t)
-        np.multiply(dt * self.compliance, tau, out=dq)
-        return dq, largest_abs(dq)
-
     def linearize(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Total torque and stiffness ``K ~ -d tau / dq`` at the current state.
 
@@ -178,46 +118,92 @@ class Composer:
         tau, stiffness = self._tau, self._stiffness
         tau.fill(0.0)
         stiffness.fill(0.0)
-        program = self._program()
-        if program is not None:
-            program.accumulate(t, tau, stiffness)
+        self._current().add_linearization(t, tau, stiffness)
         for f in self._python_fields:
             f.accumulate(self.state, t, tau, stiffness)
         return tau, stiffness
+
+    def euler_step(self, t: float, dt: float) -> tuple[np.ndarray, float]:
+        """The explicit step ``dq = dt q_dot(t)`` at the current state and ``max |dq|``.
+
+        ``q_dot = C tau``; with walls that look ahead (their torque depends on the flow's velocity)
+        ``(I + C T K_w) q_dot = C (tau + T K_w v)``, linearised around the last accepted step's
+        velocity ``v`` (see :func:`~pmp_pin.kernels.dispatch.program_step`). Returns a new array;
+        afterwards :attr:`tau` holds the torque. ``euler_step(t, 1.0)[0]`` is the velocity.
+        """
+        dq = np.empty(self._nv)
+        program = self._current()
+        if not self._python_fields:  # every field compiled: evaluated in one kernel call
+            largest = program.step(
+                t,
+                dt,
+                False,
+                self.compliance,
+                self.symmetric,
+                dq,
+                self._tau,
+                self._stiffness,
+                self.work,
+            )
+            return dq, largest
+        return dq, self._python_step(program, t, dt, False, dq)
 
     def implicit_step(self, t: float, dt: float) -> tuple[np.ndarray, float]:
         """Solve ``(I + dt C K) dq = dt C tau`` with torque and stiffness at the current state.
 
         With walls that look ahead, ``(I + dt C K + C T K_w) dq = dt C (tau + T K_w v)`` (see
-        :func:`~pmp_pin.kernels.program_run`).
+        :func:`~pmp_pin.kernels.dispatch.program_step`).
 
         The fields are evaluated at time ``t`` (the end of the step). Returns the step ``dq``
         (a new array, shape (nv,)) and ``max |dq|`` (NaN when not finite); afterwards
-        :attr:`tau` holds the torque it used. With only compiled fields this is one kernel call.
+        :attr:`tau` holds the torque it used.
         """
         dq = np.empty(self._nv)
-        program = self._program()
-        if program is not None and not self._python_fields:
+        program = self._current()
+        if not self._python_fields:  # every field compiled: evaluated and solved in one call
             largest = program.step(
-                t, dt, self.compliance, self.symmetric, dq, self._tau, self._stiffness, self.work
+                t,
+                dt,
+                True,
+                self.compliance,
+                self.symmetric,
+                dq,
+                self._tau,
+                self._stiffness,
+                self.work,
             )
             return dq, largest
-        if program is None:
-            tau, stiffness = self.linearize(t)
-            return dq, implicit_solve(
-                stiffness, self.compliance, tau, dt, self.work, self.symmetric, dq
-            )
+        return dq, self._python_step(program, t, dt, True, dq)
+
+    def _python_step(
+        self, program: Program, t: float, dt: float, implicit: bool, dq: np.ndarray
+    ) -> float:
+        """:meth:`euler_step` or :meth:`implicit_step` with Python fields: ``dq`` written.
+
+        The program's terms first, then the Python fields, into the composer's buffers; the step
+        is solved here (as :func:`~pmp_pin.kernels.dispatch.program_step` does in the kernel).
+        """
         tau, stiffness, corr = self._tau, self._stiffness, self._corr
         tau.fill(0.0)
+        if not (implicit or program.lookahead):  # explicit, no wall looks ahead: dq = dt C tau
+            program.add_torque(t, tau)
+            for f in self._python_fields:
+                f.accumulate(self.state, t, tau)
+            np.multiply(dt * self.compliance, tau, out=dq)
+            return largest_abs(dq)
         stiffness.fill(0.0)
         corr.fill(0.0)
-        program.accumulate_flow(t, dt, tau, stiffness, corr)
+        program.add_flow(t, dt if implicit else None, tau, stiffness, corr)
         for f in self._python_fields:
-            f.accumulate(self.state, t, tau, stiffness)
-        largest = implicit_solve(
-            stiffness, self.compliance, tau + corr, dt, self.work, self.symmetric, dq
-        )
-        return dq, largest
+            f.accumulate(self.state, t, tau, stiffness if implicit else None)
+        rhs = tau + corr
+        if implicit:
+            return implicit_solve(
+                stiffness, self.compliance, rhs, dt, self.work, self.symmetric, dq
+            )
+        implicit_solve(stiffness, self.compliance, rhs, 1.0, self.work, self.symmetric, dq)
+        dq *= dt
+        return largest_abs(dq)
 
     def accept(self, dq: np.ndarray, dt: float) -> None:
         """Record the step ``dq`` of ``dt`` [s] the integrator took: the flow's velocity ``dq / dt``.
@@ -238,16 +224,6 @@ class Composer:
     def tau(self) -> np.ndarray:
         """Total torque of the last linearize, implicit or Euler step (a buffer)."""
         return self._tau
-
-    def potential(self, t: float) -> float:
-        """Sum of the field potentials at the current state [J]."""
-        return float(sum(f.potential(self.state, t) for f in self.fields))
-
-    # ------------------------------------------------------------------ convenience
-    def velocity_at(self, q: np.ndarray, t: float) -> np.ndarray:
-        """Update the state to ``q`` and return ``C tau(q, t)``."""
-        self.state.update(q)
-        return self.velocity(t)
 
 
 def checked_compliance(robot: Robot, compliance, name: str = "compliance") -> np.ndarray:

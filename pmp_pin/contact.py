@@ -454,7 +454,7 @@ class WrenchDistributor:
 
     def _violation(self, wrench_contact: np.ndarray) -> np.ndarray:
         """Largest ``A_i w_i`` over the feet's faces, per sample, shape (N,)."""
-        from .kernels import cone_violation
+        from .kernels.samples import cone_violation
 
         return cone_violation(
             np.ascontiguousarray(wrench_contact), self.cones_stacked, self.cone_start

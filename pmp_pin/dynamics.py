@@ -26,7 +26,7 @@ import pinocchio as pin
 from .composer import Composer
 from .contact import DEFAULT_FRICTION, ContactSolution, ContactSurface, WrenchDistributor
 from .errors import TaskError
-from .kernels import frame_jacobian_into
+from .kernels.fields import frame_jacobian_into
 from .robot import Robot, has_free_flyer
 from .simulate import Trajectory
 

@@ -34,7 +34,7 @@ import pinocchio as pin
 from .composer import Composer
 from .errors import ConfigError, DivergenceError
 from .grid import DEFAULT_DT, METHODS
-from .kernels import largest_abs
+from .kernels.linalg import largest_abs
 
 MAX_STEP_RAD = 1.0
 """A step that moves any coordinate by more than this [rad or m] is a runaway."""
@@ -128,13 +128,14 @@ def rk4_step(
     model = composer.robot.model
     integrator = integrator or Integrator("rk4", dt)
     stages = ((0.5, t + 0.5 * dt), (0.5, t + 0.5 * dt), (1.0, t + dt))
-    k = composer.velocity(t)
+    k = composer.euler_step(t, 1.0)[0]  # q_dot
     total = k.copy()
     for i, (share, ts) in enumerate(stages):
         stage = share * dt * k
         if not largest_abs(stage) <= MAX_STEP_RAD:  # also NaN
             check_step(composer, stage, ts - share * dt, integrator, stage=i + 1)
-        k = composer.velocity_at(pin.integrate(model, q, stage), ts)
+        composer.state.update(pin.integrate(model, q, stage))
+        k = composer.euler_step(ts, 1.0)[0]
         total += (2.0 if i < 2 else 1.0) * k
     return (dt / 6.0) * total
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from .checks import number, vector
 from .errors import TaskError
-from .kernels import rho_at
+from .kernels.fields import rho_at
 
 PEAK_SPEED_FACTOR = 1.875
 """``max rho_dot = rho_dot(1/2) = 15/8``: the peak speed is ``1.875 d / T``."""

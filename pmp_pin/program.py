@@ -1,92 +1,168 @@
 """The built-in fields as one compiled program: one kernel call per step.
 
-Every compiled field's torque and stiffness, and the implicit solve, in a single call.
+A field that can be compiled describes itself as *terms* (:mod:`pmp_pin.terms`). :class:`Program`
+packs the terms of all such fields, in the fields' order, into one int and one float table (the
+schema of :mod:`pmp_pin.kernels.layout`), and :mod:`pmp_pin.kernels.dispatch` evaluates them: the
+torque and stiffness alone (:meth:`Program.add_torque`, :meth:`Program.add_linearization`,
+:meth:`Program.add_flow`) or a whole step, solved in the same call (:meth:`Program.step`). A field
+alone (:class:`~pmp_pin.fields.compiled.TermField`) runs a program of its own terms, so the terms
+are the fields' one description and both give the same numbers. What packing them together buys is
+the call overhead: a kernel call costs ~0.1 us per array argument plus the Python around it, paid
+once per step instead of once per field. Fields without terms (user fields, the orientation field)
+are added in Python by the composer.
 
-A field that can be compiled describes itself as *terms* (:meth:`Field.terms`): a frame attractor
-(the focal field), joint walls (range of motion), support walls (balance) or frame anchors (the
-feet). :class:`Program` packs the terms of all such fields, in the fields' order, into one int and
-one float table (layout in :mod:`pmp_pin.kernels`) when the composer starts, and
-:func:`~pmp_pin.kernels.program_run` evaluates them. A field alone
-(:meth:`TermField.accumulate <pmp_pin.fields.base.TermField.accumulate>`) runs a program of its own
-terms, so the terms are the fields' one description and both give the same numbers. What packing
-them together buys is the call overhead: a kernel call costs ~0.1 us per array argument plus the
-Python around it, paid once per step instead of once per field. Fields without terms (user fields,
-the orientation field) are added in Python by the composer.
+The program is the composer's internal detail: nothing outside :mod:`pmp_pin.composer` and
+:mod:`pmp_pin.fields.compiled` calls it.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import kernels
-from .moving_target import MovingTarget, SequenceTarget
+from .errors import ModelError
+from .kernels.dispatch import program_add, program_step
+from .kernels.layout import (
+    ANCHOR,
+    ANCHOR_ROW,
+    ATTRACT,
+    ATTRACT_ROW,
+    EDGE,
+    EDGE_ROW,
+    FLOAT_WIDTH,
+    INT_WIDTH,
+    KIND,
+    MAX_AXES,
+    PIECE,
+    PIECE_ROW,
+    SUPPORT,
+    SUPPORT_ROW,
+    WALL,
+    WALL_ROW,
+)
+from .terms import Anchor, Attract, SupportWalls, Term, Walls
 
 if TYPE_CHECKING:
     from .fields.base import Field
     from .state import RobotState
 
-
-class Attract(NamedTuple):
-    """A frame pulled along world ``axes`` to a moving target (saturated spring).
-
-    ``target`` is a :class:`~pmp_pin.moving_target.MovingTarget` or a
-    :class:`~pmp_pin.moving_target.SequenceTarget` (a sum of minimum-jerk pieces).
-    """
-
-    frame_id: int
-    axes: np.ndarray
-    target: MovingTarget | SequenceTarget
-    stiffness: float
-    e_sat2: float
-    max_force: float
+MIN_FRAMES = 2
+"""The frame tuples a program passes hold at least this many views (the first repeated): the
+kernels are compiled once per tuple length, so a one-frame program (a field evaluated alone) shares
+the code of a two-frame one (the planar body's composer) instead of compiling its own (seconds)."""
 
 
-class Walls(NamedTuple):
-    """Exponential walls on joint coordinates (see :func:`~pmp_pin.kernels.joint_wall`).
+class Tables:
+    """The rows of a program being packed, and the frame slots they name."""
 
-    ``lookahead`` [s]: the walls act on ``q + T q_dot`` (0: the paper's walls, on ``q``).
-    """
+    def __init__(self) -> None:
+        self.ints: list[np.ndarray] = []
+        self.floats: list[np.ndarray] = []
+        self.slots: dict[int, int] = {}
 
-    idx_q: np.ndarray
-    idx_v: np.ndarray
-    mid: np.ndarray
-    inv_delta: np.ndarray
-    gain_scale: float
-    stiffness_scale: np.ndarray
-    lookahead: float = 0.0
+    def slot(self, frame_id: int) -> int:
+        """The slot of a frame (its position in the program's frame tuples)."""
+        return self.slots.setdefault(frame_id, len(self.slots))
 
-
-class SupportWalls(NamedTuple):
-    """Walls on the edges of a support, acting at a frame or (``frame_id`` None) at the CoM.
-
-    ``lookahead`` [s]: the walls act on the CoM extrapolated by ``T`` at its velocity (0: the
-    paper's walls, on the CoM; ``sqrt(h / g)``: on the capture point).
-    """
-
-    frame_id: int | None
-    axes: np.ndarray
-    normals: np.ndarray
-    offsets: np.ndarray
-    inv_delta: float
-    gain: float
-    lookahead: float = 0.0
+    def rows(self, kind: int, count: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """``count`` new rows of ``kind`` (zeros otherwise): the int and float blocks to fill."""
+        ints = np.zeros((count, INT_WIDTH), dtype=np.int64)
+        floats = np.zeros((count, FLOAT_WIDTH))
+        ints[:, KIND] = kind
+        self.ints.append(ints)
+        self.floats.append(floats)
+        return ints, floats
 
 
-class Anchor(NamedTuple):
-    """A 6D spring holding a frame at a placement."""
+def _axes(field: Field, what: str, axes: np.ndarray) -> int:
+    """The number of ``axes``, refused beyond the tables' :data:`~pmp_pin.kernels.layout.MAX_AXES` columns."""
+    k = len(axes)
+    if not 1 <= k <= MAX_AXES:
+        raise ModelError(
+            f"field {field.name!r}: {what} acts along 1 to {MAX_AXES} world axes, got {k} "
+            f"({list(np.asarray(axes).tolist())})"
+        )
+    return k
 
-    frame_id: int
-    p0: np.ndarray
-    rot0: np.ndarray
-    k_lin: float
-    k_rot: float
+
+def pack_attract(tables: Tables, term: Attract, field: Field) -> None:
+    """An ATTRACT row, and a PIECE row per later segment of a sequence."""
+    k = _axes(field, "an attractor", term.axes)
+    first, *rest = term.target.pieces
+    ints, floats = tables.rows(ATTRACT, 1 + len(rest))
+    c, p = ATTRACT_ROW, PIECE_ROW
+    head_i, head_f = ints[0], floats[0]
+    head_i[c.slot], head_i[c.k], head_i[c.pieces] = tables.slot(term.frame_id), k, len(rest)
+    head_i[c.axes : c.axes + k] = term.axes
+    head_f[c.start : c.start + k] = first.start
+    head_f[c.delta : c.delta + k] = first.delta
+    head_f[c.stiffness], head_f[c.e_sat2], head_f[c.max_force] = (
+        term.stiffness,
+        term.e_sat2,
+        term.max_force,
+    )
+    head_f[c.t0], head_f[c.duration] = first.t0, first.duration
+    ints[1:, KIND] = PIECE
+    for row, piece in enumerate(rest, start=1):
+        floats[row, p.delta : p.delta + k] = piece.delta
+        floats[row, p.t0], floats[row, p.duration] = piece.t0, piece.duration
 
 
-Term = Attract | Walls | SupportWalls | Anchor
+def pack_walls(tables: Tables, term: Walls, field: Field) -> None:
+    """A WALL row per walled joint."""
+    ints, floats = tables.rows(WALL, len(term.idx_q))
+    c = WALL_ROW
+    ints[:, c.iq], ints[:, c.iv] = term.idx_q, term.idx_v
+    floats[:, c.mid], floats[:, c.inv_delta] = term.mid, term.inv_delta
+    floats[:, c.gain_scale], floats[:, c.stiffness_scale] = term.gain_scale, term.stiffness_scale
+    floats[:, c.lookahead] = term.lookahead
 
-_NO_STIFFNESS = np.zeros((1, 1))
+
+def pack_support(tables: Tables, term: SupportWalls, field: Field) -> None:
+    """A SUPPORT row and an EDGE row per edge."""
+    dim = _axes(field, "a support", term.axes)
+    normals = np.asarray(term.normals, dtype=float)
+    edges = len(term.offsets)
+    if normals.shape != (edges, dim):
+        raise ModelError(
+            f"field {field.name!r}: a support on {dim} axes needs normals of shape ({edges}, "
+            f"{dim}) for its {edges} offsets, got {normals.shape}"
+        )
+    ints, floats = tables.rows(SUPPORT, 1 + edges)
+    c, e = SUPPORT_ROW, EDGE_ROW
+    where = -1 if term.frame_id is None else tables.slot(term.frame_id)
+    ints[0, c.slot], ints[0, c.dim], ints[0, c.edges] = where, dim, edges
+    ints[0, c.axes : c.axes + dim] = term.axes
+    floats[0, c.inv_delta], floats[0, c.gain] = term.inv_delta, term.gain
+    floats[0, c.lookahead] = term.lookahead
+    ints[1:, KIND] = EDGE
+    floats[1:, e.normal : e.normal + dim] = normals
+    floats[1:, e.offset] = term.offsets
+
+
+def pack_anchor(tables: Tables, term: Anchor, field: Field) -> None:
+    """An ANCHOR row."""
+    ints, floats = tables.rows(ANCHOR)
+    c = ANCHOR_ROW
+    ints[0, c.slot] = tables.slot(term.frame_id)
+    floats[0, c.p0 : c.p0 + 3] = term.p0
+    floats[0, c.rot0 : c.rot0 + 9] = np.asarray(term.rot0).ravel()
+    floats[0, c.k_lin], floats[0, c.k_rot] = term.k_lin, term.k_rot
+
+
+def pack(tables: Tables, term: Term, field: Field) -> None:
+    """Append the rows of one term of ``field``."""
+    if isinstance(term, Attract):
+        pack_attract(tables, term, field)
+    elif isinstance(term, Walls):
+        pack_walls(tables, term, field)
+    elif isinstance(term, SupportWalls):
+        pack_support(tables, term, field)
+    elif isinstance(term, Anchor):
+        pack_anchor(tables, term, field)
+    else:
+        raise ModelError(f"field {field.name!r}: unknown term {term!r} (see pmp_pin.terms)")
 
 
 class Program:
@@ -95,194 +171,133 @@ class Program:
     Args:
         state: The state whose live views the program reads (the composer's).
         fields: Fields with :meth:`Field.terms` (started: targets and anchors are set).
+
+    Raises:
+        ModelError: for a term the tables cannot hold (more than 3 axes, mismatched normals).
     """
 
     def __init__(self, state: RobotState, fields: list[Field]):
         self.state = state
         self.fields = list(fields)
-        int_blocks: list[np.ndarray] = []
-        float_blocks: list[np.ndarray] = []
-        slots: dict[int, int] = {}
-        self._targets: list[tuple[Field, MovingTarget | SequenceTarget]] = []
+        self._generations = tuple((f, f.generation) for f in self.fields)
+        """Each field and its :attr:`~pmp_pin.fields.base.Field.generation` when it was packed."""
+        tables = Tables()
         lookahead = False
-
-        def slot(frame_id: int) -> int:
-            return slots.setdefault(frame_id, len(slots))
-
-        def block(rows: int, kind: int) -> tuple[np.ndarray, np.ndarray]:
-            ints = np.zeros((rows, kernels.INT_WIDTH), dtype=np.int64)
-            floats = np.zeros((rows, kernels.FLOAT_WIDTH))
-            ints[:, 0] = kind
-            int_blocks.append(ints)
-            float_blocks.append(floats)
-            return ints, floats
-
         for field in self.fields:
-            for term in field.terms():
-                if isinstance(term, Attract):
-                    k, target = len(term.axes), term.target
-                    first, *rest = target.pieces  # a sequence: one PIECE row per later segment
-                    i, f = block(1 + len(rest), kernels.ATTRACT)
-                    i[0, 1:3] = slot(term.frame_id), k
-                    i[0, 3 : 3 + k] = term.axes
-                    i[0, 6] = len(rest)
-                    f[0, 0:k], f[0, 3 : 3 + k] = first.start, first.delta
-                    f[0, 6:11] = (
-                        term.stiffness,
-                        term.e_sat2,
-                        term.max_force,
-                        first.t0,
-                        first.duration,
-                    )
-                    for row, piece in enumerate(rest, start=1):
-                        i[row, 0] = kernels.PIECE
-                        f[row, 0:k], f[row, 3:5] = piece.delta, (piece.t0, piece.duration)
-                    self._targets.append((field, target))
-                elif isinstance(term, Walls):
-                    i, f = block(len(term.idx_q), kernels.WALL)
-                    i[:, 1], i[:, 2] = term.idx_q, term.idx_v
-                    f[:, 0], f[:, 1] = term.mid, term.inv_delta
-                    f[:, 2], f[:, 3] = term.gain_scale, term.stiffness_scale
-                    f[:, 4] = term.lookahead
-                    lookahead = lookahead or term.lookahead > 0
-                elif isinstance(term, SupportWalls):
-                    dim, edges = len(term.axes), len(term.offsets)
-                    i, f = block(1 + edges, kernels.EDGE)
-                    where = -1 if term.frame_id is None else slot(term.frame_id)
-                    i[0, 0:3] = kernels.SUPPORT, where, dim
-                    i[0, 3 : 3 + dim], i[0, 5] = term.axes, edges
-                    f[0, 0:3] = term.inv_delta, term.gain, term.lookahead
-                    lookahead = lookahead or term.lookahead > 0
-                    f[1:, 0:dim], f[1:, 2] = term.normals, term.offsets
-                elif isinstance(term, Anchor):
-                    i, f = block(1, kernels.ANCHOR)
-                    i[0, 1] = slot(term.frame_id)
-                    f[0, 0:3], f[0, 3:12] = term.p0, np.asarray(term.rot0).ravel()
-                    f[0, 12:14] = term.k_lin, term.k_rot
-                else:  # pragma: no cover - a new kind must be taught to the kernel
-                    raise TypeError(f"unknown field term {term!r}")
-        if not slots:  # the kernel indexes the frame tuples: keep them non-empty
-            slot(state.robot.ee_frame_id)
-        frame_ids = tuple(sorted(slots, key=slots.get))
-        self.translations, self.rotations, columns = state.frames(frame_ids)
-        self.col_ptr = np.cumsum([0, *(len(c) for c in columns)]).astype(np.int64)
-        self.cols = np.concatenate(columns).astype(np.int64)
-        empty = (np.zeros((0, kernels.INT_WIDTH), np.int64), np.zeros((0, kernels.FLOAT_WIDTH)))
-        self.ints = np.concatenate(int_blocks) if int_blocks else empty[0]
-        self.floats = np.concatenate(float_blocks) if float_blocks else empty[1]
+            for term in field.terms() or ():
+                pack(tables, term, field)
+                if isinstance(term, Walls | SupportWalls) and term.lookahead > 0:
+                    lookahead = True
         self.has_lookahead = lookahead
         """Whether a wall has a lookahead (the flow then depends on its own velocity)."""
-        self.lookahead = lookahead
+        self.lookahead = self.has_lookahead
         """Whether those walls look ahead in the calls (the composer turns it off to relax)."""
-        self._corr = np.zeros(state.model.nv)
+        if not tables.slots:  # the kernels index the frame tuples: keep them non-empty
+            tables.slot(state.robot.ee_frame_id)
+        self.frame_ids = tuple(sorted(tables.slots, key=tables.slots.__getitem__))
+        """The frames of the slots, in slot order."""
+        padded = self.frame_ids + self.frame_ids[:1] * (MIN_FRAMES - len(self.frame_ids))
+        translations, rotations, columns = state.frames(padded)
+        empty = (np.zeros((0, INT_WIDTH), np.int64), np.zeros((0, FLOAT_WIDTH)))
+        self.ints = np.concatenate(tables.ints) if tables.ints else empty[0]
+        self.floats = np.concatenate(tables.floats) if tables.floats else empty[1]
+        col_ptr = np.cumsum([0, *(len(c) for c in columns)]).astype(np.int64)
+        cols = np.concatenate(columns).astype(np.int64)
+        nv = state.model.nv
+        self._stiffness = np.zeros((nv, nv))
+        self._corr = np.zeros(nv)
         # What every call passes, fixed for the state's life (its views are live).
-        self._bound = (
+        self.packed = (
             self.ints,
             self.floats,
-            self.cols,
-            self.col_ptr,
+            cols,
+            col_ptr,
             state.joint_jacobians,
             state.view_com(),
             state.view_com_jacobian(),
             state.all_columns,
-            self.translations,
-            self.rotations,
+            translations,
+            rotations,
         )
+        """The arguments :mod:`pmp_pin.kernels.dispatch` reads the program from."""
 
     def __reduce__(self):
         # A copy (deepcopy, pickle) packs again against the copied state: views are not copyable.
         return (Program, (self.state, self.fields))
 
     def stale(self) -> bool:
-        """Whether a field restarted its moving target since the program was packed."""
-        for f, target in self._targets:  # noqa: SIM110 - a loop beats any() in the hot path
-            if f.target is not target:
+        """Whether a field changed its terms (restarted its target, ...) since it was packed."""
+        for f, generation in self._generations:  # noqa: SIM110 - a loop beats any() here
+            if f.generation != generation:
                 return True
         return False
 
-    def accumulate(self, t: float, tau: np.ndarray, stiffness: np.ndarray | None) -> None:
-        """Add the terms' torque (and stiffness, when given) at the state's configuration."""
+    # ------------------------------------------------------------------ evaluation
+    def add_torque(self, t: float, tau: np.ndarray) -> None:
+        """Add the terms' torque at the state's configuration and time ``t`` [s] to ``tau``."""
         st = self.state
-        kernels.program_run(
-            kernels.ADD,
+        program_add(
             t,
             st.q,
             st.velocity,
-            0.0,
             self.lookahead,
+            0.0,
+            0.0,
             tau,
-            False,
-            tau,
-            tau,
-            tau,
-            _NO_STIFFNESS if stiffness is None else stiffness,
-            _NO_STIFFNESS,
-            *self._bound,
+            self._stiffness,
+            self._corr,
+            self.packed,
         )
 
-    def accumulate_flow(
+    def add_linearization(self, t: float, tau: np.ndarray, stiffness: np.ndarray) -> None:
+        """Add the terms' torque to ``tau`` and their stiffness ``K`` to ``stiffness`` (nv, nv)."""
+        st = self.state
+        program_add(
+            t, st.q, st.velocity, self.lookahead, 1.0, 0.0, tau, stiffness, self._corr, self.packed
+        )
+
+    def add_flow(
         self, t: float, dt: float | None, tau: np.ndarray, stiffness: np.ndarray, corr: np.ndarray
     ) -> None:
-        """Add the terms of an implicit step of ``dt`` (None: of the explicit velocity), unsolved.
+        """Add the terms of a step of ``dt`` [s] (None: of the explicit velocity), unsolved.
 
         ``stiffness`` gets ``K + (T / dt) K_w`` (resp. ``T K_w``), ``corr`` the lookahead walls'
-        ``T K_w v``: the step solves ``(I + dt C stiffness) dq = dt C (tau + corr)`` (resp. the
-        velocity ``(I + C stiffness) q_dot = C (tau + corr)``); see
-        :func:`~pmp_pin.kernels.program_run`.
+        ``T K_w v``: the implicit step solves ``(I + dt C stiffness) dq = dt C (tau + corr)``, the
+        explicit velocity ``(I + C stiffness) q_dot = C (tau + corr)`` (a composer with Python
+        fields adds theirs first; see :func:`~pmp_pin.kernels.dispatch.program_step`).
         """
         st = self.state
-        stage = kernels.ADD_VELOCITY if dt is None else kernels.ADD_STEP
-        kernels.program_run(
-            stage,
-            t,
-            st.q,
-            st.velocity,
-            1.0 if dt is None else dt,
-            self.lookahead,
-            tau,
-            False,
-            tau,
-            tau,
-            corr,
-            stiffness,
-            _NO_STIFFNESS,
-            *self._bound,
+        kw_a, kw_b = (0.0, 1.0) if dt is None else (1.0, 1.0 / dt)
+        program_add(
+            t, st.q, st.velocity, self.lookahead, kw_a, kw_b, tau, stiffness, corr, self.packed
         )
 
-    def velocity(self, t, scale, compliance, symmetric, out, tau, stiffness, work) -> float:
-        """``out = scale q_dot`` at the state's configuration; returns ``max |out|``.
+    def step(
+        self,
+        t: float,
+        dt: float,
+        implicit: bool,
+        compliance: np.ndarray,
+        symmetric: bool,
+        dq: np.ndarray,
+        tau: np.ndarray,
+        stiffness: np.ndarray,
+        work: np.ndarray,
+    ) -> float:
+        """One step ``dq`` over ``dt`` [s] at the state's configuration, solved in the same call.
 
-        ``q_dot = C tau``, or with lookahead walls ``(I + C T K_w) q_dot = C (tau + T K_w v)``
-        (``stiffness`` and ``work`` are then (nv, nv) work buffers).
+        Linearly implicit or explicit (``implicit``), see
+        :func:`~pmp_pin.kernels.dispatch.program_step`; ``tau`` holds the torque afterwards,
+        ``stiffness`` and ``work`` are (nv, nv) work buffers. Returns ``max |dq|``.
         """
         st = self.state
-        return kernels.program_run(
-            kernels.VELOCITY,
-            t,
-            st.q,
-            st.velocity,
-            scale,
-            self.lookahead,
-            compliance,
-            symmetric,
-            out,
-            tau,
-            self._corr,
-            stiffness,
-            work,
-            *self._bound,
-        )
-
-    def step(self, t, dt, compliance, symmetric, dq, tau, stiffness, work) -> float:
-        """One linearly-implicit step at the state's configuration (``dq`` written)."""
-        st = self.state
-        return kernels.program_run(
-            kernels.STEP,
+        return program_step(
             t,
             st.q,
             st.velocity,
             dt,
             self.lookahead,
+            implicit,
             compliance,
             symmetric,
             dq,
@@ -290,5 +305,5 @@ class Program:
             self._corr,
             stiffness,
             work,
-            *self._bound,
+            self.packed,
         )

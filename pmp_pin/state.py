@@ -9,7 +9,7 @@ Hot-loop access. Pinocchio's ``data`` arrays are allocated once and overwritten 
 pass, so the views a state hands out (:meth:`RobotState.frame`, :attr:`RobotState.joint_jacobians`,
 :meth:`RobotState.view_com`) are *live*: taken once, they always show the last update. The built-in
 fields pass them straight to their compiled kernels, which form each frame's Jacobian from the joint
-Jacobians (:func:`~pmp_pin.kernels.frame_jacobian`) over the columns of the joints that move
+Jacobians (:func:`~pmp_pin.kernels.fields.frame_jacobian`) over the columns of the joints that move
 the frame: no Pinocchio accessor and no copy per step.
 """
 
@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import ModelError
-from .kernels import frame_jacobian_into
+from .kernels.fields import frame_jacobian_into
 from .robot import Robot
 
 WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

@@ -23,7 +23,7 @@ import pmp_pin as pp
 from pmp_pin.cli import main
 from pmp_pin.config import from_dict, load_config
 from pmp_pin.fields.gaze import neck_joints
-from pmp_pin.kernels import PIECE
+from pmp_pin.kernels.layout import KIND, PIECE
 from pmp_pin.moving_target import MovingTarget, Segment, SequenceTarget, rho
 from pmp_pin.output import write_run
 from pmp_pin.runner import run
@@ -125,8 +125,8 @@ def test_several_effectors_compile_to_the_sum_of_each_alone(name, request):
     focals = effector_fields(robot)
     composer = pp.Composer(robot, [*focals, pp.RomField(robot)], pp.compliance_vector(robot))
     composer.start(robot.q0)
-    ints = composer.program.ints
-    assert (ints[:, 0] == PIECE).sum() == 2  # the sequence's later segments
+    ints = composer._program.ints
+    assert (ints[:, KIND] == PIECE).sum() == 2  # the sequence's later segments
     alone = pp.RobotState(robot)
     rng = np.random.default_rng(5)
     for t in (0.05, 0.35, 0.42, 0.75, 0.8, 1.0, 1.4):  # inside segments, at boundaries, after
@@ -148,7 +148,7 @@ def test_several_effectors_compile_to_the_sum_of_each_alone(name, request):
     # at the start the targets sit on the frames: no pull
     focal_only = pp.Composer(robot, effector_fields(robot), pp.compliance_vector(robot))
     focal_only.start(robot.q0)
-    assert np.abs(focal_only.torque(0.0)).max() < 1e-12
+    assert np.abs(focal_only.linearize(0.0)[0]).max() < 1e-12
 
 
 # ---------------------------------------------------------------------- bimanual Talos

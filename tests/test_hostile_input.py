@@ -765,13 +765,13 @@ API_CASES = [
     ),
     (
         "Composer before start",
-        lambda r: _composer(r, 0.5).torque(0.0),
+        lambda r: _composer(r, 0.5).linearize(0.0),
         pp.TaskError,
         "has not started",
     ),
     (
-        "Composer velocity_at short",
-        lambda r: _started(r).velocity_at(np.zeros(3), 0.0),
+        "Composer state short",
+        lambda r: _started(r).state.update(np.zeros(3)),
         pp.ModelError,
         "configuration must be 7 numbers",
     ),

@@ -1,4 +1,4 @@
-"""Compiled kernels (pmp_pin/kernels.py): the implicit step's linear solve and the rotation log.
+"""Compiled kernels (pmp_pin/kernels/linalg.py, fields.py): the implicit step's linear solve and the rotation log.
 
 ``implicit_solve`` solves ``(I + dt C K) dq = dt C tau``: by Cholesky on the lower triangle of a
 symmetric ``K`` (after the change of variables ``S = sqrt(dt C)``), by LU otherwise or when Cholesky

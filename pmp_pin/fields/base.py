@@ -8,21 +8,25 @@ linearly-implicit integrator uses to take large stable steps through stiff attra
 
 A field implements one method, :meth:`Field.accumulate`, which *adds* its torque (and stiffness)
 into buffers the composer owns: the hot loop allocates nothing per field. :meth:`Field.torque` and
-:meth:`Field.linearize` are derived from it. The built-in fields are :class:`TermField`: they
-describe themselves as compiled terms (:mod:`pmp_pin.program`) and their ``accumulate`` evaluates
-those, so one description serves a field alone and the composer's program of all of them.
+:meth:`Field.linearize` are derived from it. The built-in fields are
+:class:`~pmp_pin.fields.compiled.TermField`: they describe themselves as compiled terms
+(:mod:`pmp_pin.terms`) and their ``accumulate`` evaluates those, so one description serves a field
+alone and the composer's program of all of them.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import TaskError
-from ..program import Program, Term
-from ..robot import Robot
-from ..state import RobotState
+from ..terms import Term
+
+if TYPE_CHECKING:
+    from ..simulate import Trajectory
+    from ..state import RobotState
 
 
 class Field(ABC):
@@ -43,6 +47,9 @@ class Field(ABC):
     """Whether the stiffness the field adds is symmetric positive semi-definite (a Gauss-Newton
     ``J^T G J`` with ``G >= 0``, or a positive diagonal): when every field's is, the implicit step
     is solved by Cholesky. Leave False when unsure (the solve is then LU: correct for any K)."""
+    generation: int = 0
+    """Incremented whenever the field's :meth:`terms` change (a restarted moving target, anchors
+    taken at the first start): a compiled program packed from older terms is then stale."""
 
     def start(self, state: RobotState, t0: float) -> None:  # noqa: B027 - optional hook
         """Capture what the field needs from the start state (default: nothing).
@@ -82,11 +89,12 @@ class Field(ABC):
         self.accumulate(state, t, tau, stiffness)
         return tau, stiffness
 
-    def terms(self) -> list | None:
+    def terms(self) -> list[Term] | None:
         """The field as compiled terms (:mod:`pmp_pin.program`), or None to be evaluated in Python.
 
         Built-in fields return their terms once started; the composer then evaluates them, and the
-        implicit solve, in one kernel call per step. A user field keeps the default (None).
+        implicit solve, in one kernel call per step. A user field keeps the default (None). A field
+        whose terms change increments :attr:`generation`.
         """
         return None
 
@@ -94,7 +102,7 @@ class Field(ABC):
         """Signed distance to the field's constraint (negative = violated), or None."""
         return None
 
-    def plan_metrics(self, trajectory) -> dict:
+    def plan_metrics(self, trajectory: Trajectory) -> dict:
         """Metrics of a planned motion (``metrics.json`` keys) the field measures (default: none).
 
         Args:
@@ -120,30 +128,5 @@ class Field(ABC):
             "start(state, t0)) before evaluating it"
         )
 
-    def check(self, robot: Robot) -> None:  # noqa: B027 - optional hook
-        """Validate the field against a robot (frames, joints); raise a ``PmpError``."""
-
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r})"
-
-
-class TermField(Field):
-    """A field described by compiled terms: :meth:`terms` is its one description.
-
-    :meth:`accumulate` evaluates the field's own one-field :class:`~pmp_pin.program.Program`
-    (packed for the state it is given, again when that changes or the field restarted); the
-    composer packs the terms of all such fields into one program instead.
-    """
-
-    _program: Program | None = None
-
-    @abstractmethod
-    def terms(self) -> list[Term]:
-        """The field as compiled terms (the field must have started)."""
-
-    def accumulate(self, state, t, tau, stiffness=None) -> None:
-        """Add the terms' torque (and stiffness, when given) at the state's configuration."""
-        program = self._program
-        if program is None or program.state is not state or program.stale():
-            program = self._program = Program(state, [self])
-        program.accumulate(t, tau, stiffness)

@@ -27,13 +27,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .. import program
+from .. import terms
 from ..checks import number
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
 from ..support import Support
-from .base import TermField
+from .compiled import TermField
 
 DEFAULT_GAIN = 400.0
 """``K_com`` [N] (paper)."""
@@ -126,6 +126,7 @@ class ComField(TermField):
             if not isinstance(support, Support):
                 raise ModelError(f"the support function gave {support!r}, not a pmp_pin.Support")
             self._set_support(support)
+            self.generation += 1
 
     # ------------------------------------------------------------------ field
     def ground_com(self, state: RobotState) -> np.ndarray:
@@ -158,7 +159,7 @@ class ComField(TermField):
         if self.support is None:
             raise self.not_started()
         return [
-            program.SupportWalls(
+            terms.SupportWalls(
                 self.frame_id,
                 self._axes,
                 self._normals,

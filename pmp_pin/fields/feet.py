@@ -16,12 +16,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .. import program
+from .. import terms
 from ..checks import names, number
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
-from .base import TermField
+from .compiled import TermField
 
 DEFAULT_STIFFNESS = 3.0e5
 """``K_p`` [N/m]: a held foot drifts by ~F / K_p (measured at 1e5: 0.06 mm on Talos, 0.1-0.2 mm
@@ -70,6 +70,7 @@ class FootAnchorField(TermField):
             self.anchors = [state.frame_placement(f).copy() for f in self.frame_ids]
             self._p0 = np.array([a.translation for a in self.anchors])
             self._rot0 = np.array([a.rotation for a in self.anchors])
+            self.generation += 1
 
     def _errors(self, state: RobotState, i: int) -> tuple[np.ndarray, np.ndarray]:
         oMf = state.data.oMf[self.frame_ids[i]]
@@ -83,7 +84,7 @@ class FootAnchorField(TermField):
         if not self.anchors:
             raise self.not_started()
         return [
-            program.Anchor(fid, p0, rot0, self.stiffness, self.rotational_stiffness)
+            terms.Anchor(fid, p0, rot0, self.stiffness, self.rotational_stiffness)
             for fid, p0, rot0 in zip(self.frame_ids, self._p0, self._rot0, strict=True)
         ]
 

@@ -21,13 +21,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import program
+from .. import terms
 from ..checks import number, vector
 from ..errors import ModelError
 from ..moving_target import MovingTarget, Segment, SequenceTarget
 from ..robot import Robot, task_axes
 from ..state import RobotState
-from .base import TermField
+from .compiled import TermField
 
 DEFAULT_STIFFNESS = 2000.0
 """[N/m] tracking lags well under 1 mm on the planar body at C = 1 (``K_e`` is not in the paper)."""
@@ -140,10 +140,11 @@ class FocalField(TermField):
                 for seg, g in zip(self.segments, self._goals, strict=True)
             ]
             self.target = SequenceTarget.build(p0, fixed, t0)
-            return
-        if self._goal is None:
-            self._goal = p0 + self._offset
-        self.target = MovingTarget(p0, self._goal, t0, self.duration)
+        else:
+            if self._goal is None:
+                self._goal = p0 + self._offset
+            self.target = MovingTarget(p0, self._goal, t0, self.duration)
+        self.generation += 1  # a new moving target: a program packed with the old one is stale
 
     def _gain(self, err: np.ndarray) -> float:
         norm2 = float(err @ err)
@@ -161,7 +162,7 @@ class FocalField(TermField):
         if self.target is None:
             raise self.not_started()
         return [
-            program.Attract(
+            terms.Attract(
                 self.frame_id,
                 self._axes,
                 self.target,

@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .. import kernels
 from ..checks import number, vector
+from ..kernels.fields import attractor
 from ..moving_target import rho
 from ..robot import Robot
 from ..state import RobotState
@@ -91,7 +91,7 @@ class OrientationField(Field):
         """Add ``J_w^T M`` and the Gauss-Newton stiffness ``K_r J_w^T J_w``."""
         r_mt = self.target(t)
         current = r_mt @ pin.log3(r_mt.T @ state.frame_rotation(self.frame_id))
-        kernels.attractor(
+        attractor(
             state.frame_jacobian(self.frame_id)[3:],
             state.all_columns,
             _ZERO3,

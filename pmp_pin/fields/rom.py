@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import program
+from .. import terms
 from ..checks import names, number
 from ..limits import WALL_SHARPNESS, joint_ranges
 from ..robot import Robot
 from ..state import RobotState
-from .base import TermField
+from .compiled import TermField
 
 DEFAULT_GAIN = 300.0
 """``K_rom`` [N m] (paper)."""
@@ -81,7 +81,7 @@ class RomField(TermField):
     def terms(self) -> list:
         """The walls of every limited joint."""
         return [
-            program.Walls(
+            terms.Walls(
                 self._iq,
                 self._iv,
                 self._mid,

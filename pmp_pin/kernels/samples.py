@@ -1,0 +1,52 @@
+"""Per-sample kernels of a plan's record and checks: copying a sample, the feet's cone violations."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .jit import jit, jit_reassoc
+
+
+@jit_reassoc
+def cone_violation(wrench, faces, start):
+    """Largest ``A_i @ wrench[k, i]`` over the feet ``i`` and their faces, per sample ``k``.
+
+    ``wrench`` (N, n_feet, 6) are contact-frame wrenches; ``faces`` (M, 6) the feet's face normals
+    stacked, foot ``i`` in rows ``start[i]:start[i + 1]``. Returns (N,) (> 0: outside a cone). A
+    kernel rather than a (N, 6) x (6, M) product, which a threaded BLAS would spread over threads
+    that cost more than they save.
+    """
+    n, feet = wrench.shape[0], wrench.shape[1]
+    out = np.empty(n)
+    for k in range(n):
+        top = -np.inf
+        for i in range(feet):
+            w0, w1, w2 = wrench[k, i, 0], wrench[k, i, 1], wrench[k, i, 2]
+            w3, w4, w5 = wrench[k, i, 3], wrench[k, i, 4], wrench[k, i, 5]
+            for r in range(start[i], start[i + 1]):
+                acc = (
+                    faces[r, 0] * w0
+                    + faces[r, 1] * w1
+                    + faces[r, 2] * w2
+                    + faces[r, 3] * w3
+                    + faces[r, 4] * w4
+                    + faces[r, 5] * w5
+                )
+                if acc > top:
+                    top = acc
+        out[k] = top
+    return out
+
+
+@jit
+def record_sample(i, t, q, com, frames, out_t, out_q, out_com, out_frames):
+    """Copy one sample (time, configuration, CoM and the frames' live translations) into row ``i``."""
+    out_t[i] = t
+    for a in range(q.shape[0]):
+        out_q[i, a] = q[a]
+    for a in range(3):
+        out_com[i, a] = com[a]
+    for f in range(len(frames)):
+        p = frames[f]
+        for a in range(3):
+            out_frames[i, f, a] = p[a]
