@@ -27,7 +27,8 @@ from .composer import Composer
 from .contact import DEFAULT_FRICTION, ContactSolution, ContactSurface, WrenchDistributor
 from .errors import TaskError
 from .kernels.fields import frame_jacobian_into
-from .robot import Robot, has_free_flyer
+from .model import has_free_flyer
+from .robot import Robot
 from .simulate import Trajectory
 
 

@@ -128,3 +128,9 @@ def suggestion(name: str, candidates: Iterable[str]) -> str:
     if not found:
         return ""
     return " (did you mean " + ", ".join(repr(f) for f in found) + "?)"
+
+
+def first_line(exc: BaseException) -> str:
+    """The first line of an exception's text (its type's name when it has none)."""
+    text = str(exc).strip() or type(exc).__name__
+    return text.splitlines()[0]

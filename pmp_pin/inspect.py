@@ -33,13 +33,9 @@ import pinocchio as pin
 
 from .errors import ModelError, PmpError
 from .limits import WALL_SHARPNESS
-from .robot import (
-    LINK_FRAME_TYPES,
-    Robot,
-    example_robot_data_loader,
-    example_robot_data_names,
-    has_free_flyer,
-)
+from .model import LINK_FRAME_TYPES, has_free_flyer
+from .robot import Robot
+from .robot_loaders import example_robot_data_loader, example_robot_data_names
 
 if TYPE_CHECKING:
     from .config import Config

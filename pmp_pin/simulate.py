@@ -31,7 +31,8 @@ from .fields.focal import FocalField
 from .grid import DEFAULT_DT, RELAX_DT, RELAX_GROWTH, RELAX_MAX_TIME, SETTLE_TIME
 from .integrator import MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
-from .robot import checked_configuration, joint_value_text
+from .model import joint_value_text
+from .robot import checked_configuration
 
 RELAX_TOLERANCE = 1.0e-2
 """[rad/s] the start posture is relaxed when every joint moves slower than this (1 % of a reach's

@@ -119,8 +119,3 @@ def support_polygon(state: RobotState, feet: list[str], outlines: dict[str, np.n
             local = np.column_stack([local, np.zeros(len(local))])
         points.append((local @ oMf.rotation.T + oMf.translation)[:, :2])
     return Support.polygon(np.vstack(points), axes=(0, 1))
-
-
-def feet_height(state: RobotState, feet: list[str]) -> float:
-    """Mean height of the feet frames [m] (the ground level of a standing robot)."""
-    return float(np.mean([state.frame_position(state.robot.frame_id(f))[2] for f in feet]))

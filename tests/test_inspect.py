@@ -224,7 +224,7 @@ def test_inspect_and_help_load_no_kernels():
 
 def test_joint_values_follow_the_units_of_robot_posture():
     """A prismatic joint is in metres, a revolute one in degrees (PX is prismatic, too)."""
-    from pmp_pin.robot import apply_posture, is_prismatic, joint_value_text
+    from pmp_pin.model import apply_posture, is_prismatic, joint_value_text
 
     model = pin.Model()
     a = model.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "slide")

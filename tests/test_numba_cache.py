@@ -84,3 +84,50 @@ def test_a_miss_compiles_and_the_next_process_loads_it_without_the_refresh(tmp_p
     assert call(1) == {"value": 2, "refreshed": False}  # cached: loaded without the refresh
     assert call(1.5) == {"value": 2.5, "refreshed": True}  # another signature: compiled
     assert call(1.5)["refreshed"] is False
+
+
+CALLEE = """
+from pmp_pin.kernels.jit import jit
+
+@jit
+def value():
+    return {value}
+"""
+
+CALLER = """
+import callee
+from pmp_pin.kernels.jit import compiled
+
+@compiled(depends_on=(callee,))
+def call():
+    return callee.value()
+"""
+
+RUN_CALLER = """
+import sys
+sys.path.insert(0, sys.argv[1])
+from caller import call
+print(call())
+"""
+
+
+def test_a_kernel_is_compiled_again_when_a_module_it_calls_changes(tmp_path):
+    # numba keys a cached kernel on its own file only, yet the callee's code is compiled into it:
+    # pmp_pin.kernels.dispatch names the modules it calls, and their sources join the key.
+    (tmp_path / "caller.py").write_text(CALLER)
+
+    def call_with(value):
+        (tmp_path / "callee.py").write_text(CALLEE.format(value=value))
+        done = subprocess.run(
+            [sys.executable, "-c", RUN_CALLER, str(tmp_path)],
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        return int(done.stdout.split()[-1])
+
+    assert call_with(1) == 1
+    assert any(tmp_path.glob("__pycache__/caller.call-*.nbi"))  # cached
+    assert call_with(1) == 1
+    assert call_with(2) == 2  # the caller's file unchanged, its cached code not reused

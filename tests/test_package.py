@@ -52,7 +52,7 @@ def test_the_readme_python_snippet_runs_from_any_folder(tmp_path):
 
 
 def test_the_packaged_planar_body_is_the_repository_file():
-    packaged = Path(pp.robot.PLANAR7_URDF)
+    packaged = Path(pp.robot_loaders.PLANAR7_URDF)
     assert packaged.is_file() and packaged.parent.parent == Path(pp.__file__).parent
     assert packaged.read_bytes() == (ROOT / "urdf" / "planar7.urdf").read_bytes()
     robot = pp.Robot.planar7(posture={"elbow": 60})

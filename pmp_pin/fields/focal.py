@@ -24,8 +24,9 @@ import numpy as np
 from .. import terms
 from ..checks import number, vector
 from ..errors import ModelError
+from ..model import task_axes
 from ..moving_target import MovingTarget, Segment, SequenceTarget
-from ..robot import Robot, task_axes
+from ..robot import Robot
 from ..state import RobotState
 from .compiled import TermField
 
