@@ -26,10 +26,10 @@ step of the plan, the stage, or the start posture's relaxation (:func:`divergenc
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pinocchio as pin
+from pydantic import Field, ValidationInfo, field_validator
+from pydantic.dataclasses import dataclass
 
 from .composer import Composer
 from .errors import ConfigError, DivergenceError
@@ -50,31 +50,37 @@ class Integrator:
 
     Attributes:
         method: One of :data:`METHODS`.
-        dt: Step [s] (> 0).
+        dt: Step [s] (> 0; default: the method's, :data:`~pmp_pin.grid.DEFAULT_DT`).
     """
 
     method: str = "implicit"
-    dt: float | None = None
+    dt: float = Field(default=None, validate_default=True)
 
-    def __post_init__(self):
-        if not isinstance(self.method, str) or self.method not in METHODS:
+    @field_validator("method", mode="before")
+    @classmethod
+    def _known_method(cls, method: object) -> str:
+        if not isinstance(method, str) or method not in METHODS:
             from .errors import suggestion
 
-            hint = suggestion(self.method, METHODS) if isinstance(self.method, str) else ""
+            hint = suggestion(method, METHODS) if isinstance(method, str) else ""
             raise ConfigError(
-                f"unknown integrator {self.method!r}{hint}; use one of {', '.join(METHODS)}",
+                f"unknown integrator {method!r}{hint}; use one of {', '.join(METHODS)}",
                 key="integrator.method",
             )
-        if self.dt is None:
-            object.__setattr__(self, "dt", DEFAULT_DT[self.method])
-        dt = self.dt
+        return method
+
+    @field_validator("dt", mode="before")
+    @classmethod
+    def _positive_step(cls, dt: object, info: ValidationInfo) -> float:
+        if dt is None:
+            return DEFAULT_DT[info.data["method"]]
         if isinstance(dt, bool) or not isinstance(dt, int | float | np.floating | np.integer):
             raise ConfigError(
                 f"integrator dt must be a number [s], got {dt!r}", key="integrator.dt"
             )
         if not (np.isfinite(dt) and dt > 0):
             raise ConfigError(f"integrator dt must be > 0 s, got {dt}", key="integrator.dt")
-        object.__setattr__(self, "dt", float(dt))
+        return float(dt)
 
     def step(
         self, composer: Composer, q: np.ndarray, t: float, dt: float | None = None

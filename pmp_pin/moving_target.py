@@ -18,13 +18,19 @@ each starting where the previous one's target ended.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass as plain_dataclass
+from functools import cached_property
 
 import numpy as np
+from pydantic import ConfigDict, ValidationInfo, field_validator
+from pydantic.dataclasses import dataclass
 
 from .checks import number, vector
 from .errors import TaskError
 from .kernels.fields import rho_at
+
+_ARRAYS = ConfigDict(arbitrary_types_allowed=True)
+"""Dataclasses holding numpy arrays (each converted by its own validator)."""
 
 PEAK_SPEED_FACTOR = 1.875
 """``max rho_dot = rho_dot(1/2) = 15/8``: the peak speed is ``1.875 d / T``."""
@@ -60,7 +66,7 @@ def go_signal(d: float | np.ndarray) -> float | np.ndarray:
         return np.where((d > 0) & (d < 1), rho_dot(d) / (1.0 - rho(d)), 0.0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_ARRAYS)
 class MovingTarget:
     """Minimum-jerk moving target from ``start`` to ``goal`` in ``duration`` seconds.
 
@@ -69,7 +75,6 @@ class MovingTarget:
         goal: Goal position [m], shape (k,).
         t0: Go signal time [s]; before it the target stays at ``start``.
         duration: Movement time T [s] (> 0).
-        delta: ``goal - start`` [m] (derived).
     """
 
     start: np.ndarray
@@ -77,15 +82,30 @@ class MovingTarget:
     t0: float
     duration: float
 
-    def __post_init__(self):
-        start = vector("moving target start", self.start, error=TaskError)
-        goal = vector("moving target goal", self.goal, len(start), error=TaskError)
-        object.__setattr__(self, "start", start)
-        object.__setattr__(self, "goal", goal)
-        object.__setattr__(self, "t0", number("t0", self.t0, "s", error=TaskError))
-        duration = number("duration", self.duration, "s", positive=True, error=TaskError)
-        object.__setattr__(self, "duration", duration)
-        object.__setattr__(self, "delta", goal - start)
+    @field_validator("start", mode="before")
+    @classmethod
+    def _start(cls, start: object) -> np.ndarray:
+        return vector("moving target start", start, error=TaskError)
+
+    @field_validator("goal", mode="before")
+    @classmethod
+    def _goal(cls, goal: object, info: ValidationInfo) -> np.ndarray:
+        return vector("moving target goal", goal, len(info.data["start"]), error=TaskError)
+
+    @field_validator("t0", mode="before")
+    @classmethod
+    def _t0(cls, t0: object) -> float:
+        return number("t0", t0, "s", error=TaskError)
+
+    @field_validator("duration", mode="before")
+    @classmethod
+    def _duration(cls, duration: object) -> float:
+        return number("duration", duration, "s", positive=True, error=TaskError)
+
+    @cached_property
+    def delta(self) -> np.ndarray:
+        """``goal - start`` [m]."""
+        return self.goal - self.start
 
     def progress(self, t: float) -> float:
         """``rho`` of the normalised time: 0 before the Go signal, 1 from ``t0 + T`` on."""
@@ -137,7 +157,7 @@ class MovingTarget:
         return self.start + np.outer(rho(self.phase(np.asarray(t, dtype=float))), self.delta)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_ARRAYS)
 class Segment:
     """One segment of a sequence: a minimum-jerk move to ``goal`` (or by ``offset``), then a hold.
 
@@ -153,22 +173,32 @@ class Segment:
     offset: np.ndarray | None = None
     hold: float = 0.0
 
+    @field_validator("duration", mode="before")
+    @classmethod
+    def _duration(cls, duration: object) -> float:
+        return number("segment duration", duration, "s", positive=True, error=TaskError)
+
+    @field_validator("goal", "offset", mode="before")
+    @classmethod
+    def _vector(cls, value: object, info: ValidationInfo) -> np.ndarray | None:
+        if value is None:
+            return None
+        return vector(f"segment {info.field_name}", value, error=TaskError)
+
+    @field_validator("hold", mode="before")
+    @classmethod
+    def _hold(cls, hold: object) -> float:
+        hold = number("segment hold", hold, "s", error=TaskError)
+        if hold < 0:
+            raise TaskError(f"segment hold must be >= 0 s, got {hold:g}")
+        return hold
+
     def __post_init__(self):
         if (self.goal is None) == (self.offset is None):
             raise TaskError("a segment needs exactly one of goal (absolute target) and offset")
-        for label in ("goal", "offset"):
-            value = getattr(self, label)
-            if value is not None:
-                object.__setattr__(self, label, vector(f"segment {label}", value, error=TaskError))
-        duration = number("segment duration", self.duration, "s", positive=True, error=TaskError)
-        object.__setattr__(self, "duration", duration)
-        hold = number("segment hold", self.hold, "s", error=TaskError)
-        if hold < 0:
-            raise TaskError(f"segment hold must be >= 0 s, got {hold:g}")
-        object.__setattr__(self, "hold", hold)
 
 
-@dataclass(frozen=True)
+@plain_dataclass(frozen=True)
 class SequenceTarget:
     """A piecewise minimum-jerk moving target: one bell per segment, end to end.
 

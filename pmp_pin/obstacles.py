@@ -66,6 +66,8 @@ class Obstacle:
         if self.shape not in SHAPES:
             raise ModelError(f"obstacle {self.name!r}: shape must be one of {', '.join(SHAPES)}")
         want = SIZES[self.shape]
+        if not isinstance(self.size, tuple):  # a frozen value: sizes are not changed behind it
+            raise ModelError(f"obstacle {self.name!r}: size must be a tuple, got {self.size!r}")
         size = tuple(float(s) for s in self.size)
         if self.shape != "mesh" and (
             len(size) != want or not all(np.isfinite(s) and s > 0 for s in size)
@@ -76,7 +78,6 @@ class Obstacle:
             )
         if self.shape == "mesh" and self.mesh is None:
             raise ModelError(f"obstacle {self.name!r}: a mesh obstacle needs its mesh file")
-        object.__setattr__(self, "size", size)
 
     @property
     def placement(self) -> pin.SE3:
