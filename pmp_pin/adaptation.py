@@ -371,6 +371,7 @@ def _worker_exit(signum, frame):
 
 
 def _evaluate_global(c: np.ndarray) -> Outcome:
+    assert _EVALUATE is not None  # set before the pool forks
     return _safe_evaluate(_EVALUATE, c)
 
 

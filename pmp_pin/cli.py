@@ -89,7 +89,7 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
@@ -358,13 +358,13 @@ def cmd_sweep(args) -> int:
     except PmpError as exc:  # an unreachable scheduler
         raise exc.at(file=label) from None
     except (Interrupted, KeyboardInterrupt) as exc:
-        run = getattr(exc, "sweep_run", None)
-        if run is None:
+        partial = getattr(exc, "sweep_run", None)
+        if partial is None:
             raise
-        write_outputs(run, figures=False)
+        write_outputs(partial, figures=False)
         print(
-            f"pmp-pin: interrupted ({str(exc) or 'SIGINT'}); kept {len(run.rows)} of "
-            f"{len(run.sweep)} tasks in {out / 'results.parquet'}; complete it with --resume",
+            f"pmp-pin: interrupted ({str(exc) or 'SIGINT'}); kept {len(partial.rows)} of "
+            f"{len(partial.sweep)} tasks in {out / 'results.parquet'}; complete it with --resume",
             file=sys.stderr,
         )
         return 130

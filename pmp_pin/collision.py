@@ -140,7 +140,7 @@ def placement_view(geom_data: pin.GeometryData) -> np.ndarray | None:
         ):
             return None
     buffer = (ctypes.c_double * (12 * n)).from_address(base)
-    return np.frombuffer(buffer, dtype=np.float64).reshape(n, 12)
+    return np.frombuffer(buffer, dtype=np.float64).reshape(n, 12)  # type: ignore[call-overload]
 
 
 def same_placements(view: np.ndarray, geom_data: pin.GeometryData) -> bool:
@@ -392,7 +392,9 @@ class DistanceSet:
     @property
     def placements(self) -> np.ndarray:
         """World placements of the geometries, (G, 12) (rotation column-major, translation)."""
-        return self._view if self._view is not None else self._copy
+        placements = self._view if self._view is not None else self._copy
+        assert placements is not None  # one of the two is kept
+        return placements
 
     def candidates(self, reach: np.ndarray) -> np.ndarray:
         """The pairs whose distance may be below ``reach`` (P,) [m] at the last placement.

@@ -1290,7 +1290,7 @@ def _value_at(raw: Any, loc: tuple) -> Any:
 
 
 def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> ConfigError:
-    errors = exc.errors(include_url=False)
+    errors: list[dict[str, Any]] = [dict(e) for e in exc.errors(include_url=False)]
     for e in errors:
         e["clean"] = _clean_loc(e["loc"], raw, missing=e["type"] == "missing")
     # Prefer unknown keys, then the most specific error (longest location); a union reports
@@ -1299,7 +1299,7 @@ def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> Conf
     err = errors[0]
     loc = err["clean"]
     kind = err["type"]
-    value = err.get("input")
+    value: Any = err.get("input")
     ctx = err.get("ctx") or {}
     key = _key(prefix, loc)
     if kind == "extra_forbidden":
@@ -1310,11 +1310,11 @@ def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> Conf
         return ConfigError(f"unknown key {name!r}{hint}{listing}", key=key, file=label)
     if kind == "missing" and loc and isinstance(loc[-1], int):  # a fixed-size list too short
         given = _value_at(raw, loc[:-1])
-        wanted = len(given) + sum(
+        count = len(given) + sum(
             1 for e in errors if e["type"] == "missing" and e["clean"][:-1] == loc[:-1]
         )
         return ConfigError(
-            f"needs {wanted} values, got {len(given)}: {_show(given)}",
+            f"needs {count} values, got {len(given)}: {_show(given)}",
             key=_key(prefix, loc[:-1]),
             file=label,
         )
@@ -1323,30 +1323,28 @@ def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> Conf
         what = f"missing required section (it needs {needs})" if needs else "missing required key"
         return ConfigError(what, key=key, file=label)
     if kind in ("too_long", "too_short"):
-        wanted = ctx.get("max_length") if kind == "too_long" else ctx.get("min_length")
+        length = ctx.get("max_length") if kind == "too_long" else ctx.get("min_length")
         word = "at most" if kind == "too_long" and "min_length" not in ctx else ""
         return ConfigError(
-            f"needs {word + ' ' if word else ''}{wanted} values, got {len(value)}: {_show(value)}",
+            f"needs {word + ' ' if word else ''}{length} values, got {len(value)}: {_show(value)}",
             key=key,
             file=label,
         )
     if kind in ("model_type", "model_attributes_type") and value is None:
         needs = _SECTION_NEEDS.get(loc)
-        known = ", ".join(_known_keys((*loc, "?")))
+        keys = ", ".join(_known_keys((*loc, "?")))
         return ConfigError(
-            "the section is empty: it needs " + (needs if needs else f"its keys ({known})"),
+            "the section is empty: it needs " + (needs if needs else f"its keys ({keys})"),
             key=key,
             file=label,
         )
     if kind in _TYPES:
-        wanted = [_TYPES[kind]]
+        types = [_TYPES[kind]]
         for e in errors[1:]:  # the other branches of a union at the same key
             other = _TYPES.get(e["type"])
-            if e["clean"] == loc and other and other not in wanted:
-                wanted.append(other)
-        return ConfigError(
-            f"must be {' or '.join(wanted)}, got {_kind(value)}", key=key, file=label
-        )
+            if e["clean"] == loc and other and other not in types:
+                types.append(other)
+        return ConfigError(f"must be {' or '.join(types)}, got {_kind(value)}", key=key, file=label)
     if kind in _BOUNDS:
         bound = next(iter(ctx.values()))
         unit = _UNITS.get(".".join(str(x) for x in loc if not isinstance(x, int)), "")

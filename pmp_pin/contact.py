@@ -24,6 +24,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -360,7 +361,7 @@ class WrenchDistributor:
         self.cones_stacked = np.ascontiguousarray(np.vstack([s.faces for s in self.surfaces]))
         self.cone_start = np.cumsum([0] + [len(s.faces) for s in self.surfaces]).astype(np.int64)
         self.friction = min(s.friction for s in self.surfaces)
-        self._qp = None
+        self._qp: Any = None  # daqp.Model, set up by _model
         self._reference: np.ndarray | None = None
 
     # -------------------------------------------------------------- frames along a motion

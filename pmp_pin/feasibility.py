@@ -141,7 +141,7 @@ class Dynamics:
             if low is not None:
                 out["zmp_min_margin_m"] = -low
                 out["zmp_min_margin_time_s"] = float(self.t[i]) - t0
-        if self.normal_force is not None:
+        if self.normal_force is not None and self.friction_ratio is not None:
             out["normal_force_min_n"] = float(self.normal_force.min())
             top, i = _nanmax(self.friction_ratio)
             if top is not None:

@@ -7,7 +7,7 @@ so that commands reading only the robot (``pmp-pin inspect CONFIG``) stay fast.
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .errors import ConfigError, MeshPathError, PmpError
 from .robot import Robot
@@ -34,7 +34,7 @@ def load_robot(config: Config) -> Robot:
                 file=config.file_label,
             )
         allowed.append(path)
-    common = dict(
+    common: dict[str, Any] = dict(
         posture=dict(spec.posture),
         locked_joints=list(spec.locked_joints),
         task_axes=list(spec.task_axes),
@@ -52,6 +52,7 @@ def load_robot(config: Config) -> Robot:
                 **common,
             )
         else:
+            assert spec.example_robot_data is not None  # the schema asks for one of the two
             robot = Robot.from_example_robot_data(
                 spec.example_robot_data,
                 spec.end_effector,

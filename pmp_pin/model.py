@@ -58,7 +58,7 @@ def task_axes(axes: str | Sequence[str] | Sequence[int]) -> tuple[int, ...]:
         if any(a not in (0, 1, 2) for a in idx) or len(set(idx)) != len(idx):
             raise ModelError(f"task axes must be distinct world axes 0, 1, 2 (x, y, z), got {idx}")
         return idx
-    return parse_axes(axes)
+    return parse_axes(axes)  # type: ignore[arg-type]  # letters (parse_axes checks them)
 
 
 def has_free_flyer(model: pin.Model) -> bool:

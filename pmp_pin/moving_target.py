@@ -111,8 +111,8 @@ class MovingTarget:
         """``rho`` of the normalised time: 0 before the Go signal, 1 from ``t0 + T`` on."""
         return rho_at((t - self.t0) / self.duration)
 
-    def phase(self, t: float) -> float:
-        """Normalised time ``d = (t - t0) / T``."""
+    def phase(self, t: float | np.ndarray) -> float | np.ndarray:
+        """Normalised time ``d = (t - t0) / T`` (of one time or an array of them)."""
         return (t - self.t0) / self.duration
 
     def position(self, t: float) -> np.ndarray:
@@ -264,7 +264,7 @@ class SequenceTarget:
         """Time each segment's hold ends (the next segment starts) [s]."""
         return [p.t0 + p.duration + h for p, h in zip(self.pieces, self.holds, strict=True)]
 
-    def phase(self, t: float) -> float:
+    def phase(self, t: float | np.ndarray) -> float | np.ndarray:
         """Normalised time of the whole sequence ``(t - t0) / duration``."""
         return (t - self.t0) / self.duration
 

@@ -269,7 +269,7 @@ def obstacles_of(config) -> list[Obstacle]:
                 xyz=tuple(spec.pose.xyz),
                 rpy=tuple(spec.pose.rpy),
                 mesh=mesh,
-                scale=tuple(float(s) for s in scale),
+                scale=(float(scale[0]), float(scale[1]), float(scale[2])),
             )
             obstacle.geometry()  # a mesh coal cannot read fails here, at build time
         except (ModelError, MeshPathError) as exc:

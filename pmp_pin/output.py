@@ -73,11 +73,14 @@ def write_json(path: Path, data) -> None:
 def trajectory_arrays(result: RunResult) -> dict[str, np.ndarray]:
     """The arrays of ``trajectory.npz``: the final plan, and the initial one as ``initial_*``."""
     out: dict[str, np.ndarray] = {}
-    robot = result.scenario.robot
-    for prefix, p in (("", result.plan), ("initial_", result.initial)):
+    scenario, final = result.scenario, result.plan
+    assert scenario is not None and final is not None  # a single run (not a suite)
+    robot = scenario.robot
+    for prefix, p in (("", final), ("initial_", result.initial)):
         if p is None:
             continue
         tr, tq = p.trajectory, p.torques
+        assert tq.tau_static is not None  # a plan's torques have their static part
         out.update(
             {
                 f"{prefix}t": tr.t,
@@ -105,16 +108,16 @@ def trajectory_arrays(result: RunResult) -> dict[str, np.ndarray]:
         if tq.contacts is not None:
             out[f"{prefix}contact_feasible"] = tq.contacts.feasible
         dyn = p.dynamics
-        if dyn is not None and dyn.zmp_margin is not None:
+        if dyn is not None and dyn.zmp is not None and dyn.zmp_margin is not None:
             out[f"{prefix}zmp"] = dyn.zmp
             out[f"{prefix}zmp_margin"] = dyn.zmp_margin
-        if result.scenario.per_effector:
+        if scenario.per_effector:
             out.update(effector_arrays(tr, prefix))
     out["joint_names"] = np.array(robot.actuated_dof_names)
-    out["goal"] = result.plan.trajectory.goal
-    out["start"] = result.plan.trajectory.start
+    out["goal"] = final.trajectory.goal
+    out["start"] = final.trajectory.start
     out["task_axes"] = np.array(robot.task_axes)
-    support = result.scenario.support
+    support = scenario.support
     if support is not None:
         out["support_vertices"] = support.vertices
         out["support_axes"] = np.array(support.axes)
@@ -162,14 +165,14 @@ def _write_single(result: RunResult, folder: Path, *, html: bool, plots: bool) -
     notes: list[str] = []
     folder.mkdir(parents=True, exist_ok=True)
     write_json(folder / "metrics.json", result.metrics)
-    np.savez_compressed(folder / "trajectory.npz", **trajectory_arrays(result))
+    np.savez_compressed(folder / "trajectory.npz", **trajectory_arrays(result))  # type: ignore[arg-type]
     if result.executions:
         from .execution.report import executed_arrays
 
         arrays: dict[str, np.ndarray] = {}
         for name, execution in result.executions.items():
             arrays.update(executed_arrays(execution, "" if name == "final" else "initial_"))
-        np.savez_compressed(folder / "executed.npz", **arrays)
+        np.savez_compressed(folder / "executed.npz", **arrays)  # type: ignore[arg-type]
     (folder / "config.yaml").write_text(result.config.dump())
     if plots:
         try:
@@ -201,8 +204,8 @@ def summary(result: RunResult) -> dict:
 def summary_markdown(result: RunResult) -> str:
     """A Markdown table comparing the variants."""
     rows = summary(result)
-    cols = [
-        ("variant", None),
+    cols: list[tuple[str, str]] = [
+        ("variant", ""),
         ("reached", "reached"),
         ("final error [mm]", "final_error_m"),
         ("path dev. [mm]", "path_max_deviation_m"),

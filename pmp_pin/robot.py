@@ -49,6 +49,8 @@ class Robot:
     load: float = 0.0
     source: ModelSource | None = None
     notes: list[str] = field(default_factory=list)
+    _unloaded: Robot | None = field(default=None, init=False, repr=False, compare=False)
+    """The same robot without its load (set by :meth:`with_load`)."""
 
     def __post_init__(self):
         self.ee_frame_id = self.frame_id(self.end_effector)
@@ -95,7 +97,7 @@ class Robot:
 
     def unloaded(self) -> Robot:
         """The robot without its end-effector load."""
-        return getattr(self, "_unloaded", self)
+        return self if self._unloaded is None else self._unloaded
 
     def with_start(self, q0: np.ndarray) -> Robot:
         """Return a copy with another start posture (same model)."""
@@ -104,7 +106,7 @@ class Robot:
         except (TypeError, ValueError) as exc:
             raise ModelError(f"start posture must be {self.nq} numbers: {exc}") from None
         other = replace(self, q0=q0, notes=list(self.notes))
-        if hasattr(self, "_unloaded"):
+        if self._unloaded is not None:
             other._unloaded = self._unloaded.with_start(q0)
         other._share_geometry(self)
         return other

@@ -12,7 +12,7 @@ import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, TypeVar
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -30,8 +30,6 @@ from .model import (
 
 if TYPE_CHECKING:
     from .robot import Robot
-
-R = TypeVar("R", bound="Robot")
 
 PLANAR7_URDF = Path(__file__).resolve().parent / "data" / "planar7.urdf"
 """The paper's planar body shipped with the package (the same file as the repository's
@@ -66,7 +64,7 @@ class ModelSource:
 
 
 def from_model(
-    cls: type[R],
+    cls: type[Robot],
     model: pin.Model,
     end_effector: str,
     *,
@@ -76,7 +74,7 @@ def from_model(
     task_axes: str | Sequence[str] = "xyz",
     name: str = "robot",
     source: ModelSource | None = None,
-) -> R:
+) -> Robot:
     """Prepare an existing model.
 
     Args:
@@ -153,7 +151,7 @@ def from_model(
 
 
 def from_urdf(
-    cls: type[R],
+    cls: type[Robot],
     urdf: str | os.PathLike,
     end_effector: str,
     *,
@@ -166,7 +164,7 @@ def from_urdf(
     locked_joints: Iterable[str] = (),
     task_axes: str | Sequence[str] = "xyz",
     name: str | None = None,
-) -> R:
+) -> Robot:
     """Load a robot from a URDF file.
 
     Args:
@@ -236,12 +234,12 @@ def from_urdf(
 
 
 def planar7(
-    cls: type[R],
+    cls: type[Robot],
     end_effector: str = "hand_tip",
     *,
     posture: Mapping[str, float] | None = None,
     locked_joints: Iterable[str] = (),
-) -> R:
+) -> Robot:
     """The paper's planar 7-joint body (shipped with the package), moving in the y-z plane.
 
     Args:
@@ -265,7 +263,7 @@ def planar7(
 
 
 def from_example_robot_data(
-    cls: type[R],
+    cls: type[Robot],
     robot_name: str,
     end_effector: str,
     *,
@@ -275,7 +273,7 @@ def from_example_robot_data(
     locked_joints: Iterable[str] = (),
     task_axes: str | Sequence[str] = "xyz",
     allow_mesh_paths: Iterable[str | os.PathLike] = (),
-) -> R:
+) -> Robot:
     """Load an example-robot-data model by name (``talos``, ``g1``, ``icub``, ...).
 
     Args:

@@ -536,7 +536,9 @@ class Staging:
             KeyboardInterrupt: a signal arrived before the swap and its handler did not raise
                 (the staging folder is removed, ``out`` untouched).
         """
-        write_marker(self.path, info)
+        staged = self.path
+        assert staged is not None  # entered: the staging folder exists
+        write_marker(staged, info)
         cancelled = False
         with signals_held() as waiting:
             try:
@@ -546,7 +548,7 @@ class Staging:
                     if waiting():
                         raise Cancelled
                     try:
-                        old = _swap(self.path, self.target, force=self.force, label=self.label)
+                        old = _swap(staged, self.target, force=self.force, label=self.label)
                     except OSError as exc:
                         raise OutputError(
                             f"{self.label}: cannot put the run in place: {exc.strerror or exc}",
@@ -559,7 +561,7 @@ class Staging:
                     _remove_ours(old)
             except Cancelled:
                 cancelled = True
-                _remove_ours(self.path)
+                _remove_ours(staged)
                 self._remove_parents()
                 self.committed = True  # nothing left to discard
         if cancelled:  # the held signal's handler did not stop the process

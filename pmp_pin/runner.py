@@ -29,6 +29,7 @@ from .metrics import (
     worst_reach_error,
 )
 from .progress import progress_bar
+from .robot import Robot
 from .scenario import Scenario, build_scenario, load_robot
 from .simulate import Trajectory, simulate
 from .state import RobotState
@@ -111,7 +112,7 @@ def run(config: Config, *, progress: bool = True) -> RunResult:
     if not config.variant_names:
         return run_scenario(build_scenario(config), progress=progress)
     results: dict[str, RunResult] = {}
-    robots: dict[str, object] = {}
+    robots: dict[str, Robot] = {}
     for index, name in enumerate(config.variant_names):
         sub = config.variant(name)
         key = sub.spec.robot.model_dump_json()
@@ -212,7 +213,8 @@ def _motion(scenario, compliance, progress, relaxed, record_fields, static=True)
 
 
 def torque_metrics(torques: TorqueProfile) -> dict:
-    """Q_peak and where it occurs."""
+    """Q_peak and where it occurs (of torques with their static part)."""
+    assert torques.tau_static is not None  # a plan's torques (static=True)
     out = {
         "q_peak_nm": torques.q_peak,
         "q_peak_joint": torques.peak_joint,
@@ -294,7 +296,7 @@ def _limit(scenario: Scenario, traj: Trajectory, focal: str) -> str:
             scores[label] = scores.get(label, 0.0) - float(pull @ tau) / power
     if not scores:
         return "reach"
-    best = max(scores, key=scores.get)
+    best = max(scores, key=lambda label: scores[label])
     return best if scores[best] > LIMIT_SHARE else "reach"
 
 
@@ -315,14 +317,15 @@ def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
     ) as bar:
         first = plan(scenario, progress=bar, record_fields=True)
     result = RunResult(scenario.name, scenario.config, {}, scenario, first)
+    final = first
     if spec.adaptation is not None:
-        adaptation, adapted = adapt(scenario, first, progress=progress)
+        adaptation, final = adapt(scenario, first, progress=progress)
         result.initial = first
-        result.plan = adapted
+        result.plan = final
         result.adaptation = adaptation
-    metrics = dict(result.plan.metrics)
+    metrics = dict(final.metrics)
     if result.adaptation is not None:
-        metrics.update(adaptation_metrics(result.adaptation, first, result.plan))
+        metrics.update(adaptation_metrics(result.adaptation, first, final))
         metrics["initial_dynamics"] = {k: first.metrics.get(k) for k in DYNAMICS_KEYS}
     if spec.execution is not None:
         metrics.update(execute_plans(scenario, result))
@@ -377,12 +380,13 @@ def compliance_groups(scenario: Scenario) -> tuple[list[str], list[np.ndarray]]:
     """Groups of actuated dofs adapted together (``adaptation.groups``, default one per joint)."""
     robot = scenario.robot
     spec = scenario.config.spec.adaptation
+    assert spec is not None  # a scenario that adapts
     label = scenario.config.file_label
     if not spec.groups:
         names = list(robot.actuated_joint_names)
         idx = []
-        for j in robot.actuated_joint_ids:
-            joint = robot.model.joints[j]
+        for jid in robot.actuated_joint_ids:
+            joint = robot.model.joints[jid]
             idx.append(np.arange(joint.idx_v, joint.idx_v + joint.nv))
         return names, idx
     names, idx, seen = [], [], set()
@@ -391,7 +395,7 @@ def compliance_groups(scenario: Scenario) -> tuple[list[str], list[np.ndarray]]:
             raise ConfigError(
                 "a group needs at least one joint", key=f"adaptation.groups.{group}", file=label
             )
-        dofs = []
+        dofs: list[int] = []
         for j in joints:
             if j not in robot.actuated_joint_names:
                 from .errors import suggestion
@@ -443,6 +447,7 @@ def mobility_normalizer(scenario: Scenario, base: np.ndarray):
 def adapt(scenario: Scenario, first: Plan, *, progress: bool = True):
     """Adapt the compliance of a scenario (see :mod:`pmp_pin.adaptation`)."""
     spec = scenario.config.spec.adaptation
+    assert spec is not None  # a scenario that adapts
     base = first.compliance.copy()
     names, groups = compliance_groups(scenario)
     scale = first.torques.q_peak

@@ -8,6 +8,7 @@ and the planar body go through the same code.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -25,6 +26,9 @@ from .loading import load_robot, robot_source_key
 from .moving_target import Segment
 from .robot import Robot
 from .support import Support
+
+if TYPE_CHECKING:
+    from .fields.distance import DistanceField
 
 
 @dataclass
@@ -193,7 +197,7 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
     with _context(config, "compliance"):
         comp = compliance_vector(robot, spec.compliance, base=spec.base_compliance)
     with _context(config, "integrator"):
-        integrator = Integrator(spec.integrator.method, spec.integrator.dt)
+        integrator = Integrator(spec.integrator.method, spec.integrator.dt)  # type: ignore[arg-type]  # None: the method's default
     record_dt = spec.integrator.record_dt or max(integrator.dt, DEFAULT_RECORD_DT)
     if spec.adaptation is not None:
         _check_adaptation_length(config, robot, integrator)
@@ -300,25 +304,24 @@ def _effector_fields(config: Config, robot: Robot) -> list[Field]:
             segments = _segments(config, robot, eff.sequence, f"{key}.sequence")
         duration = eff.duration if eff.duration is not None else task.duration
         with _context(config, "fields.focal"):
-            fields.append(
-                FocalField(
-                    robot,
-                    None if segments else duration,
-                    goal=_checked_vector(config, robot, eff.target, f"{key}.target"),
-                    offset=_checked_vector(config, robot, eff.offset, f"{key}.offset"),
-                    segments=segments,
-                    stiffness=eff.weight * focal.stiffness,
-                    max_force=None if focal.max_force is None else eff.weight * focal.max_force,
-                    frame=eff.frame,
-                    name=f"focal:{eff.frame}",
-                )
+            effector = FocalField(
+                robot,
+                None if segments else duration,
+                goal=_checked_vector(config, robot, eff.target, f"{key}.target"),
+                offset=_checked_vector(config, robot, eff.offset, f"{key}.offset"),
+                segments=segments,
+                stiffness=eff.weight * focal.stiffness,
+                max_force=None if focal.max_force is None else eff.weight * focal.max_force,
+                frame=eff.frame,
+                name=f"focal:{eff.frame}",
             )
+        fields.append(effector)
         if eff.orientation is not None and eff.orientation.rpy_deg is not None:
             with _context(config, f"{key}.orientation"):
                 orientations.append(
                     OrientationField(
                         robot,
-                        fields[-1].duration,
+                        effector.duration,
                         rpy_deg=eff.orientation.rpy_deg,
                         relative=eff.orientation.relative,
                         stiffness=eff.orientation.stiffness,
@@ -334,6 +337,7 @@ def _gaze_field(config: Config, robot: Robot, focals: list[FocalField]) -> Field
     from .fields.gaze import GazeField, neck_joints
 
     gaze = config.spec.task.gaze
+    assert gaze is not None  # called for a task with a gaze
     with _context(config, "task.gaze.frame"):
         robot.frame_id(gaze.frame)
     point, follow = None, None
@@ -354,8 +358,8 @@ def _gaze_field(config: Config, robot: Robot, focals: list[FocalField]) -> Field
             )
     else:
         point = np.array(gaze.target, dtype=float)
-    joints = gaze.joints
-    if joints == "neck":
+    joints: list[str] | None
+    if gaze.joints == "neck":
         others = [f.frame for f in focals] + list(
             config.spec.support.feet if config.spec.support else []
         )
@@ -367,9 +371,10 @@ def _gaze_field(config: Config, robot: Robot, focals: list[FocalField]) -> Field
                 key="task.gaze.joints",
                 file=config.file_label,
             )
-    elif joints == "all":
+    elif gaze.joints == "all":
         joints = None
     else:
+        joints = gaze.joints
         for i, name in enumerate(joints):
             with _context(config, f"task.gaze.joints[{i}]"):
                 robot.joint_id(name)
@@ -396,7 +401,7 @@ def _geometry_fields(config: Config, robot: Robot, fields: list[Field], notes: l
 
     fs = config.spec.fields
     obstacles = obstacles_of(config)
-    added = []
+    added: list[DistanceField] = []
     if fs.self_collision is not None:
         from .fields.self_collision import SelfCollisionField
 
@@ -445,6 +450,7 @@ def _check_adaptation_length(config: Config, robot: Robot, integrator: Integrato
 
     spec = config.spec
     ada = spec.adaptation
+    assert ada is not None  # called for a config with an adaptation
     inner_dt = ada.dt or (
         ADAPTATION_DT_FACTOR * integrator.dt if integrator.method == "implicit" else integrator.dt
     )
@@ -513,6 +519,7 @@ def _check_compliance(config: Config, robot: Robot) -> None:
 def _support(config: Config, robot: Robot, feet: list[str], outlines: dict):
     """The support region: an interval (planar) or the feet's polygon (built at the start)."""
     sup = config.spec.support
+    assert sup is not None  # called for a config with a support
     label = config.file_label
     if sup.com_interval is not None:
         axis = robot.task_axes[0]
@@ -549,6 +556,7 @@ def _outlines(config: Config, robot: Robot, feet: list[str]) -> dict[str, np.nda
     from .state import RobotState
 
     sup = config.spec.support
+    assert sup is not None  # called for a config with feet
     start = RobotState(robot)
     outlines = {}
     for i, foot in enumerate(feet):

@@ -42,7 +42,7 @@ def signals_held() -> Iterator[Callable[[], bool]]:
         for s, handler in previous.items():
             signal.signal(s, handler)
         for signum in held:  # delivered in order; the first handler that raises ends it
-            handler = previous[signum]
+            handler = previous[signal.Signals(signum)]
             if callable(handler):
                 handler(signum, None)
             elif handler == signal.SIG_DFL:

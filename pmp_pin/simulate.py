@@ -32,6 +32,7 @@ from .grid import DEFAULT_DT, RELAX_DT, RELAX_GROWTH, RELAX_MAX_TIME, SETTLE_TIM
 from .integrator import MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
 from .model import joint_value_text
+from .moving_target import MovingTarget, SequenceTarget
 from .robot import checked_configuration
 
 RELAX_TOLERANCE = 1.0e-2
@@ -95,7 +96,7 @@ class EffectorPath:
     p_target: np.ndarray
     start: np.ndarray
     goal: np.ndarray
-    target: object
+    target: MovingTarget | SequenceTarget
 
     @property
     def goals(self) -> list[np.ndarray]:
@@ -238,7 +239,7 @@ class _Recorder:
         n = self.n
         p_ee = self.frames[:n, 0][:, self._ee_rows]
         if self.focal is not None:  # the moving target in closed form, all samples at once
-            self.p_mt[:n] = self.focal.target.positions(self.t[:n])
+            self.p_mt[:n] = self.focal.moving_target.positions(self.t[:n])
         else:
             self.p_mt[:n] = p_ee
         margin = None if self.com_field is None else self.com_field.margins(self.com[:n])
@@ -256,10 +257,10 @@ class _Recorder:
                     frame=f.frame,
                     field=f.name,
                     p=p,
-                    p_target=self.p_mt[:n] if i == 0 else f.target.positions(self.t[:n]),
+                    p_target=self.p_mt[:n] if i == 0 else f.moving_target.positions(self.t[:n]),
                     start=p[0].copy(),
                     goal=np.array(f.goal, dtype=float),
-                    target=f.target,
+                    target=f.moving_target,
                 )
             )
         return Trajectory(
@@ -538,6 +539,7 @@ def simulate(
     relaxation = Relaxation()
     if relaxed is not None:
         relaxation = relaxed
+        assert relaxed.q is not None  # a relaxation that ran
         q = relaxed.q.copy()
     elif relax_start:
         # The moving target stays where it held the hand during the relaxation (the hand lags it

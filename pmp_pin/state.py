@@ -121,7 +121,7 @@ class RobotState:
         }
 
     def __setstate__(self, state: dict) -> None:
-        self.__init__(state["robot"], state["with_com"])
+        RobotState.__init__(self, state["robot"], state["with_com"])
         self.update(state["q"])
         self.velocity[:] = state.get("velocity", 0.0)
 

@@ -58,15 +58,15 @@ class Support:
         """
         from scipy.spatial import ConvexHull, QhullError
 
-        axes = tuple(axes) if isinstance(axes, tuple | list) else axes
+        given = tuple(axes) if isinstance(axes, tuple | list) else axes
         if (
-            not isinstance(axes, tuple)
-            or len(axes) != 2
-            or any(isinstance(a, bool) or a not in (0, 1, 2) for a in axes)
-            or axes[0] == axes[1]
+            not isinstance(given, tuple)
+            or len(given) != 2
+            or any(isinstance(a, bool) or a not in (0, 1, 2) for a in given)
+            or given[0] == given[1]
         ):
             raise ModelError(
-                f"polygon axes must be two distinct world axes of 0, 1, 2, got {axes!r}"
+                f"polygon axes must be two distinct world axes of 0, 1, 2, got {given!r}"
             )
         try:
             pts = np.array(points, dtype=float)
@@ -87,7 +87,7 @@ class Support:
             n = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)
             normals.append(n)
             offsets.append(n @ a)
-        return cls(tuple(int(a) for a in axes), np.array(normals), np.array(offsets), verts)
+        return cls(tuple(int(a) for a in given), np.array(normals), np.array(offsets), verts)
 
     # ------------------------------------------------------------------ geometry
     @property

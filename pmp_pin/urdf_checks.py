@@ -39,6 +39,8 @@ def _parse(path: Path):
 
 
 def _float(path: Path, where: str, text: str | None) -> float:
+    if text is None:
+        raise ModelError(f"{path}: {where}: not a number: {text!r}")
     try:
         return float(text)
     except (TypeError, ValueError):

@@ -16,6 +16,14 @@ def test_ruff_is_clean(args):
     assert result.returncode == 0, result.stdout + result.stderr
 
 
+def test_mypy_is_clean():
+    # The package ships py.typed: its annotations must hold ([tool.mypy] in pyproject.toml).
+    result = subprocess.run(
+        [sys.executable, "-m", "mypy"], cwd=ROOT, capture_output=True, text=True, timeout=600
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
 def test_readme_quick_start_has_the_two_commands_ci_reads():
     readme = (ROOT / "README.md").read_text()
     for marker in ("quickstart:main", "quickstart:test"):

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -131,7 +132,7 @@ class MujocoModel:
     """
 
     robot: Robot
-    model: object
+    model: Any  # mujoco.MjModel
     root: str
     joints: list[JointMap]
     feet: list[Foot]
@@ -189,6 +190,7 @@ class MujocoModel:
             if self.root == "free-foot":
                 out[self.root_qpos] = _xyz_wxyz(root)
             else:
+                assert self.root_axes is not None  # a sagittal root has its axes
                 out[self.root_qpos] = _sagittal_coordinates(root, self.root_axes)
         out[self.act_qpos] = self.joint_positions(q)
         return out
@@ -222,6 +224,7 @@ class MujocoModel:
         elif self.root == "free-foot":
             root = _se3_of_xyz_wxyz(qpos[self.root_qpos])
         else:
+            assert self.root_axes is not None  # a sagittal root has its axes
             root = _sagittal_pose(qpos[self.root_qpos], self.root_axes)
         for j in self.joints:
             value = qpos[j.qpos]
@@ -416,7 +419,7 @@ def build_model(
     floor.friction = [friction, 0.005, 0.0001]
     floor.contype, floor.conaffinity = FLOOR_CONTYPE, FOOT_CONTYPE
 
-    bodies: dict[int, object] = {}
+    bodies: dict[int, Any] = {}  # mujoco.MjsBody by Pinocchio joint
     root_kind = "free"
     root_axes = None
     added_mass = 0.0
@@ -470,11 +473,11 @@ def build_model(
                 f"joint {model.names[jid]!r}: cannot execute a {joint.shortname()} joint "
                 "(only 1-dof joints besides the free-flyer root)"
             )
-        mjtype, kind, axis = _joint_kind(joint)
+        mjtype, kind, joint_axis = _joint_kind(joint)
         mj_joint = body.add_joint()
         mj_joint.name = model.names[jid]
         mj_joint.type = getattr(mujoco.mjtJoint, f"mjJNT_{mjtype.upper()}")
-        mj_joint.axis = axis
+        mj_joint.axis = joint_axis
         iv = joint.idx_v
         mj_joint.armature = float(model.armature[iv])
         mj_joint.damping = [float(model.damping[iv]), 0.0, 0.0]
@@ -581,7 +584,8 @@ def build_model(
         root_body = jid_of(mujoco.mjtObj.mjOBJ_BODY, "pmp_root_foot")
     first_jnt = int(compiled.body_jntadr[root_body])
     n_root = int(compiled.body_jntnum[root_body])
-    root_qpos, root_dof = [], []
+    root_qpos: list[int] = []
+    root_dof: list[int] = []
     for j in range(first_jnt, first_jnt + n_root):
         width = {0: 7, 1: 4}.get(int(compiled.jnt_type[j]), 1)
         root_qpos += range(compiled.jnt_qposadr[j], compiled.jnt_qposadr[j] + width)

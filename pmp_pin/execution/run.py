@@ -150,7 +150,7 @@ def standing_plan(scenario, duration: float, q: np.ndarray | None = None) -> Mot
     still = SimpleNamespace(
         t=t, q=np.array([q, q]), v=np.zeros((2, robot.nv)), a=np.zeros((2, robot.nv))
     )
-    torques = torque_profile(scenario.composer, still, feet=scenario.feet or None)
+    torques = torque_profile(scenario.composer, still, feet=scenario.feet or None)  # type: ignore[arg-type]  # t, q, v, a of a trajectory
     return Motion(t, still.q, still.v, torques.tau, tau_hold=torques.tau[-1])
 
 

@@ -99,7 +99,7 @@ class ComField(TermField):
         self.frame_id = None if frame is None else robot.frame_id(frame)
         # At the CoM the stiffness is J_com^T H J_com (symmetric); at a frame J_c^T H J_com is not.
         self.symmetric_stiffness = frame is None
-        self._support_source = support
+        self._support_source = None if isinstance(support, Support) else support
         self.support: Support | None = support if isinstance(support, Support) else None
         if self.support is not None:
             self._set_support(self.support)
@@ -121,7 +121,7 @@ class ComField(TermField):
 
     def start(self, state: RobotState, t0: float) -> None:
         """Build the support from the first start state when it was given as a function."""
-        if self.support is None:
+        if self.support is None and self._support_source is not None:
             support = self._support_source(state)
             if not isinstance(support, Support):
                 raise ModelError(f"the support function gave {support!r}, not a pmp_pin.Support")
@@ -152,12 +152,17 @@ class ComField(TermField):
 
     def force(self, state: RobotState) -> np.ndarray:
         """``F_c`` [N] in ground coordinates, pointing into the support (from :meth:`ground_point`)."""
-        return -self.gain * (self._weights(state) @ self.support.normals)
+        return -self.gain * (self._weights(state) @ self._known().normals)
 
-    def terms(self) -> list:
-        """The support's walls, at the frame or at the CoM (the support must be known)."""
+    def _known(self) -> Support:
+        """The support (given, or built at the first start)."""
         if self.support is None:
             raise self.not_started()
+        return self.support
+
+    def terms(self) -> list[terms.Term]:
+        """The support's walls, at the frame or at the CoM (the support must be known)."""
+        self._known()
         return [
             terms.SupportWalls(
                 self.frame_id,
@@ -174,7 +179,7 @@ class ComField(TermField):
         """``K_com D sum_i exp(-d_i / D)`` [J] (``d_i`` of :meth:`ground_point`)."""
         return float(self.gain * self.delta * self._weights(state).sum())
 
-    def margin(self, state: RobotState) -> float | None:
+    def margin(self, state: RobotState) -> float:
         """Signed distance of the CoM's ground projection to the support boundary [m]."""
         return float(self.margins(state.view_com()[None])[0])
 
@@ -192,4 +197,4 @@ class ComField(TermField):
             lo, hi, axis = self._interval
             y = com[:, axis]
             return np.minimum(y - lo, hi - y)
-        return np.asarray(self.support.signed_distance(com[:, self._axes]), dtype=float)
+        return np.asarray(self._known().signed_distance(com[:, self._axes]), dtype=float)

@@ -96,9 +96,11 @@ class DistanceField(Field):
         self.ignored = [(ds.names[a], ds.names[b]) for a, b in ds.pairs[~self.active]]
         self._started_at = q
 
-    def _started(self) -> None:
-        if self.d_on is None:
+    def _started(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The activation distances, the active pairs and the broad phase's reach (started)."""
+        if self.d_on is None or self.active is None or self._reach is None:
             raise self.not_started()
+        return self.d_on, self.active, self._reach
 
     # ------------------------------------------------------------------ evaluation
     def _near(self, state: RobotState):
@@ -108,7 +110,7 @@ class DistanceField(Field):
         """
         ds = self.distances
         ds.place(state.data)
-        ks = ds.candidates(self._reach).copy()
+        ks = ds.candidates(self._started()[2]).copy()
         return (ks, *ds.distances(ks))
 
     def _add(self, state, near, tau, stiffness) -> float:
@@ -143,28 +145,26 @@ class DistanceField(Field):
 
     def potential(self, state: RobotState, t: float) -> float:
         """``sum G d_on (1 - d / d_on)^4 / 4`` over the pairs within ``d_on`` [J]."""
-        self._started()
+        d_on = self._started()[0]
         if not self.enabled:
             return 0.0
         ks, d, *_ = self._near(state)
-        return float(
-            sum(barrier(di, self.d_on[k], self.gain)[0] for k, di in zip(ks, d, strict=True))
-        )
+        return float(sum(barrier(di, d_on[k], self.gain)[0] for k, di in zip(ks, d, strict=True)))
 
     # ------------------------------------------------------------------ reports
     def margin(self, state: RobotState) -> float | None:
         """The smallest signed distance over the field's pairs [m] (negative: they overlap)."""
-        self._started()
+        active = self._started()[1]
         self.distances.place(state.data)
-        best, _ = self.distances.closest(self.active, self.distance)
+        best, _ = self.distances.closest(active, self.distance)
         return best if np.isfinite(best) else None
 
     def closest_pair(self, state: RobotState) -> tuple[float, str, str] | None:
         """The smallest distance [m] and the names of its pair, or None without pairs."""
-        self._started()
+        active = self._started()[1]
         ds = self.distances
         ds.place(state.data)
-        best, k = ds.closest(self.active, self.distance)
+        best, k = ds.closest(active, self.distance)
         if k < 0:
             return None
         a, b = ds.pairs[k]
@@ -209,4 +209,4 @@ class DistanceField(Field):
             scores[label] = scores.get(label, 0.0) - float(pull @ tau)
         if not scores:
             return self.name
-        return max(scores, key=scores.get)
+        return max(scores, key=lambda label: scores[label])

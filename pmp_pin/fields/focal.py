@@ -91,19 +91,20 @@ class FocalField(TermField):
         for label, vec in (("goal", goal), ("offset", offset)):
             if vec is not None:
                 vector(f"{label} (one value per task axis)", vec, k)
-        stiffness = number("focal stiffness", stiffness, "N/m", positive=True)
+        self.stiffness = number("focal stiffness", stiffness, "N/m", positive=True)
         duration = number("duration", duration, "s", positive=True)
-        if max_force is not None:
-            max_force = number("focal max_force", max_force, "N", positive=True)
-        self.stiffness = float(stiffness)
-        self.max_force = None if max_force is None else float(max_force)
-        self._e_sat = np.inf if max_force is None else self.max_force / self.stiffness
+        limit = (
+            None if max_force is None else number("focal max_force", max_force, "N", positive=True)
+        )
+        self.max_force = limit
+        self._max_force = 0.0 if limit is None else limit
+        """The saturated pull [N] (0: none, the kernels' convention)."""
+        self._e_sat = np.inf if limit is None else limit / self.stiffness
         self._e_sat2 = self._e_sat**2
-        self._max_force = 0.0 if max_force is None else self.max_force
-        axes = list(self.axes)
-        contiguous = axes == list(range(axes[0], axes[0] + len(axes)))
-        self._rows = slice(axes[0], axes[-1] + 1) if contiguous else np.array(axes)
-        self._axes = np.array(axes, dtype=np.int64)
+        rows = list(self.axes)
+        contiguous = rows == list(range(rows[0], rows[0] + len(rows)))
+        self._rows = slice(rows[0], rows[-1] + 1) if contiguous else np.array(rows)
+        self._axes = np.array(rows, dtype=np.int64)
         self.duration = float(duration)
         self._goal = None if goal is None else np.asarray(goal, float).copy()
         self._offset = None if offset is None else np.asarray(offset, float).copy()
@@ -151,22 +152,27 @@ class FocalField(TermField):
         norm2 = float(err @ err)
         if norm2 <= self._e_sat2:
             return self.stiffness
-        return self.max_force / np.sqrt(norm2)
+        return self._max_force / np.sqrt(norm2)
 
     def force(self, state: RobotState, t: float) -> np.ndarray:
         """``F_e = K_e (p_mt - p_e)`` [N] along the task axes, saturated at ``max_force``."""
-        err = self.target.position(t) - state.view_translation(self.frame_id)[self._rows]
+        err = self.moving_target.position(t) - state.view_translation(self.frame_id)[self._rows]
         return self._gain(err) * err
 
-    def terms(self) -> list:
-        """One frame attractor toward the moving target (the field must have started)."""
+    @property
+    def moving_target(self) -> MovingTarget | SequenceTarget:
+        """The moving target (:attr:`target`, which the field sets when it starts)."""
         if self.target is None:
             raise self.not_started()
+        return self.target
+
+    def terms(self) -> list[terms.Term]:
+        """One frame attractor toward the moving target (the field must have started)."""
         return [
             terms.Attract(
                 self.frame_id,
                 self._axes,
-                self.target,
+                self.moving_target,
                 self.stiffness,
                 self._e_sat2,
                 self._max_force,
@@ -175,8 +181,8 @@ class FocalField(TermField):
 
     def potential(self, state: RobotState, t: float) -> float:
         """``K_e |e|^2 / 2`` [J], continued linearly beyond the saturation."""
-        err = self.target.position(t) - self.position(state)
+        err = self.moving_target.position(t) - self.position(state)
         norm = float(np.sqrt(err @ err))
         if norm <= self._e_sat:
             return 0.5 * self.stiffness * norm**2
-        return self.max_force * (norm - 0.5 * self._e_sat)
+        return self._max_force * (norm - 0.5 * self._e_sat)

@@ -79,7 +79,7 @@ class GazeField(Field):
         else:
             if isinstance(joints, str) or not all(isinstance(j, str) for j in joints):
                 raise ModelError(f"gaze joints must be a list of joint names, got {joints!r}")
-            cols = []
+            cols: list[int] = []
             for name_j in joints:
                 joint = robot.model.joints[robot.joint_id(name_j)]
                 dofs = range(joint.idx_v, joint.idx_v + joint.nv)
@@ -113,6 +113,7 @@ class GazeField(Field):
         """World point looked at, at time ``t`` [m], shape (3,)."""
         if self.point is not None:
             return self.point
+        assert self.follow is not None  # one of point and follow (checked when built)
         target = self.follow.target
         if target is None or self._fill is None:
             raise self.not_started()
@@ -124,6 +125,7 @@ class GazeField(Field):
         """The point looked at once the motion is over [m] (the followed effector's goal)."""
         if self.point is not None:
             return self.point
+        assert self.follow is not None  # one of point and follow (checked when built)
         if self.follow.goal is None or self._fill is None:
             raise self.not_started()
         out = self._fill.copy()

@@ -79,6 +79,8 @@ class OrientationField(Field):
 
     def error(self, state: RobotState, t: float) -> float:
         """Angle between the frame and the final target [rad]."""
+        if self.goal is None:
+            raise self.not_started()
         r = state.frame_rotation(self.frame_id)
         return float(np.linalg.norm(pin.log3(self.goal.T @ r)))
 

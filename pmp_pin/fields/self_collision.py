@@ -9,6 +9,7 @@ The repulsion is :class:`~pmp_pin.fields.distance.DistanceField`'s. Off unless a
 from __future__ import annotations
 
 from pathlib import Path
+from typing import cast
 
 from ..collision import DistanceSet, convex_collision_geometry, self_collision_pairs
 from ..robot import Robot
@@ -47,7 +48,7 @@ class SelfCollisionField(DistanceField):
         geom = convex_collision_geometry(robot)
         if srdf is _FROM_ROBOT:
             srdf = getattr(robot.source, "srdf", None) if robot.source is not None else None
-        pairs = self_collision_pairs(robot.model, geom, srdf)
+        pairs = self_collision_pairs(robot.model, geom, cast(str | Path | None, srdf))
         links = [robot.model.frames[o.parentFrame].name for o in geom.geometryObjects]
         super().__init__(
             robot,

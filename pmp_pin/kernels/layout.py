@@ -28,7 +28,7 @@ MAX_AXES = 3
 
 _widths: list[tuple[int, int]] = []
 
-Row = TypeVar("Row", bound=tuple)
+Row = TypeVar("Row", bound=NamedTuple)
 
 
 def _allocate(row: type[Row], ints: dict[str, int], floats: dict[str, int]) -> Row:
@@ -38,8 +38,8 @@ def _allocate(row: type[Row], ints: dict[str, int], floats: dict[str, int]) -> R
     of ``row``'s fields (which must be ``ints`` then ``floats``, the names written the same).
     """
     names = [*ints, *floats]
-    if list(row._fields) != names:  # type: ignore[attr-defined]
-        raise AssertionError(f"{row.__name__}: fields {row._fields} != columns {names}")  # type: ignore[attr-defined]
+    if list(row._fields) != names:
+        raise AssertionError(f"{row.__name__}: fields {row._fields} != columns {names}")
     columns: list[int] = []
     next_int, next_float = KIND + 1, 0
     for width in ints.values():
@@ -49,7 +49,7 @@ def _allocate(row: type[Row], ints: dict[str, int], floats: dict[str, int]) -> R
         columns.append(next_float)
         next_float += width
     _widths.append((next_int, next_float))
-    return row(*columns)
+    return row._make(columns)
 
 
 class AttractRow(NamedTuple):

@@ -183,7 +183,7 @@ class DaskExecutor(Executor):
         self._n = workers or available_cores()
         self._client = client
         self._own_client = client is None
-        self._cluster = None
+        self._cluster: Any = None  # a LocalCluster this executor started
         self.workers = self._n
         self.name = "Dask"
 

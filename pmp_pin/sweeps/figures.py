@@ -50,7 +50,7 @@ def write_sweep_figures(df, meta: dict, folder: Path, robot=None) -> list[Path]:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
-    with matplotlib.rc_context(_STYLE):
+    with matplotlib.rc_context(_STYLE):  # type: ignore[arg-type]
         fig = workspace_figure(df, meta, robot)
         if fig is not None:
             out.append(_save(fig, folder / "workspace.png"))

@@ -244,6 +244,7 @@ def target_offsets(spec: TargetsSpec, k: int, label: str) -> np.ndarray:
         if spec.random is not None:
             rng = np.random.default_rng(spec.seed)
             return lo + (hi - lo) * rng.random((spec.random, k))
+        assert spec.n is not None  # a grid of targets: the schema asks for n without random
         counts = spec.n if isinstance(spec.n, list) else [spec.n] * k
         axes = [
             np.linspace(a, b, c) if c > 1 else np.array([(a + b) / 2])
@@ -278,14 +279,15 @@ def target_offsets(spec: TargetsSpec, k: int, label: str) -> np.ndarray:
         direction /= np.linalg.norm(direction, axis=1)[:, None]
         r = np.cbrt(r0**3 + (r1**3 - r0**3) * rng.random(n))
         return r[:, None] * direction
+    assert spec.n is not None  # a grid of targets: the schema asks for n without random
     n_r, n_a = spec.n if isinstance(spec.n, list) else (spec.n, spec.n)
     radii = np.linspace(r0, r1, n_r) if n_r > 1 else np.array([r1])
     full = math.isclose(a1 - a0, 2 * math.pi)
     angles = np.linspace(a0, a1, n_a, endpoint=not full) if n_a > 1 else np.array([a0])
     points = []
-    for r in radii:
-        for angle in [0.0] if r == 0.0 else angles:
-            points.append((r * math.cos(angle), r * math.sin(angle)))
+    for radius in radii:
+        for theta in [0.0] if radius == 0.0 else angles:
+            points.append((radius * math.cos(theta), radius * math.sin(theta)))
     return np.array(points, dtype=float)
 
 
@@ -380,7 +382,7 @@ def expand(config: Config) -> Sweep:
         )
     where = _check_paths(spec, label)
     base = {k: v for k, v in config.raw.items() if k != "sweep"}
-    axes = list(config.spec.robot.task_axes)
+    axes: list[str] = list(config.spec.robot.task_axes)
     grid = spec.grid or {}
     grid_points = [
         dict(zip(grid, combo, strict=True)) for combo in itertools.product(*grid.values())
