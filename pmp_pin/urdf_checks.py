@@ -11,6 +11,12 @@ for sensors and tools, e.g. in Talos and iCub) and point masses (zero inertia, p
 with a non-positive mass and a non-zero inertia, or an inertia with a negative eigenvalue, is refused.
 
 The meshes the URDF names are checked next, by :mod:`pmp_pin.mesh_paths`, from the tree parsed here.
+
+Why lxml and not yourdfpy (which writes ``urdf/planar7.urdf``): its loader expands entities and, on
+malformed XML, retries in lxml's ``recover`` mode, which untrusted input must not get; its
+``validate`` refuses URDFs that Pinocchio and the URDF specification accept (a ``<limit>`` without
+``lower``/``upper``, which default to 0, as in some example-robot-data models); and its messages name
+neither the link nor the joint.
 """
 
 from __future__ import annotations
