@@ -2,10 +2,13 @@
 
 The layout is the architecture:
 
-- :mod:`pmp_pin.robot` -- a URDF or example-robot-data model prepared for PMP;
+- :mod:`pmp_pin.robot` -- a URDF or example-robot-data model prepared for PMP (its loaders in
+  :mod:`pmp_pin.robot_loaders`, a model's names and joints in :mod:`pmp_pin.model`);
 - :mod:`pmp_pin.state` -- one kinematics pass per configuration, shared by all fields;
 - :mod:`pmp_pin.fields` -- focal attractor, range of motion, balance, foot anchors, gaze;
 - :mod:`pmp_pin.composer` -- ``tau = sum of fields``, ``q_dot = C tau``;
+- :mod:`pmp_pin.terms` / :mod:`pmp_pin.program` / :mod:`pmp_pin.kernels` -- the built-in fields as
+  compiled terms, packed into one program: one kernel call per step;
 - :mod:`pmp_pin.integrator` / :mod:`pmp_pin.simulate` -- time stepping and the planned motion;
 - :mod:`pmp_pin.metrics` -- reach metrics;
 - :mod:`pmp_pin.dynamics` -- joint torques by inverse dynamics, Q_peak;
