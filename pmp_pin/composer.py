@@ -22,6 +22,11 @@ from .state import RobotState
 class Composer:
     """Sum force fields into a joint torque and map it to a joint velocity.
 
+    Evaluated at its :attr:`state` (update it first): :meth:`linearize` gives the torque and its
+    stiffness, :meth:`euler_step` and :meth:`implicit_step` one step of the flow each, and
+    :meth:`accept` records the step taken. The built-in fields are evaluated as one compiled
+    program (:mod:`pmp_pin.program`, internal: packed at :meth:`start`), the others in Python.
+
     Args:
         robot: The robot.
         fields: The fields (unique names).
