@@ -26,8 +26,9 @@ import pinocchio as pin
 from .composer import Composer
 from .contact import DEFAULT_FRICTION, ContactSolution, ContactSurface, WrenchDistributor
 from .errors import TaskError
-from .kernels import frame_jacobian_into
-from .robot import Robot, has_free_flyer
+from .kernels.fields import frame_jacobian_into
+from .model import has_free_flyer
+from .robot import Robot
 from .simulate import Trajectory
 
 

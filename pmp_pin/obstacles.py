@@ -66,6 +66,8 @@ class Obstacle:
         if self.shape not in SHAPES:
             raise ModelError(f"obstacle {self.name!r}: shape must be one of {', '.join(SHAPES)}")
         want = SIZES[self.shape]
+        if not isinstance(self.size, tuple):  # a frozen value: sizes are not changed behind it
+            raise ModelError(f"obstacle {self.name!r}: size must be a tuple, got {self.size!r}")
         size = tuple(float(s) for s in self.size)
         if self.shape != "mesh" and (
             len(size) != want or not all(np.isfinite(s) and s > 0 for s in size)
@@ -76,7 +78,6 @@ class Obstacle:
             )
         if self.shape == "mesh" and self.mesh is None:
             raise ModelError(f"obstacle {self.name!r}: a mesh obstacle needs its mesh file")
-        object.__setattr__(self, "size", size)
 
     @property
     def placement(self) -> pin.SE3:
@@ -268,7 +269,7 @@ def obstacles_of(config) -> list[Obstacle]:
                 xyz=tuple(spec.pose.xyz),
                 rpy=tuple(spec.pose.rpy),
                 mesh=mesh,
-                scale=tuple(float(s) for s in scale),
+                scale=(float(scale[0]), float(scale[1]), float(scale[2])),
             )
             obstacle.geometry()  # a mesh coal cannot read fails here, at build time
         except (ModelError, MeshPathError) as exc:
