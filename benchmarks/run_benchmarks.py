@@ -1174,8 +1174,8 @@ def main(argv=None) -> int:
         results["sweep"] = bench_sweep()
     else:
         results = run_all(args, repeat)
+    saved.write_text(json.dumps(results, indent=2, default=float) + "\n")  # first: keep the runs
     args.out.write_text(report(results))
-    saved.write_text(json.dumps(results, indent=2, default=float) + "\n")
     print(report(results))
     return 0
 

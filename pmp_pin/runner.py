@@ -419,6 +419,7 @@ def dynamic_outcome(scenario, torques, spec, effort_scale, friction) -> dict:
     if dyn.normal_force is not None:
         out["normal_force"] = float(dyn.normal_force.min())
         ratio = dyn.friction_ratio
+        assert ratio is not None  # the friction ratio comes with the normal force
         out["friction_ratio"] = float(np.max(ratio)) if np.all(np.isfinite(ratio)) else np.inf
     if dyn.contact_feasible is not None:
         out["contact_ok"] = bool(dyn.contact_feasible.all())

@@ -25,6 +25,17 @@ from . import worker
 from .spec import Task
 from .worker import Job
 
+
+def can_fork() -> bool:
+    """Whether new worker processes can be forked from this one (Linux, no other thread running).
+
+    A forked worker starts with everything this process imported and compiled (the kernels, the
+    robot's model files read): no second start-up. With other threads running (a notebook's, a
+    Dask client's) a fork could copy a lock one of them holds, so workers are spawned instead.
+    """
+    return "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+
+
 CONNECT_SECONDS = 10.0
 """[s] how long to try to reach a Dask scheduler before giving up."""
 
@@ -120,7 +131,7 @@ class PoolExecutor(Executor):
     def start(self, job: Job, first: Task) -> None:
         """Start the workers (``first`` is the task each one warms up with)."""
         self._init = (job, first)
-        fork = "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1
+        fork = can_fork()
         self._pool = cf.ProcessPoolExecutor(
             self.workers,
             mp_context=multiprocessing.get_context("fork" if fork else "spawn"),
@@ -195,13 +206,20 @@ class DaskExecutor(Executor):
 
         if self._client is None:
             if self.address is None:
-                self._cluster = LocalCluster(
-                    n_workers=self._n,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=None,
-                    silence_logs=logging.ERROR,
-                )
+                import dask
+
+                # Fork the nannies' workers from this process when it runs no thread of its own
+                # (checked before the cluster starts its event loop): they then start with the
+                # engine imported and compiled, as the local pool's do (~0.3 s instead of ~2 s).
+                method = "fork" if can_fork() else "spawn"
+                with dask.config.set({"distributed.worker.multiprocessing-method": method}):
+                    self._cluster = LocalCluster(
+                        n_workers=self._n,
+                        threads_per_worker=1,
+                        processes=True,
+                        dashboard_address=None,
+                        silence_logs=logging.ERROR,
+                    )
                 self._client = Client(self._cluster)
             else:
                 try:
