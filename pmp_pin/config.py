@@ -205,6 +205,7 @@ class TaskSpec(_Spec):
     load: NonNegativeFloat = 0.0
     settle: NonNegativeFloat = 0.0
     tolerance: PositiveFloat = 1.0e-3
+    relax: bool = True
     orientation: OrientationSpec | None = None
     gaze: GazeSpec | None = None
 

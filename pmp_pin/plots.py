@@ -62,6 +62,12 @@ TARGET_COLOR = "0.25"
 SUPPORT_COLOR = "0.55"
 INITIAL_POSTURE_COLOR = "0.65"
 FINAL_POSTURE_COLOR = "0.05"
+CONFIGURED_POSTURE_COLOR = "tab:orange"
+"""The configured start posture (``robot.posture``), drawn when the relaxation moved it."""
+MIN_DRAWN_RELAX_DEG = 0.1
+"""[deg] the configured posture is drawn when the relaxation moved a joint at least this much."""
+TARGET_MARK_DT = 0.1
+"""[s] spacing of the moving target's dots in ``posture.png``."""
 OBSTACLE_COLOR = "tab:brown"
 MAX_LINES = 10
 """Most joints drawn in colour in one panel; the others are thin grey lines."""
@@ -86,6 +92,7 @@ _STYLE = {
     "axes.grid": True,
     "grid.alpha": 0.3,
     "svg.hashsalt": "pmp_pin",
+    "axes.titley": 1.0,  # no automatic title placement: it measures every tick label (~half a draw)
 }
 
 
@@ -265,6 +272,72 @@ class _Skeleton:
         return out
 
 
+def _postures(plan) -> list[tuple[np.ndarray, str, str, str]]:
+    """The postures a panel draws: ``(q, colour, linestyle, label)``.
+
+    The start and final postures; when the relaxation before the Go signal moved the start posture,
+    also the configured one (``robot.posture``), dashed.
+    """
+    traj = plan.trajectory
+    relax = traj.relaxation
+    qs = traj.q
+    moved = relax.q_start is not None and relax.max_joint_change_deg >= MIN_DRAWN_RELAX_DEG
+    start = "start posture (relaxed)" if moved else "start posture"
+    out = []
+    if moved:
+        out.append(
+            (
+                relax.q_start,
+                CONFIGURED_POSTURE_COLOR,
+                "--",
+                "configured posture (robot.posture)",
+            )
+        )
+    out.append((qs[0], INITIAL_POSTURE_COLOR, "-", start))
+    out.append((qs[-1], FINAL_POSTURE_COLOR, "-", "final posture"))
+    return out
+
+
+def _draw_skeleton(ax, segments, h: int, v: int, color, style: str, label: str, lw: float):
+    """A posture's segments as one line collection (one artist: fast to draw)."""
+    from matplotlib.collections import LineCollection
+
+    lines = LineCollection(
+        [[(a[h], a[v]), (b[h], b[v])] for a, b in segments],
+        colors=[color],
+        linestyles=style,
+        linewidths=lw,
+        capstyle="round",
+        label=label,
+        zorder=3 if style == "-" else 2,
+    )
+    ax.add_collection(lines, autolim=True)
+    return lines
+
+
+def _target_marks(plan) -> slice:
+    """Samples of the moving target drawn as dots: every :data:`TARGET_MARK_DT`."""
+    t = plan.trajectory.t
+    spacing = float(t[1] - t[0]) if len(t) > 1 else TARGET_MARK_DT
+    return slice(None, None, max(1, round(TARGET_MARK_DT / spacing)))
+
+
+def _draw_target(ax, target: np.ndarray, marks: slice, h: int, v: int) -> None:
+    """The moving target as dots over the hand path (they coincide when the hand tracks it)."""
+    ax.plot(
+        target[marks, h],
+        target[marks, v],
+        "o",
+        ls="none",
+        ms=3.2,
+        mfc="white",
+        mec=TARGET_COLOR,
+        mew=1.0,
+        label=f"moving target (every {TARGET_MARK_DT:g} s)",
+        zorder=8,
+    )
+
+
 def _target_path(robot, plan, hand: np.ndarray) -> np.ndarray:
     """World positions of the moving target [m], shape (N, 3); non-task axes follow the hand."""
     out = hand.copy()
@@ -292,6 +365,13 @@ def _plan_summary(plan) -> str:
     ]
     if m.get("com_min_margin_m") is not None:
         lines.append(f"CoM margin {_mm(m['com_min_margin_m'])}")
+    relax = plan.trajectory.relaxation
+    if not relax.skipped and relax.max_joint_change_deg >= MIN_DRAWN_RELAX_DEG:
+        lines.append(
+            f"relaxation moved {relax.max_change_joint} {relax.max_joint_change_deg:.1f} deg"
+        )
+    elif relax.skipped:
+        lines.append("start not relaxed (task.relax: false)")
     return "\n".join(lines)
 
 
@@ -324,7 +404,7 @@ def posture_figure(result) -> Figure:
             _planar_panel(ax, result, curve)
         axes[0].set_xlim(x0, x1)
         axes[0].set_ylim(y0, y1)
-        _shared_legend(fig, axes, ncol=4)
+        _shared_legend(fig, axes, ncol=3)
         fig.suptitle(f"{result.name}: postures, hand path and CoM")
         return fig
     fig = Figure(figsize=(14, 4.9 * len(curves) + 0.7), layout="constrained")
@@ -353,10 +433,10 @@ def _planar_bounds(items) -> tuple[tuple[float, float], tuple[float, float]]:
         robot, scenario = result.scenario.robot, result.scenario
         h, v = robot.task_axes
         skel = _Skeleton(robot, scenario)
-        qs = curve.plan.trajectory.q
-        for q in (qs[0], qs[-1]):
+        for q, *_ in _postures(curve.plan):
             for a, b in skel.segments(q):
                 pts += [a[[h, v]], b[[h, v]]]
+        qs = curve.plan.trajectory.q
         pts += list(skel.frame_path(qs, robot.ee_frame_id)[:, [h, v]])
         pts += list(curve.plan.trajectory.com[:, [h, v]])
         support = scenario.support
@@ -378,34 +458,16 @@ def _planar_panel(ax, result, curve: _Curve, *, title: str | None = None, info=T
     h, v = robot.task_axes
     skel = _Skeleton(robot, scenario)
     qs = plan.trajectory.q
-    for q, color, label, lw in (
-        (qs[0], INITIAL_POSTURE_COLOR, "initial posture", 2.2),
-        (qs[-1], FINAL_POSTURE_COLOR, "final posture", 2.2),
-    ):
-        for k, (a, b) in enumerate(skel.segments(q)):
-            ax.plot(
-                [a[h], b[h]],
-                [a[v], b[v]],
-                color=color,
-                lw=lw,
-                solid_capstyle="round",
-                label=label if k == 0 else None,
-                zorder=3,
-            )
+    for q, color, style, label in _postures(plan):
+        _draw_skeleton(
+            ax, skel.segments(q), h, v, color, style, label, 2.2 if style == "-" else 1.4
+        )
         pts = skel.joints(q)
-        ax.plot(pts[:, h], pts[:, v], "o", ms=3.5, color=color, zorder=4)
+        ax.plot(pts[:, h], pts[:, v], "o", ls="none", ms=3.5, color=color, zorder=4)
     hand = skel.frame_path(qs, robot.ee_frame_id)
     target = _target_path(robot, plan, hand)
     ax.plot(hand[:, h], hand[:, v], color=HAND_COLOR, lw=2.4, label="hand path", zorder=5)
-    ax.plot(
-        target[:, h],
-        target[:, v],
-        "--",
-        color=TARGET_COLOR,
-        lw=1.0,
-        label="moving target",
-        zorder=6,
-    )
+    _draw_target(ax, target, _target_marks(plan), h, v)
     goal = _goal_world(robot, plan, hand)
     ax.plot(goal[h], goal[v], "x", color=TARGET_COLOR, ms=8, mew=2, label="target", zorder=7)
     _other_effectors(ax, robot, plan, hand, h, v)
@@ -484,7 +546,10 @@ def _tree_panels(row, result, curve: _Curve) -> None:
         ((1, 2), "frontal plane (y-z)"),
         ((0, 1), "top view (x-y)"),
     )
-    segs = {"initial posture": skel.segments(qs[0]), "final posture": skel.segments(qs[-1])}
+    postures = [
+        (skel.segments(q), color, style, label) for q, color, style, label in _postures(plan)
+    ]
+    marks = _target_marks(plan)
     for ax, ((h, v), name) in zip(row, views, strict=True):
         top = v != 2
         _draw_obstacles(ax, scenario, h, v)
@@ -492,22 +557,10 @@ def _tree_panels(row, result, curve: _Curve) -> None:
             poly = np.vstack([support.vertices, support.vertices[:1]])
             ax.fill(poly[:, 0], poly[:, 1], color=SUPPORT_COLOR, alpha=0.35, lw=0, label="support")
             ax.plot(poly[:, 0], poly[:, 1], color=SUPPORT_COLOR, lw=1)
-        for label, color in (
-            ("initial posture", INITIAL_POSTURE_COLOR),
-            ("final posture", FINAL_POSTURE_COLOR),
-        ):
-            for k, (a, b) in enumerate(segs[label]):
-                ax.plot(
-                    [a[h], b[h]],
-                    [a[v], b[v]],
-                    color=color,
-                    lw=1.6,
-                    solid_capstyle="round",
-                    label=label if k == 0 else None,
-                    zorder=3,
-                )
+        for segments, color, style, label in postures:
+            _draw_skeleton(ax, segments, h, v, color, style, label, 1.6 if style == "-" else 1.1)
         ax.plot(hand[:, h], hand[:, v], color=HAND_COLOR, lw=2.2, label="hand path", zorder=5)
-        ax.plot(target[:, h], target[:, v], "--", color=TARGET_COLOR, lw=1, label="moving target")
+        _draw_target(ax, target, marks, h, v)
         ax.plot(goal[h], goal[v], "x", color=TARGET_COLOR, ms=8, mew=2, label="target", zorder=7)
         _other_effectors(ax, robot, plan, hand, h, v)
         if top:
@@ -550,7 +603,8 @@ def _other_effectors(ax, robot, plan, hand: np.ndarray, h: int, v: int) -> None:
             zorder=5,
             label="other effectors' paths" if first else None,
         )
-        ax.plot(target[:, h], target[:, v], "--", color=TARGET_COLOR, lw=1)
+        _draw_target(ax, target, _target_marks(plan), h, v)
+        ax.lines[-1].set_label(None)  # the first effector's entry names them
         ax.plot(target[-1, h], target[-1, v], "x", color=TARGET_COLOR, ms=8, mew=2, zorder=7)
     vias = [piece.goal for path in paths for piece in path.target.pieces[:-1]]
     for k, via in enumerate(vias):

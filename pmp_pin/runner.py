@@ -7,6 +7,7 @@ runs each variant (the base is their template) and returns a result whose ``vari
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field, replace
 
@@ -38,6 +39,14 @@ ADAPTATION_DT_FACTOR = 2.0
 run's step on the paper and Talos scenarios; the adapted Cvec is re-planned at the run's step)."""
 LIMIT_SHARE = 0.05
 """A field limits a reach when it opposes the pull by more than this share of the pull's power."""
+RELAX_NOTE_DEG = 2.0
+"""[deg] a relaxation that moves a joint further than this from ``robot.posture`` says so in a note."""
+AT_REST_SPEED = 0.01
+"""[rad/s] an unrelaxed start (``task.relax: false``) whose fields move a joint faster than this
+is not at rest: a note says the plan starts with a transient."""
+LATE_FACTOR = 2.0
+"""A reach that missed by less than this many tolerances may be only late (``limiting: time``,
+:func:`settle_needed`); a larger miss is what the fields allow."""
 
 
 @dataclass
@@ -199,6 +208,7 @@ def _motion(scenario, compliance, progress, relaxed, record_fields, static=True)
         settle=scenario.settle,
         record_dt=scenario.record_dt,
         progress=progress,
+        relax_start=scenario.relax,
         relax_compliance=scenario.compliance,
         relaxed=relaxed,
         record_fields=record_fields,
@@ -237,6 +247,10 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
     power the target is simply out of reach: ``reach``. With several effectors this is the limit
     of the one that missed its target by most (see :func:`effector_limits`).
 
+    ``time`` when the hand was still converging at the end (:func:`settle_needed`): the fields
+    together would hold it within the tolerance, it only needed longer; ``metrics`` then gets
+    ``settle_needed_s``, a ``task.settle`` that lets it arrive.
+
     A reach that arrived is limited by what makes it dynamically infeasible, the first of
     ``metrics["dynamic_violations"]`` (``normal_force``, ``zmp``, ``friction``, ``contact``,
     ``effort:<dof>``, see :mod:`pmp_pin.feasibility`); None when it is also feasible.
@@ -249,6 +263,10 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
         missed = [p for p in traj.effectors if not metrics["effectors"][p.frame]["reached"]]
         if missed:
             focal = max(missed, key=lambda p: metrics["effectors"][p.frame]["final_error_m"]).field
+    settle = settle_needed(scenario, traj, focal)
+    if settle is not None:
+        metrics["settle_needed_s"] = settle
+        return "time"
     return _limit(scenario, traj, focal)
 
 
@@ -261,21 +279,25 @@ def effector_limits(scenario: Scenario, traj: Trajectory, metrics: dict) -> None
     worst, error = None, -1.0
     for p in traj.effectors:
         m = per[p.frame]
-        m["limiting"] = None if m["reached"] else _limit(scenario, traj, p.field)
+        if m["reached"]:
+            m["limiting"] = None
+        else:
+            late = settle_needed(scenario, traj, p.field) is not None
+            m["limiting"] = "time" if late else _limit(scenario, traj, p.field)
         if not m["reached"] and m["final_error_m"] > error:
             worst, error = p.frame, m["final_error_m"]
     metrics["limiting_effector"] = worst
 
 
-def _limit(scenario: Scenario, traj: Trajectory, focal: str) -> str:
-    """The field that opposes the pull of the focal field ``focal`` most (see :func:`limiting`)."""
+def _opposition(scenario: Scenario, traj: Trajectory, focal: str) -> dict[str, float] | None:
+    """Each other field's share of the focal pull's power at the end (None: the pull is nil)."""
     comp = scenario.composer
     c = comp.compliance
     torques = traj.final_torques
     pull = c * torques[focal]
     power = float(pull @ torques[focal])
     if power <= 1e-12:
-        return "reach"
+        return None
     scores: dict[str, float] = {}
     state = comp.state.update(traj.q[-1])
     for f in comp.fields:
@@ -292,10 +314,48 @@ def _limit(scenario: Scenario, traj: Trajectory, focal: str) -> str:
         else:
             label = f.limit_label(state, float(traj.t[-1]), pull)
             scores[label] = scores.get(label, 0.0) - float(pull @ tau) / power
+    return scores
+
+
+def _limit(scenario: Scenario, traj: Trajectory, focal: str) -> str:
+    """The field that opposes the pull of the focal field ``focal`` most (see :func:`limiting`)."""
+    scores = _opposition(scenario, traj, focal)
     if not scores:
         return "reach"
     best = max(scores, key=scores.get)
     return best if scores[best] > LIMIT_SHARE else "reach"
+
+
+def settle_needed(scenario: Scenario, traj: Trajectory, focal: str) -> float | None:
+    """The ``task.settle`` [s] after which a hand that missed would be within the tolerance.
+
+    Near the end the pull is linear in the hand's error ``e`` (``K_e e``) while what the other
+    fields oppose to it barely changes over the last millimetres: taking the share ``s`` of the
+    pull's power at ``e`` they balance it at ``e_eq = s e``. A first-order flow approaches that
+    equilibrium exponentially, at the rate ``lambda`` the last two samples show. When ``e_eq`` is
+    inside the tolerance the hand was only late (a miss of at most :data:`LATE_FACTOR` tolerances:
+    the linear estimate holds over the last millimetres only): it arrives after
+    ``ln((e - e_eq) / (tol - e_eq)) / lambda``, returned times 3 and rounded up to one digit (at
+    most the reach's duration, else None: that is not lateness). None when the hand would not arrive
+    (``e_eq`` beyond the tolerance, the hand not approaching, a nil pull).
+    """
+    scores = _opposition(scenario, traj, focal)
+    if scores is None or len(traj.t) < 2:
+        return None
+    path = next((p for p in traj.effectors if p.field == focal), None)
+    p, goal = (traj.p_ee, traj.goal) if path is None else (path.p, path.goal)
+    before, error = (float(np.linalg.norm(p[k] - goal)) for k in (-2, -1))
+    tol = scenario.tolerance
+    rest = max(0.0, sum(scores.values())) * error  # e_eq
+    if not (rest < tol < error < before) or error > LATE_FACTOR * tol:
+        return None
+    rate = math.log((before - rest) / (error - rest)) / float(traj.t[-1] - traj.t[-2])
+    needed = math.log((error - rest) / (tol - rest)) / rate
+    if not needed <= scenario.duration:
+        return None
+    suggested = 3.0 * needed
+    digit = 10.0 ** math.floor(math.log10(suggested))
+    return float(math.ceil(suggested / digit) * digit)
 
 
 def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
@@ -326,10 +386,30 @@ def run_scenario(scenario: Scenario, *, progress: bool = True) -> RunResult:
         metrics["initial_dynamics"] = {k: first.metrics.get(k) for k in DYNAMICS_KEYS}
     if spec.execution is not None:
         metrics.update(execute_plans(scenario, result))
-    metrics["notes"] = list(scenario.notes)
+    metrics["notes"] = list(scenario.notes) + relaxation_notes(first.trajectory.relaxation)
     metrics["wall_time_s"] = time.perf_counter() - start
     result.metrics = metrics
     return result
+
+
+def relaxation_notes(relaxation) -> list[str]:
+    """What a run says about its start posture: moved by the relaxation, or not at rest."""
+    r = relaxation
+    if r.skipped:
+        if r.speed_before <= AT_REST_SPEED:
+            return []
+        return [
+            f"task.relax is false: the plan starts at robot.posture, where the fields move "
+            f"{r.fastest_dof} at {r.speed_before:.2g} rad/s: expect a transient at the Go signal "
+            "(task.relax: true relaxes it first)"
+        ]
+    if r.max_joint_change_deg <= RELAX_NOTE_DEG:
+        return []
+    return [
+        f"the relaxation before the Go signal moved {r.max_change_joint} by "
+        f"{r.max_joint_change_deg:.1f} deg from robot.posture (figures/posture.png draws both; "
+        "task.relax: false starts exactly there)"
+    ]
 
 
 def execute_plans(scenario: Scenario, result: RunResult) -> dict:

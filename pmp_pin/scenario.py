@@ -50,6 +50,8 @@ class Scenario:
         notes: What was adjusted while building.
         compliance: The config's compliance (nv,), the one the start posture is relaxed with.
         obstacles: The config's obstacles (``obstacles:``), possibly none.
+        relax: Relax the start posture before the Go signal (``task.relax``); False starts the
+            plan exactly at the configured posture.
     """
 
     name: str
@@ -68,6 +70,7 @@ class Scenario:
     surfaces: tuple = ()
     friction: float = 0.7
     obstacles: list = field(default_factory=list)
+    relax: bool = True
 
     @property
     def support(self) -> Support | None:
@@ -217,6 +220,7 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         surfaces=surfaces,
         friction=sup.friction if sup is not None else 0.7,
         obstacles=obstacles,
+        relax=task.relax,
     )
 
 

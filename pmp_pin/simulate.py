@@ -33,9 +33,12 @@ from .integrator import MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
 from .robot import checked_configuration, joint_value_text
 
-RELAX_TOLERANCE = 1.0e-2
-"""[rad/s] the start posture is relaxed when every joint moves slower than this (1 % of a reach's
-joint speeds: the drift that remains adds no measurable torque)."""
+RELAX_TORQUE_SHARE = 0.02
+"""The start posture is relaxed when what its remaining drift adds to the joint torques (the inverse
+dynamics of the drift's velocity and acceleration) is below this share of the start posture's largest
+gravity torque: the Go signal then starts no transient a torque profile could show."""
+RELAX_TORQUE_FLOOR = 1.0e-3
+"""[N m] the smallest drift torque tolerance (a start posture that gravity does not load)."""
 MAX_BEYOND_WALLS = 10.0
 """A start posture deeper than this many wall lengths into a wall is refused (exp(10) K)."""
 
@@ -47,29 +50,44 @@ class Relaxation:
     Attributes:
         steps: Relaxation steps taken.
         time_s: Relaxation time [s] (of the flow, not of the computer).
-        converged: Whether every joint speed fell below the tolerance.
+        converged: Whether the remaining drift adds less than ``tolerance_nm`` to the torques.
         speed_before: Largest joint speed ``|C tau|`` of the unrelaxed start [rad/s].
-        speed_after: The same after relaxing [rad/s].
+        fastest_dof: The dof that moves fastest at the unrelaxed start (None without dofs).
+        speed_after: The remaining drift's largest speed, from the last steps [rad/s].
+        drift_torque_nm: What the remaining drift adds to a joint torque [N m] (the inverse
+            dynamics of its velocity and acceleration, gravity removed; largest joint), None when
+            a single step gave no acceleration.
+        tolerance_nm: The drift torque below which the start counts as relaxed [N m].
         max_joint_change_deg: Largest change of an actuated joint [deg].
+        max_change_joint: The joint that changed most (None without actuated joints).
         ee_displacement_m: How far the end-effector moved [m].
         q: The relaxed configuration (reusable with ``simulate(..., relaxed=...)``).
+        q_start: The configuration it relaxed from (the configured start posture).
+        skipped: The plan started at ``q_start`` unrelaxed (``simulate(relax_start=False)``,
+            ``task.relax: false``): only ``speed_before`` and ``fastest_dof`` are measured.
     """
 
     steps: int = 0
     time_s: float = 0.0
     q: np.ndarray | None = field(default=None, repr=False)
+    q_start: np.ndarray | None = field(default=None, repr=False)
     converged: bool = True
     speed_before: float = 0.0
+    fastest_dof: str | None = None
     speed_after: float = 0.0
+    drift_torque_nm: float | None = 0.0
+    tolerance_nm: float = 0.0
     max_joint_change_deg: float = 0.0
+    max_change_joint: str | None = None
     ee_displacement_m: float = 0.0
+    skipped: bool = False
 
     def as_dict(self) -> dict:
         """Plain-Python view for JSON."""
         return {
             k: (float(v) if isinstance(v, float | np.floating) else v)
             for k, v in vars(self).items()
-            if k != "q"
+            if k not in ("q", "q_start")
         }
 
 
@@ -350,28 +368,79 @@ def check_start(composer: Composer, q: np.ndarray) -> None:
                 )
 
 
+def _fastest_dof(composer: Composer, velocity: np.ndarray) -> str | None:
+    """Name of the dof with the largest ``|velocity|`` (base dofs included), None without dofs."""
+    if not len(velocity):
+        return None
+    robot = composer.robot
+    i = int(np.argmax(np.abs(velocity)))
+    act = list(robot.actuated_v_idx)
+    return robot.actuated_dof_names[act.index(i)] if i in act else f"base[{i}]"
+
+
+def unrelaxed(composer: Composer, q: np.ndarray, t0: float = 0.0) -> Relaxation:
+    """The report of a start that is not relaxed: how fast the fields move it at the Go signal."""
+    velocity, speed = composer.euler_step(t0, 1.0)  # at the current state: q
+    return Relaxation(
+        q=q.copy(),
+        q_start=q.copy(),
+        converged=False,
+        speed_before=float(speed),
+        fastest_dof=_fastest_dof(composer, velocity),
+        speed_after=float(speed),
+        drift_torque_nm=None,
+        skipped=True,
+    )
+
+
+def drift_tolerance(composer: Composer, q: np.ndarray) -> float:
+    """The drift torque [N m] below which ``q`` counts as relaxed (see :data:`RELAX_TORQUE_SHARE`)."""
+    robot = composer.robot
+    data = composer.scratch_state.data
+    gravity = pin.computeGeneralizedGravity(robot.model, data, q)[robot.actuated_v_idx]
+    return max(RELAX_TORQUE_SHARE * float(np.max(np.abs(gravity), initial=0.0)), RELAX_TORQUE_FLOOR)
+
+
+def drift_torque(composer: Composer, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> float:
+    """Largest actuated torque [N m] a motion through ``q`` at ``v`` [rad/s], ``a`` [rad/s^2] adds.
+
+    ``rnea(q, v, a) - g(q)``: what a drift left by the relaxation would add to the plan's torques.
+    """
+    robot = composer.robot
+    data = composer.scratch_state.data
+    tau = pin.rnea(robot.model, data, q, v, a)
+    tau -= pin.computeGeneralizedGravity(robot.model, data, q)
+    return float(np.max(np.abs(tau[robot.actuated_v_idx]), initial=0.0))
+
+
 def relax(
     composer: Composer,
     q: np.ndarray,
     t0: float = 0.0,
     *,
     dt: float = RELAX_DT,
-    tolerance: float = RELAX_TOLERANCE,
+    tolerance: float | None = None,
     max_time: float = RELAX_MAX_TIME,
     integrator: Integrator | None = None,
 ) -> tuple[np.ndarray, Relaxation]:
-    """Relax ``q`` to the fields' equilibrium with the moving target held at its start.
+    """Relax ``q`` until its drift adds no torque, the moving target held at its start.
 
     PMP is first order: a torque at the Go signal (a wall touched by the start posture) makes the
     planned motion begin with a fast transient, which inverse dynamics turns into a torque spike.
     Before the Go signal the flow is integrated with time frozen at ``t0`` (the moving target sits at
-    the hand, the feet anchors at the feet) until every joint moves slower than ``tolerance`` or for
-    at most ``max_time`` of flow. An exponential wall releases a joint only logarithmically
-    (speed ~ D / t, and the redundancy has no restoring force, so the exact equilibrium may be far
-    away): the relaxation is bounded in flow time rather than run to convergence, which keeps the
-    start posture recognisable and leaves a drift too slow to matter for the torques. The
-    linearly-implicit steps grow geometrically from ``dt``, so ~11 steps cover 2 s; then, when
-    ``integrator`` is given, a few steps of the run's own method and step settle the fast modes.
+    the hand, the feet anchors at the feet) with linearly-implicit steps growing geometrically from
+    ``dt``, until the drift that remains adds less than ``tolerance`` [N m] to the joint torques
+    (default :func:`drift_tolerance`: 2 % of the start's largest gravity torque), or for at most
+    ``max_time`` of flow. The drift is measured as the plan measures its motion, from the steps
+    themselves (their velocities and the change between them), through inverse dynamics.
+
+    There is no equilibrium to converge to: an exponential wall releases a joint only
+    logarithmically (``D ln(1 + u t / D)``, speed ``D / t``) and the redundancy has no restoring
+    force, so a speed tolerance is met only after a long flow that moves the posture for nothing
+    (see ``docs/method.md``). The torque of the drift falls like ``1 / t^2``: the transient is gone
+    after a few tenths of a second of flow. Then, when ``integrator`` is given, the steps come back
+    down to the run's own and a few steps of its method settle the fast modes; the drift of those
+    last steps is the one reported.
 
     Walls that look ahead act on the present state meanwhile: the relaxation seeks the
     equilibrium, where the two agree, and its fictitious flow starts with a velocity jump that a
@@ -389,15 +458,15 @@ def relax(
 
 
 def _relax(composer, q, t0, dt, tolerance, max_time, integrator):
-    model = composer.robot.model
+    robot = composer.robot
+    model = robot.model
     q_start = q.copy()
     state = composer.state.update(q)
     ee0 = state.p_world_ee.copy()
-
-    def speed() -> float:  # at the state the last implicit step was evaluated at
-        return largest_speed(composer.compliance, composer.tau)
-
+    if tolerance is None:
+        tolerance = drift_tolerance(composer, q)
     run = integrator or Integrator("implicit", dt)  # what a divergence message names
+    steps, elapsed = 0, 0.0
 
     def advance(h: float) -> np.ndarray:
         """One linearly-implicit step of the frozen-time flow, evaluated at the current state."""
@@ -406,38 +475,45 @@ def _relax(composer, q, t0, dt, tolerance, max_time, integrator):
             check_step(composer, dq, t0, run, step_dt=h, phase="relaxation")
         return dq
 
-    h = dt
-    dq = advance(min(h, max_time))  # the first step; its evaluation gives the start's speed
-    speed_now = speed()
-    report = Relaxation(speed_before=speed_now, speed_after=speed_now)
-    steps, elapsed = 0, 0.0
-    while speed_now > tolerance and elapsed < max_time - 1e-12:
-        h = min(h, max_time - elapsed)  # the step dq was solved for
+    def take(q: np.ndarray, dq: np.ndarray, h: float) -> np.ndarray:
+        nonlocal steps, elapsed
         composer.accept(dq, h)
-        q = pin.integrate(model, q, dq)
-        state.update(q)
+        moved = pin.integrate(model, q, dq)
+        state.update(moved)
         steps += 1
         elapsed += h
-        h *= RELAX_GROWTH
-        if elapsed < max_time - 1e-12:
-            dq = advance(min(h, max_time - elapsed))
-            speed_now = speed()
-        else:
-            speed_now = composer.euler_step(t0, 1.0)[1]  # max |C tau|
+        return moved
+
+    # Up: steps growing from dt, until the drift's torque is below the tolerance.
+    h = min(dt, max_time)
+    dq = advance(h)  # its evaluation gives the start's speed
+    speed_before = largest_speed(composer.compliance, composer.tau)
+    fastest = _fastest_dof(composer, composer.compliance * composer.tau)
+    previous = None
+    drift = math.inf
+    while True:
+        q = take(q, dq, h)
+        v = dq / h
+        if previous is not None:
+            v_before, h_before = previous
+            drift = drift_torque(composer, q, v, (v - v_before) / (0.5 * (h + h_before)))
+        previous = (v, h)
+        if drift <= tolerance or elapsed >= max_time - 1e-12:
+            break
+        h = min(h * RELAX_GROWTH, max_time - elapsed)
+        dq = advance(h)
+    speed_after = float(np.max(np.abs(previous[0])))
     if integrator is not None:
         # Come back down to the run's own step: modes of every time scale between the largest
         # relaxation step and dt settle in turn (a mode settles once the step is near its time
         # constant), so the motion does not start with a transient of the large steps.
-        h = min(h / RELAX_GROWTH, max_time)
+        h /= RELAX_GROWTH
         while h > integrator.dt:
-            dq = advance(h)
-            composer.accept(dq, h)
-            q = pin.integrate(model, q, dq)
-            state.update(q)
-            steps += 1
-            elapsed += h
+            q = take(q, advance(h), h)
             h /= RELAX_GROWTH
-        # Then a few steps of the run's own method settle the fast modes (hand lag, walls).
+        # Then a few steps of the run's own method settle the fast modes (hand lag, walls); their
+        # drift is what the plan inherits (its velocity and acceleration, as the plan samples them).
+        last = None
         for _ in range(max(5, math.ceil(SETTLE_TIME / integrator.dt))):
             try:
                 dq = integrator.step(composer, q, t0 - integrator.dt, integrator.dt)
@@ -448,17 +524,28 @@ def _relax(composer, q, t0, dt, tolerance, max_time, integrator):
             state.update(q)
             steps += 1
             elapsed += integrator.dt
-        speed_now = composer.euler_step(t0, 1.0)[1]  # max |C tau|
-    state = composer.state
-    act = composer.robot.actuated_v_idx
-    change = pin.difference(model, q_start, q)[act]
-    report.steps = steps
-    report.time_s = elapsed
-    report.converged = speed_now <= tolerance
-    report.speed_after = speed_now
-    report.max_joint_change_deg = float(np.degrees(np.max(np.abs(change), initial=0.0)))
-    report.ee_displacement_m = float(np.linalg.norm(state.p_world_ee - ee0))
-    report.q = q.copy()
+            if last is not None:
+                v = (last + dq) / (2.0 * integrator.dt)
+                drift = drift_torque(composer, q, v, (dq - last) / integrator.dt**2)
+                speed_after = float(np.max(np.abs(v)))
+            last = dq
+    change = pin.difference(model, q_start, q)[robot.actuated_v_idx]
+    largest = int(np.argmax(np.abs(change))) if len(change) else None
+    report = Relaxation(
+        steps=steps,
+        time_s=elapsed,
+        q=q.copy(),
+        q_start=q_start,
+        converged=bool(drift <= tolerance),
+        speed_before=float(speed_before),
+        fastest_dof=fastest,
+        speed_after=speed_after,
+        drift_torque_nm=float(drift) if math.isfinite(drift) else None,
+        tolerance_nm=float(tolerance),
+        max_joint_change_deg=float(np.degrees(np.max(np.abs(change), initial=0.0))),
+        max_change_joint=None if largest is None else robot.actuated_dof_names[largest],
+        ee_displacement_m=float(np.linalg.norm(composer.state.p_world_ee - ee0)),
+    )
     return q, report
 
 
@@ -534,11 +621,18 @@ def simulate(
     composer.start(q, t0)
     if relaxed is None:  # a reused relaxation started from a posture already checked
         check_start(composer, q)
-    relaxation = Relaxation()
     if relaxed is not None:
         relaxation = relaxed
         q = relaxed.q.copy()
-    elif relax_start:
+    elif not relax_start:
+        composer.state.update(q)
+        look_ahead = composer.look_ahead
+        composer.look_ahead = False  # the start is at rest: the walls on the present state
+        try:
+            relaxation = unrelaxed(composer, q, t0)
+        finally:
+            composer.look_ahead = look_ahead
+    else:
         # The moving target stays where it held the hand during the relaxation (the hand lags it
         # by a few micrometres): restarting it at the hand would release the focal spring's tension
         # that balances the other fields and start the motion with a transient.

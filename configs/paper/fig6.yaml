@@ -8,7 +8,8 @@ robot:
   urdf: ../../urdf/planar7.urdf
   end_effector: hand_tip
   task_axes: [y, z]
-  # A natural standing posture (ours: the paper gives none), upright, the hand in front of the chest.
+  # A standing posture (ours: the paper gives none), upright, the arm raised forward: the hand
+  # starts about 0.2 m above the shoulder and 0.4 m in front of it.
   posture: {ankle: 86, knee: 15, hip: -5, lumbar: -5, shoulder: -130, elbow: 110, wrist: 0}
 support:
   com_interval: [-0.05, 0.25]      # the foot, ankle at the origin (paper section 2.2)
