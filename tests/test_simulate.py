@@ -1,10 +1,10 @@
 """End to end on the planar body: the paper's reach, the fast integrator against the reference."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import SUPPORT
 
-import pinocchio as pin
 import pmp_pin as pp
 from pmp_pin.dynamics import torque_profile
 from pmp_pin.simulate import drift_torque, relax
@@ -102,9 +102,9 @@ def test_start_with_com_outside_the_support_is_refused():
         task_axes="yz",
         posture={"ankle": 100, "knee": 10, "shoulder": -120, "elbow": 90},
     )
-    for relax in (True, False):  # an unrelaxed start is checked the same way
+    for relaxed in (True, False):  # an unrelaxed start is checked the same way
         with pytest.raises(pp.TaskError, match="CoM outside the support"):
-            reach(robot, relax_start=relax)
+            reach(robot, relax_start=relaxed)
 
 
 def test_relaxation_releases_a_joint_that_starts_at_a_limit(planar):
