@@ -226,50 +226,84 @@ def cmd_run(args) -> int:
     out = args.out or Path("runs") / config.name
     protect = [config.path] if config.path is not None else []
     check_out(out, force=args.force, protect=protect)  # before minutes of planning
+    report = None if args.quiet else _RunReport()
+    if report is not None:
+        from .numba_cache import set_compile_notice
+
+        set_compile_notice(lambda text: print(f"pmp-pin: {text}", file=sys.stderr, flush=True))
     try:
-        result = run(config, progress=not args.quiet)
+        result = run(config, progress=not args.quiet, on_result=report)
     except PmpError as exc:  # planning errors (divergence, start posture) name the config
         raise exc.at(file=config.file_label) from None
+    finally:
+        if report is not None:
+            set_compile_notice(None)
     _signals.check()
-    folder = write_run(
-        result,
-        out,
-        html=not args.no_html,
-        plots=not args.no_plots,
-        force=args.force,
-        on_commit=_signals.finish,
-    )
-    if not args.quiet:
-        print(_report(result, folder))
+    from .progress import progress_bar
+
+    total = _outputs(result, html=not args.no_html, plots=not args.no_plots)
+    with progress_bar(total, "writing", enabled=report is not None and total > 1) as bar:
+        folder = write_run(
+            result,
+            out,
+            html=not args.no_html,
+            plots=not args.no_plots,
+            force=args.force,
+            on_commit=_signals.finish,
+            progress=lambda done, label: bar(done),
+        )
+    if report is not None:
+        print(f"wrote {folder}")
     return 0
 
 
-def _report(result, folder: Path) -> str:
-    runs = result.variants or {result.name: result}
-    lines = []
-    for name, r in runs.items():
-        m = r.metrics
-        text = (
-            f"{name}: reached={m['reached']} final error {1000 * m['final_error_m']:.3f} mm, "
-            f"Q_peak {m['q_peak_nm']:.1f} N m"
+def _outputs(result, *, html: bool, plots: bool) -> int:
+    """How many steps :func:`~pmp_pin.output.write_run` reports (``progress``) for a run."""
+    from .output import progress_steps
+
+    return progress_steps(result, html=html, plots=plots)
+
+
+class _RunReport:
+    """Prints each run's line as it finishes (a suite: one per variant), its notes once."""
+
+    def __init__(self):
+        self.seen: set[str] = set()
+
+    def __call__(self, name: str, result) -> None:
+        print(run_line(name, result.metrics), flush=True)
+        for note in result.metrics.get("notes", []):
+            if note not in self.seen:  # the variants of a suite often share one
+                self.seen.add(note)
+                print(f"  note: {note}", flush=True)
+
+
+def run_line(name: str, m: dict) -> str:
+    """The one-line summary of a run's metrics that ``pmp-pin run`` prints."""
+    text = (
+        f"{name}: reached={m['reached']} final error {1000 * m['final_error_m']:.3f} mm, "
+        f"Q_peak {m['q_peak_nm']:.1f} N m"
+    )
+    if "q_peak_initial_nm" in m:
+        text += (
+            f" (from {m['q_peak_initial_nm']:.1f}, -{100 * m['q_peak_reduction']:.0f} % "
+            f"in {m['adaptation_steps']} steps)"
         )
-        if "q_peak_initial_nm" in m:
-            text += (
-                f" (from {m['q_peak_initial_nm']:.1f}, -{100 * m['q_peak_reduction']:.0f} % "
-                f"in {m['adaptation_steps']} steps)"
-            )
-        if m.get("limiting"):
-            text += f", limited by {m['limiting']}"
-        adapted = "initial_execution" in m
-        for key, label in (("initial_execution", "initial"), ("execution", "adapted")):
-            if key in m:
-                label = label if adapted else "plan"
-                e = m[key]
-                state = f"fell at {e['fell_at_s']:.2f} s" if e["fell"] else "stayed up"
-                text += f"; {e['engine']} ({label}): {state}"
-        lines.append(text)
-    lines.append(f"wrote {folder}")
-    return "\n".join(lines)
+    if m.get("limiting") == "time" and m.get("settle_needed_s") is not None:
+        text += (
+            f", limited by time (the hand was still converging: task.settle: "
+            f"{m['settle_needed_s']:g} lets it arrive)"
+        )
+    elif m.get("limiting"):
+        text += f", limited by {m['limiting']}"
+    adapted = "initial_execution" in m
+    for key, label in (("initial_execution", "initial"), ("execution", "adapted")):
+        if key in m:
+            label = label if adapted else "plan"
+            e = m[key]
+            state = f"fell at {e['fell_at_s']:.2f} s" if e["fell"] else "stayed up"
+            text += f"; {e['engine']} ({label}): {state}"
+    return text
 
 
 def cmd_validate(args) -> int:

@@ -26,6 +26,28 @@ from typing import Any
 ENV_SWITCH = "PMP_PIN_NUMBA_FAST_CACHE"
 """Set to ``0`` to always take numba's own first-dispatch path."""
 
+COMPILE_NOTICE = "compiling numerical kernels (first run only, ~30 s)"
+"""What :func:`set_compile_notice`'s callback is told when a kernel is not in the cache."""
+
+_notice: list[Any] = [None]
+"""The callback told once per process that numba compiles (the cache missed), or None."""
+
+
+def set_compile_notice(callback: Any) -> None:
+    """Call ``callback(COMPILE_NOTICE)`` once, the first time a kernel misses the disk cache.
+
+    Only a real compilation calls it (a cold cache: a new checkout, a new numba or CPU); a kernel
+    loaded from the cache does not. ``None`` removes the callback. With the fast path off
+    (``PMP_PIN_NUMBA_FAST_CACHE=0``) nothing is told.
+    """
+    _notice[0] = callback
+
+
+def _tell() -> None:
+    callback, _notice[0] = _notice[0], None  # once
+    if callback is not None:
+        callback(COMPILE_NOTICE)
+
 
 def _enabled() -> bool:
     return os.environ.get(ENV_SWITCH, "1") not in ("0", "false", "no")
@@ -60,6 +82,7 @@ def load_from_cache_first(dispatcher: Any) -> Any:
     def compile_for_args(*args, **kws):
         if kws or any(isinstance(a, OmittedArg) for a in args):
             return numba_compile(*args, **kws)
+        miss = False  # the cache had no code for these types: numba compiles
         try:
             with global_compiler_lock:
                 signature = tuple(typeof(a) for a in args)
@@ -68,6 +91,7 @@ def load_from_cache_first(dispatcher: Any) -> Any:
                     return existing.entry_point
                 nrt.rtsys.initialize(context)  # what the refresh did first; idempotent
                 compiled = load(signature, context)
+                miss = compiled is None
                 if compiled is None or compiled.objectmode:
                     compiled = None
                 else:
@@ -76,6 +100,8 @@ def load_from_cache_first(dispatcher: Any) -> Any:
         except Exception:  # anything unexpected: numba's own path decides
             compiled = None
         if compiled is None:
+            if miss:
+                _tell()
             return numba_compile(*args, **kws)
         return compiled.entry_point
 

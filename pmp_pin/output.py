@@ -158,7 +158,42 @@ def effector_arrays(traj, prefix: str = "") -> dict[str, np.ndarray]:
     return out
 
 
-def _write_single(result: RunResult, folder: Path, *, html: bool, plots: bool) -> list[str]:
+class _Progress:
+    """Counts the slow outputs written (figures, pages) and reports each to a callback."""
+
+    def __init__(self, callback: Callable[[int, str], None] | None):
+        self.callback = callback
+        self.done = 0
+
+    def __call__(self, label: str) -> None:
+        self.done += 1
+        if self.callback is not None:
+            self.callback(self.done, label)
+
+
+def progress_steps(result: RunResult, *, html: bool = True, plots: bool = True) -> int:
+    """How many times :func:`write_run` calls its ``progress`` for ``result``.
+
+    Once per run for its figures and once for its page; a suite adds its comparison figures and
+    its index page.
+    """
+    per_run = int(html) + int(plots)
+    if not result.variants:
+        return per_run
+    return len(result.variants) * per_run + per_run
+
+
+def _write_single(
+    result: RunResult,
+    folder: Path,
+    *,
+    html: bool,
+    plots: bool,
+    progress: _Progress | None = None,
+    label: str = "",
+) -> list[str]:
+    progress = progress or _Progress(None)
+    prefix = f"{label}: " if label else ""
     notes: list[str] = []
     folder.mkdir(parents=True, exist_ok=True)
     write_json(folder / "metrics.json", result.metrics)
@@ -180,6 +215,7 @@ def _write_single(result: RunResult, folder: Path, *, html: bool, plots: bool) -
             )
         else:
             write_figures(result, folder / "figures")
+        progress(f"{prefix}figures")
     if html:
         try:
             from .viewer import export_scene
@@ -187,6 +223,7 @@ def _write_single(result: RunResult, folder: Path, *, html: bool, plots: bool) -
             notes.append("scene.html skipped: meshcat is not installed (pip install pmp-pin[viz])")
         else:
             export_scene(result, folder / "scene.html", notes=notes)
+        progress(f"{prefix}scene.html")
     return notes
 
 
@@ -246,6 +283,7 @@ def write_run(
     plots: bool = True,
     force: bool = False,
     on_commit: Callable[[Path], None] | None = None,
+    progress: Callable[[int, str], None] | None = None,
 ) -> Path:
     """Write a run (or a suite) into ``out_dir`` atomically.
 
@@ -261,6 +299,8 @@ def write_run(
             folder holding it, the home folder or the folder holding the config).
         on_commit: Called with the folder once it is in place (signals are held back until it
             returns; see :meth:`pmp_pin.run_folder.Staging.commit`).
+        progress: Called with the number of outputs written and what was just written (a
+            run's figures, its page, ...), :func:`progress_steps` times in all.
 
     Returns:
         The folder written.
@@ -274,7 +314,7 @@ def write_run(
     protect = [result.config.path] if result.config.path is not None else []
     with Staging(out_dir, force=force, protect=protect) as staging:
         try:
-            _write_staging(result, staging, html=html, plots=plots)
+            _write_staging(result, staging, html=html, plots=plots, progress=_Progress(progress))
         except OSError as exc:  # a full disk, a quota: say where, in one line
             where = f" {exc.filename}" if exc.filename else ""
             raise OutputError(
@@ -301,14 +341,18 @@ def check_variant_names(result: RunResult) -> None:
             raise ConfigError(problem, key=f"variants[{index}].name")
 
 
-def _write_staging(result: RunResult, staging: Staging, *, html: bool, plots: bool) -> None:
+def _write_staging(
+    result: RunResult, staging: Staging, *, html: bool, plots: bool, progress: _Progress
+) -> None:
     """Write the run's files into the staging folder (a suite: one folder per variant)."""
     tmp = staging.path
     assert tmp is not None, "write into an entered Staging"
     if result.variants:
         notes = []
         for name, sub in result.variants.items():
-            notes += _write_single(sub, tmp / name, html=html, plots=plots)
+            notes += _write_single(
+                sub, tmp / name, html=html, plots=plots, progress=progress, label=name
+            )
         write_json(tmp / "summary.json", summary(result))
         (tmp / "summary.md").write_text(summary_markdown(result))
         (tmp / "config.yaml").write_text(result.config.dump())
@@ -319,7 +363,17 @@ def _write_staging(result: RunResult, staging: Staging, *, html: bool, plots: bo
                 pass
             else:
                 write_figures(result, tmp / "figures")  # the variants side by side
+            progress("comparison figures")
+        if html and (tmp / next(iter(result.variants)) / "scene.html").exists():
+            from .viewer.export import PAGE_NAME, index_page
+            from .viewer.page import write_text_atomic
+
+            pages = {name: tmp / name / PAGE_NAME for name in result.variants}
+            write_text_atomic(tmp / PAGE_NAME, index_page(result.name, pages, tmp))
+            progress(PAGE_NAME)
+        elif html:
+            progress("scene.html skipped")
     else:
-        notes = _write_single(result, tmp, html=html, plots=plots)
+        notes = _write_single(result, tmp, html=html, plots=plots, progress=progress)
     if notes:
         (tmp / "NOTES.txt").write_text("\n".join(dict.fromkeys(notes)) + "\n")

@@ -49,6 +49,7 @@ import numpy as np
 import pinocchio as pin
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 DEFAULT_COLOR = "tab:blue"
 """Colour of the plan with the config's (default) Cvec."""
@@ -71,8 +72,11 @@ TARGET_MARK_DT = 0.1
 OBSTACLE_COLOR = "tab:brown"
 MAX_LINES = 10
 """Most joints drawn in colour in one panel; the others are thin grey lines."""
-MAX_JOINT_PANELS = 30
+MAX_JOINT_PANELS = 16
 """Most joints given a panel of their own in ``joints.png`` (those that move most)."""
+MIN_PANEL_SPAN = {"deg": 0.5, "m": 1.0e-3}
+"""A joint whose angle [deg] (or position [m]) spans less than this gets no panel in
+``joints.png`` (the title says how many are left out): a panel costs as much to draw as a plan."""
 MIN_ANGLE_SPAN_DEG = 5.0
 """[deg] smallest y range of a joint-angle panel."""
 MIN_POSITION_SPAN_M = 0.02
@@ -653,20 +657,45 @@ def torques_figure(result) -> Figure:
     curves = _curves(result)
     fig = Figure(figsize=(5.6 * len(curves) + 2.2, 7.0), layout="constrained")
     axes = fig.subplots(2, len(curves), sharex=True, sharey="row", squeeze=False)
-    _torque_columns(axes, curves, _duration(result))
+    colors = _torque_colors([curves])
+    _place_notes(_torque_columns(axes, curves, _duration(result), colors))
     for ax in axes[-1]:
         ax.set_xlabel("time t [s]")
-    _outside_legend(axes[0][-1])
+    _outside_legend(fig, axes)
     fig.suptitle(f"{result.name}: joint torques by inverse dynamics")
     return fig
 
 
-def _torque_columns(axes, curves: list[_Curve], duration: float, *, dynamic=True) -> None:
-    """Fill a grid column per plan: total torques (top row) and, optionally, their dynamic parts."""
+def _torque_colors(rows: list[list[_Curve]]) -> dict[int, object]:
+    """One colour per joint drawn in colour, the same in every panel (one legend for all).
+
+    Each row's three largest joints are in, then the largest of all rows, up to
+    :data:`MAX_LINES` joints (more when the rows' own peaks need it).
+    """
+    names = rows[0][0].plan.torques.names
+    peaks = [np.max([np.abs(c.plan.torques.tau).max(axis=0) for c in row], axis=0) for row in rows]
+    chosen: list[int] = []
+    for row_peaks in peaks:
+        chosen += [i for i in _salient(names, row_peaks, 3) if i not in chosen]
+    for i in np.argsort(-np.max(peaks, axis=0), kind="stable"):
+        if len(chosen) >= MAX_LINES:
+            break
+        if int(i) not in chosen:
+            chosen.append(int(i))
+    shown = sorted(chosen)
+    return dict(zip(shown, _joint_colors(len(shown)), strict=True))
+
+
+def _torque_columns(
+    axes, curves: list[_Curve], duration: float, colors: dict, *, dynamic=True
+) -> list:
+    """Fill a grid column per plan: total torques (top row) and, optionally, their dynamic parts.
+
+    Returns the panels' notes, to place with :func:`_place_notes` once every panel sharing their
+    axes is drawn (the corner a note takes depends on the final limits).
+    """
     names = curves[0].plan.torques.names
-    peaks = np.max([np.abs(c.plan.torques.tau).max(axis=0) for c in curves], axis=0)
-    shown = _salient(names, peaks)
-    colors = dict(zip(shown, _joint_colors(len(shown)), strict=True))
+    notes = []
     for col, curve in enumerate(curves):
         tq = curve.plan.torques
         t = _time(curve.plan)
@@ -684,11 +713,14 @@ def _torque_columns(axes, curves: list[_Curve], duration: float, *, dynamic=True
             zorder=10,
             label="Q_peak",
         )
-        _note(
-            ax,
-            f"Q_peak = {tq.q_peak:.1f} N m ({names[i_j]}, t = {t[i_t]:.2f} s)\n"
-            f"peak of the static part g(q): {np.abs(tq.tau_static).max():.1f} N m",
-            star,
+        notes.append(
+            (
+                ax,
+                f"Q_peak = {tq.q_peak:.1f} N m ({names[i_j]}, t = {t[i_t]:.2f} s)\n"
+                f"peak of the static part g(q): {np.abs(tq.tau_static).max():.1f} N m",
+                star,
+                (float(t[i_t]), float(tq.tau[i_t, i_j])),
+            )
         )
         if col == 0:
             ax.set_ylabel("Q(t) [N m]")
@@ -697,44 +729,77 @@ def _torque_columns(axes, curves: list[_Curve], duration: float, *, dynamic=True
         ax = axes[1][col]
         part = tq.tau - tq.tau_static
         _torque_lines(ax, t, part, names, colors, duration)
-        _note(ax, f"peak |Q - g(q)| = {np.abs(part).max():.1f} N m")
+        k_t, k_j = np.unravel_index(np.argmax(np.abs(part)), part.shape)
+        peak = (float(t[k_t]), float(part[k_t, k_j]))
+        notes.append((ax, f"peak |Q - g(q)| = {np.abs(part).max():.1f} N m", None, peak))
         if col == 0:
             ax.set_ylabel("dynamic part Q - g(q) [N m]")
+    return notes
+
+
+def _place_notes(notes: list) -> None:
+    """Put the notes :func:`_torque_columns` returned, each away from the peak it describes."""
+    for ax, text, handle, peak in notes:
+        _note(ax, text, handle, avoid=peak)
 
 
 def _torque_lines(ax, t, data, names, colors: dict, duration: float) -> None:
+    """The coloured joints as lines, the others as one grey collection (one artist: fast)."""
+    from matplotlib.collections import LineCollection
+
     others = [i for i in range(len(names)) if i not in colors]
-    for k, i in enumerate(others):
-        ax.plot(
-            t,
-            data[:, i],
-            color="0.75",
-            lw=0.6,
-            label=f"other {len(others)} joints" if k == 0 else None,
+    if others:
+        grey = LineCollection(
+            [np.column_stack([t, data[:, i]]) for i in others],
+            colors=["0.75"],
+            linewidths=0.6,
+            label=f"other {len(others)} joints",
         )
+        ax.add_collection(grey, autolim=True)
     for i, color in colors.items():
         ax.plot(t, data[:, i], color=color, lw=1.4, label=names[i])
     ax.axhline(0, color="0.4", lw=0.6)
     if t[-1] > duration + 1e-9:
         ax.axvline(duration, color="0.4", lw=0.8, ls=":")
+    ax.autoscale_view()
 
 
-def _outside_legend(ax) -> None:
-    """The joints' legend to the right of the figure (the axes keep their own notes)."""
-    handles, labels = ax.get_legend_handles_labels()
-    ax.figure.legend(handles, labels, loc="outside right upper")
+def _outside_legend(fig: Figure, axes) -> None:
+    """The joints' legend to the right of the figure: every entry of ``axes`` once.
+
+    The panels share one colour per joint (:func:`_torque_colors`), so one legend holds for all;
+    the notes (Q_peak) stay in their panels.
+    """
+    seen: dict = {}
+    for ax in np.ravel(axes):
+        for artist in [*ax.collections, *ax.lines]:
+            label = artist.get_label()
+            if label and not label.startswith("_") and label != "Q_peak":
+                seen.setdefault(label, artist)
+    order = sorted(seen, key=lambda label: (label.startswith("other "), 0))
+    fig.legend([seen[k] for k in order], order, loc="outside right upper")
 
 
-def _note(ax, text: str, handle=None) -> None:
-    """A short note placed where it hides the least data (a one-entry legend, ``loc="best"``)."""
+def _note(ax, text: str, handle=None, *, avoid: tuple[float, float] | None = None) -> None:
+    """A short note in a corner of the panel (a one-entry legend).
+
+    ``avoid`` is a data point the note must not hide (a peak it describes): the note goes to the
+    corner across the panel from it. Without one, where it hides the least data (``"best"``).
+    """
     from matplotlib.lines import Line2D
 
     if handle is None:
         handle = Line2D([], [], lw=0)
+    loc = "best"
+    if avoid is not None:
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        right = (avoid[0] - x0) > 0.5 * (x1 - x0)
+        upper = (avoid[1] - y0) > 0.5 * (y1 - y0)
+        loc = f"{'lower' if upper else 'upper'} {'left' if right else 'right'}"
     ax.legend(
         [handle],
         [text],
-        loc="best",
+        loc=loc,
         handlelength=1.0 if handle.get_label() == "Q_peak" else 0.0,
         fontsize=8,
         framealpha=0.85,
@@ -869,10 +934,10 @@ def joints_figure(result) -> Figure:
     curves = _curves(result)
     series = [_joint_angles(robot, c.plan.trajectory.q) for c in curves]
     count = len(series[0])
-    order = list(range(count))
-    if count > MAX_JOINT_PANELS:
-        spread = [max(np.ptp(s[i][2]) for s in series) for i in range(count)]
-        order = sorted(np.argsort(-np.asarray(spread), kind="stable")[:MAX_JOINT_PANELS])
+    spread = [max(np.ptp(s[i][2]) for s in series) for i in range(count)]
+    moving = [i for i in range(count) if spread[i] >= MIN_PANEL_SPAN[series[0][i][1]]]
+    ranked = sorted(moving, key=lambda i: -spread[i])[:MAX_JOINT_PANELS]
+    order = sorted(ranked) or list(range(min(count, 1)))
     ncols = min(4 if len(order) <= 8 else 6, max(len(order), 1))
     nrows = max(1, math.ceil(len(order) / ncols))
     width, height = 3.0 * ncols + 0.4, 2.3 * nrows + 1.0
@@ -893,6 +958,7 @@ def joints_figure(result) -> Figure:
             name, unit, values = s[i]
             ax.plot(_time(curve.plan), values, color=curve.color, lw=1.5, label=curve.label)
         ax.set_title(name)
+        ax.yaxis.set_major_locator(MaxNLocator(4))  # fewer ticks: each is an artist to draw
         ax.set_ylabel(f"angle [{unit}]" if unit == "deg" else f"position [{unit}]")
         ax.axvline(duration, color="0.5", lw=0.6, ls=":")
         _min_span(ax, MIN_ANGLE_SPAN_DEG if unit == "deg" else MIN_POSITION_SPAN_M)
@@ -909,7 +975,15 @@ def joints_figure(result) -> Figure:
         spare.legend(handles, labels, loc="center", frameon=False, fontsize=9)
     else:
         fig.legend(handles, labels, loc="lower center", ncol=len(curves), frameon=False)
-    shown = "" if len(order) == count else f" ({len(order)} of {count} that move most)"
+    shown = ""
+    if len(order) < count:
+        rest = [i for i in range(count) if i not in order]
+        i_still = max(rest, key=lambda i: spread[i])
+        unit = series[0][i_still][1]
+        shown = (
+            f" ({len(order)} of {count} that move most; the others move "
+            f"{spread[i_still]:.2g} {unit} or less)"
+        )
     fig.suptitle(f"{result.name}: joint angles{shown}")
     return fig
 
@@ -1022,8 +1096,16 @@ def _cvec_axes(ax, groups: Sequence[str]) -> None:
     ax.set_xlabel("adapted joint or group")
 
 
+def _nm(value: float) -> str:
+    """A torque [N m] as the command line prints it (one decimal)."""
+    return f"{value:.1f}"
+
+
 def cvec_figure(result) -> Figure:
-    """Cvec before (blue) and after (red) adaptation (``cvec.png``)."""
+    """Cvec before (blue) and after (red) adaptation (``cvec.png``).
+
+    The joints (or groups) are categories: markers only, no line between neighbours.
+    """
     ad = result.adaptation
     groups = list(ad.groups) or [str(i) for i in range(len(ad.initial.cvec))]
     before = np.asarray(ad.initial.cvec, dtype=float)
@@ -1031,9 +1113,24 @@ def cvec_figure(result) -> Figure:
     fig = Figure(figsize=(max(6.0, 0.55 * len(groups) + 2.5), 4.6), layout="constrained")
     ax = fig.subplots()
     x = np.arange(len(groups))
-    ax.plot(x, before, "-o", color=DEFAULT_COLOR, ms=8, lw=0.8, label="before (uniform)")
+    uniform = bool(np.allclose(before, before[0]))
     ax.plot(
-        x, after, "-s", color=ADAPTED_COLOR, ms=8, lw=0.8, label=f"after {ad.adapted.step} steps"
+        x,
+        before,
+        "o",
+        ls="none",
+        color=DEFAULT_COLOR,
+        ms=8,
+        label="before (uniform)" if uniform else "before (the config's Cvec)",
+    )
+    ax.plot(
+        x,
+        after,
+        "s",
+        ls="none",
+        color=ADAPTED_COLOR,
+        ms=8,
+        label=_adapted_label(ad),
     )
     if len(groups) <= 12:
         for xi, value in zip(x, after, strict=True):
@@ -1050,20 +1147,33 @@ def cvec_figure(result) -> Figure:
     low = min(float(np.min(after)), float(np.min(before)))
     ax.set_ylim(low / 4, 2.5)
     ax.legend(loc="lower right")
+    before_nm = (result.initial or result.plan).torques.q_peak  # the plans the CLI reports
     ax.set_title(
-        f"{result.name}: compliance Cvec, Q_peak {ad.initial.q_peak:.0f} -> "
-        f"{ad.adapted.q_peak:.0f} N m"
+        f"{result.name}: compliance Cvec, Q_peak {_nm(before_nm)} -> "
+        f"{_nm(result.plan.torques.q_peak)} N m"
     )
     return fig
 
 
+def _adapted_label(ad) -> str:
+    """``after adaptation`` with the step the run reports, as the command line counts them."""
+    steps = len(ad.history) - 1
+    best = ad.adapted.step
+    if best == steps:
+        return f"after {steps} adaptation steps"
+    return f"after adaptation (the best of {steps} steps: step {best})"
+
+
 def qpeak_figure(result) -> Figure:
-    """Q_peak and the final error of each accepted adaptation step (``qpeak.png``)."""
+    """Q_peak and the final error of each accepted adaptation step (``qpeak.png``).
+
+    The legends sit beside the panels, where they hide no step.
+    """
     ad = result.adaptation
     steps = np.array([h.step for h in ad.history])
     q = np.array([h.q_peak for h in ad.history])
     err = np.array([h.final_error for h in ad.history])
-    fig = Figure(figsize=(7.0, 5.6), layout="constrained")
+    fig = Figure(figsize=(8.6, 5.6), layout="constrained")
     ax, ax_err = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
     ax.plot(steps, q, "-o", color="black", ms=5, label="Q_peak of the accepted step")
     best = ad.adapted
@@ -1071,14 +1181,25 @@ def qpeak_figure(result) -> Figure:
         best.step,
         best.q_peak,
         "*",
+        ls="none",
         color=ADAPTED_COLOR,
         ms=15,
-        label=f"adapted (step {best.step}): {best.q_peak:.1f} N m, -{100 * ad.reduction:.0f} %",
+        label=f"adapted (step {best.step}): {_nm(best.q_peak)} N m, -{100 * ad.reduction:.0f} %",
+        zorder=5,
     )
-    ax.plot(steps[0], q[0], "o", color=DEFAULT_COLOR, ms=9, label=f"uniform Cvec: {q[0]:.1f} N m")
+    ax.plot(
+        steps[0],
+        q[0],
+        "o",
+        ls="none",
+        color=DEFAULT_COLOR,
+        ms=9,
+        label=f"uniform Cvec: {_nm(q[0])} N m",
+        zorder=4,
+    )
     ax.set_ylabel("Q_peak [N m]")
     ax.set_ylim(bottom=0)
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.set_title(f"{result.name}: compliance adaptation ({ad.stop_reason})")
     ax_err.plot(steps, 1000 * err, "-o", color="0.3", ms=4, label="final error")
     tol = result.scenario.tolerance
@@ -1086,7 +1207,7 @@ def qpeak_figure(result) -> Figure:
     ax_err.set_ylabel("final error [mm]")
     ax_err.set_xlabel("adaptation step")
     ax_err.set_ylim(bottom=0, top=max(1000 * tol * 1.3, 1000 * float(np.max(err)) * 1.1))
-    ax_err.legend(loc="upper left")
+    ax_err.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax_err.xaxis.get_major_locator().set_params(integer=True)
     return fig
 
@@ -1127,22 +1248,29 @@ def suite_posture_figure(variants: dict) -> Figure:
 
 
 def suite_torques_figure(variants: dict) -> Figure:
-    """Joint torques of every variant, default and adapted Cvec (``torques.png``)."""
+    """Joint torques of every variant, default and adapted Cvec (``torques.png``).
+
+    One colour per joint in every row (:func:`_torque_colors`), so that the one legend holds for
+    all rows.
+    """
     names = list(variants)
     ncols = max(len(_curves(r)) for r in variants.values())
     fig = Figure(figsize=(5.0 * ncols + 2.2, 3.2 * len(names) + 0.8), layout="constrained")
     axes = fig.subplots(len(names), ncols, sharex=True, sharey=True, squeeze=False)
+    colors = _torque_colors([_curves(variants[name]) for name in names])
+    notes = []
     for row, name in zip(axes, names, strict=True):
         r = variants[name]
         curves = _curves(r)
-        _torque_columns([row], curves, _duration(r), dynamic=False)
+        notes += _torque_columns([row], curves, _duration(r), colors, dynamic=False)
         for ax, curve in zip(row, curves, strict=False):
             ax.set_title(f"{name}: {curve.label}", color=curve.color)
         for ax in row[len(curves) :]:
             ax.set_visible(False)
+    _place_notes(notes)
     for ax in axes[-1]:
         ax.set_xlabel("time t [s]")
-    _outside_legend(axes[0][-1])
+    _outside_legend(fig, axes)
     fig.suptitle("joint torques of each variant")
     return fig
 
@@ -1184,47 +1312,52 @@ def suite_cvec_figure(variants: dict) -> Figure:
 
 
 def suite_qpeak_figure(variants: dict) -> Figure:
-    """Q_peak before / after per variant, and the static / dynamic parts (``qpeak.png``)."""
+    """Q_peak before / after per variant, and the static / dynamic parts (``qpeak.png``).
+
+    Without any adaptation in the suite: one bar per variant (its plan), titled so.
+    """
     names = list(variants)
+    adapted = any(variants[n].initial is not None for n in names)
     fig = Figure(figsize=(max(8.0, 2.4 * len(names) + 3.0), 4.6), layout="constrained")
     ax, ax_parts = fig.subplots(1, 2)
     x = np.arange(len(names))
-    width = 0.38
-    for k, (label, color, pick) in enumerate(
-        (
+    kinds = [("plan", DEFAULT_COLOR, lambda r: r.plan)]
+    if adapted:
+        kinds = [
             ("default Cvec", DEFAULT_COLOR, lambda r: r.initial or r.plan),
             ("adapted Cvec", ADAPTED_COLOR, lambda r: r.plan if r.initial else None),
-        )
-    ):
+        ]
+    width = 0.38 if adapted else 0.6
+    for k, (label, color, pick) in enumerate(kinds):
+        offset = (k - 0.5) * width if adapted else 0.0
         values = [pick(variants[n]) for n in names]
         heights = [np.nan if p is None else p.torques.q_peak for p in values]
-        bars = ax.bar(x + (k - 0.5) * width, heights, width, color=color, label=label)
+        bars = ax.bar(x + offset, heights, width, color=color, label=label if adapted else None)
         if k == 0:
-            ax.bar_label(bars, fmt="%.0f", fontsize=7.5, padding=2)
+            ax.bar_label(bars, fmt="%.1f", fontsize=7.5, padding=2)
         else:
             before = [(variants[n].initial or variants[n].plan).torques.q_peak for n in names]
             texts = [
-                "" if np.isnan(hv) else f"{hv:.0f}\n({100 * (hv / b - 1):+.0f} %)"
+                "" if np.isnan(hv) else f"{hv:.1f}\n({100 * (hv / b - 1):+.0f} %)"
                 for hv, b in zip(heights, before, strict=True)
             ]
             ax.bar_label(bars, labels=texts, fontsize=7.5, padding=2)
-        static = [np.nan if p is None else np.abs(p.torques.tau_static).max() for p in values]
-        dynamic = [
-            np.nan if p is None else np.abs(p.torques.tau - p.torques.tau_static).max()
-            for p in values
-        ]
+        shown = [(xi, p) for xi, p in zip(x + offset, values, strict=True) if p is not None]
+        xs = [xi for xi, _ in shown]
+        static = [np.abs(p.torques.tau_static).max() for _, p in shown]
+        dynamic = [np.abs(p.torques.tau - p.torques.tau_static).max() for _, p in shown]
+        suffix = f", {label}" if adapted else ""
+        ax_parts.plot(xs, static, "o", ls="none", color=color, ms=8, label=f"static{suffix}")
         ax_parts.plot(
-            x + (k - 0.5) * width, static, "o", color=color, ms=8, label=f"static, {label}"
-        )
-        ax_parts.plot(
-            x + (k - 0.5) * width,
+            xs,
             dynamic,
             "^",
+            ls="none",
             color=color,
             mfc="white",
             mew=1.5,
             ms=8,
-            label=f"dynamic, {label}",
+            label=f"dynamic{suffix}",
         )
     for a in (ax, ax_parts):
         a.set_xticks(x)
@@ -1232,8 +1365,9 @@ def suite_qpeak_figure(variants: dict) -> Figure:
         a.set_ylim(bottom=0)
         a.set_xlabel("variant")
     ax.set_ylabel("Q_peak [N m]")
-    ax.set_title("Q_peak before and after adaptation")
-    ax.legend(loc="upper left")
+    ax.set_title("Q_peak before and after adaptation" if adapted else "Q_peak of each variant")
+    if adapted:
+        ax.legend(loc="upper left")
     ax_parts.set_ylabel("peak |g(q)| and peak |Q - g(q)| [N m]")
     ax_parts.set_title("static (gravity) and dynamic parts")
     ax_parts.legend(loc="upper left", fontsize=7)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -98,12 +99,19 @@ class RunResult:
         return None if self.plan is None else self.plan.torques
 
 
-def run(config: Config, *, progress: bool = True) -> RunResult:
+def run(
+    config: Config,
+    *,
+    progress: bool = True,
+    on_result: Callable[[str, RunResult], None] | None = None,
+) -> RunResult:
     """Run a config (each variant when it has some).
 
     Args:
         config: A validated config (:func:`pmp_pin.load_config`).
         progress: Show progress bars on a terminal (never when not on a terminal).
+        on_result: Called with the name and the result of each run as it finishes (each variant
+            of a suite, or the one run); the command line prints its line there.
 
     Returns:
         The result; for a suite, ``result.variants`` maps names to results and ``result.metrics``
@@ -118,7 +126,10 @@ def run(config: Config, *, progress: bool = True) -> RunResult:
 
         check_engine(config.spec.execution.engine)
     if not config.variant_names:
-        return run_scenario(build_scenario(config), progress=progress)
+        result = run_scenario(build_scenario(config), progress=progress)
+        if on_result is not None:
+            on_result(result.name, result)
+        return result
     results: dict[str, RunResult] = {}
     robots: dict[str, object] = {}
     for index, name in enumerate(config.variant_names):
@@ -131,6 +142,8 @@ def run(config: Config, *, progress: bool = True) -> RunResult:
         except PmpError as exc:  # say which variant failed, as its schema errors do
             exc.under(f"variants[{index}]")
             raise
+        if on_result is not None:
+            on_result(name, results[name])
     metrics = {name: r.metrics for name, r in results.items()}
     return RunResult(name=config.name, config=config, metrics=metrics, variants=results)
 

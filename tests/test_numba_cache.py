@@ -84,3 +84,36 @@ def test_a_miss_compiles_and_the_next_process_loads_it_without_the_refresh(tmp_p
     assert call(1) == {"value": 2, "refreshed": False}  # cached: loaded without the refresh
     assert call(1.5) == {"value": 2.5, "refreshed": True}  # another signature: compiled
     assert call(1.5)["refreshed"] is False
+
+
+NOTICE = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+from pmp_pin.numba_cache import set_compile_notice
+told = []
+set_compile_notice(told.append)
+from kernel import add_one
+add_one(json.loads(sys.argv[2]))
+add_one(json.loads(sys.argv[2]) + 1)  # the same types: compiled already
+print(json.dumps(told))
+"""
+
+
+def test_the_compile_notice_is_told_once_and_only_when_numba_compiles(tmp_path):
+    from pmp_pin.numba_cache import COMPILE_NOTICE
+
+    (tmp_path / "kernel.py").write_text(KERNEL)
+
+    def told(arg):
+        done = subprocess.run(
+            [sys.executable, "-c", NOTICE, str(tmp_path), json.dumps(arg)],
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        return json.loads(done.stdout.splitlines()[-1])
+
+    assert told(1) == [COMPILE_NOTICE]  # a cold cache: compiled, told once
+    assert told(1) == []  # loaded from the cache: nothing to say
+    assert told(1.5) == [COMPILE_NOTICE]  # a new signature compiles

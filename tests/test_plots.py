@@ -9,6 +9,8 @@ pytest.importorskip("matplotlib")
 
 from conftest import STANDING
 
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+
 from pmp_pin import plots
 from pmp_pin.config import from_dict
 from pmp_pin.output import write_run
@@ -111,24 +113,41 @@ def test_only_the_largest_joints_get_colours():
     assert plots._salient(names[:7], peaks[:7], 10) == list(range(7))
 
 
-def test_floating_base_robot_is_drawn_in_three_views(tmp_path):
-    raw = {
-        "name": "talos_plots",
-        "robot": {
-            "example_robot_data": "talos",
-            "end_effector": "gripper_right_base_link",
-            "locked_joints": [
-                "gripper_left_joint",
-                "gripper_right_joint",
-                "head_1_joint",
-                "head_2_joint",
+TALOS = {
+    "name": "talos_plots",
+    "robot": {
+        "example_robot_data": "talos",
+        "end_effector": "gripper_right_base_link",
+        "locked_joints": [
+            "gripper_left_joint",
+            "gripper_right_joint",
+            "head_1_joint",
+            "head_2_joint",
+        ],
+    },
+    "support": {"feet": ["left_sole_link", "right_sole_link"]},
+    "task": {"offset": [0.15, 0.0, -0.1], "duration": 1.0},
+    "integrator": {"method": "implicit", "dt": 0.01},
+}
+
+
+@pytest.fixture(scope="module")
+def talos_suite():
+    """Two Talos reaches whose largest joints differ (the second bends the legs)."""
+    config = from_dict(
+        {
+            **TALOS,
+            "variants": [
+                {"name": "forward"},
+                {"name": "low", "task": {"offset": [0.2, 0.05, -0.45], "duration": 1.5}},
             ],
-        },
-        "support": {"feet": ["left_sole_link", "right_sole_link"]},
-        "task": {"offset": [0.15, 0.0, -0.1], "duration": 1.0},
-        "integrator": {"method": "implicit", "dt": 0.01},
-    }
-    result = run(from_dict(raw), progress=False)
+        }
+    )
+    return run(config, progress=False)
+
+
+def test_floating_base_robot_is_drawn_in_three_views(talos_suite, tmp_path):
+    result = talos_suite.variants["forward"]
     assert result.scenario.robot.floating_base
     fig = plots.posture_figure(result)
     titles = [ax.get_title() for ax in fig.axes]
@@ -137,16 +156,257 @@ def test_floating_base_robot_is_drawn_in_three_views(tmp_path):
     assert any("top view" in t for t in titles)
     plots._save(fig, tmp_path / "posture.png")
     torques = plots.torques_figure(result)
-    labels = torques.axes[0].get_legend_handles_labels()[1]
-    labels += torques.axes[1].get_legend_handles_labels()[1]
+    labels = [t.get_text() for t in torques.legends[0].get_texts()]
     assert any(label.startswith("other ") for label in labels)
-    assert len(set(labels)) <= plots.MAX_LINES + 2
+    assert len(set(labels)) <= plots.MAX_LINES + 1
     joints = plots.joints_figure(result)
-    assert sum(ax.get_visible() and ax.get_title() != "" for ax in joints.axes) == min(
-        result.scenario.robot.n_actuated, plots.MAX_JOINT_PANELS
-    )
+    panels = [ax for ax in joints.axes if ax.get_visible() and ax.get_title() != ""]
+    robot = result.scenario.robot
+    q = result.trajectory.q
+    spans = {
+        robot.model.names[j]: np.degrees(np.ptp(q[:, robot.model.joints[j].idx_q]))
+        for j in robot.actuated_joint_ids
+    }
+    moving = [n for n, span in spans.items() if span >= plots.MIN_PANEL_SPAN["deg"]]
+    assert len(panels) == min(len(moving), plots.MAX_JOINT_PANELS)
+    assert {ax.get_title() for ax in panels} <= set(moving)  # the joints that move most
     plots._save(joints, tmp_path / "joints.png")
     assert (tmp_path / "joints.png").stat().st_size > 10_000
+
+
+# ---------------------------------------------------------------------- legends tell the truth
+def _written_figures(result, folder, monkeypatch) -> dict:
+    """Every figure ``write_figures`` saves for ``result``, by file name."""
+    figures = {}
+    save = plots._save
+
+    def keep(fig, path):
+        figures[Path(path).name] = fig
+        return save(fig, path)
+
+    monkeypatch.setattr(plots, "_save", keep)
+    plots.write_figures(result, folder)
+    monkeypatch.setattr(plots, "_save", save)
+    return figures
+
+
+def _look(artist) -> tuple:
+    """What a reader matches a line to its legend entry by: colour, style, marker, width."""
+    from matplotlib.colors import to_rgba
+
+    if hasattr(artist, "get_segments"):  # a LineCollection (the legend draws it as a line)
+        color, style, marker, face = artist.get_colors()[0], "-", "None", "none"
+        width = float(artist.get_linewidths()[0])
+        dashes = artist.get_linestyles()[0]
+        style = "-" if dashes[1] is None else "--"
+    else:
+        color, marker = artist.get_color(), artist.get_marker()
+        face = artist.get_markerfacecolor()
+        width = float(artist.get_linewidth()) if artist.get_linestyle() != "None" else 0.0
+        style = {"-": "-", "solid": "-"}.get(artist.get_linestyle(), artist.get_linestyle())
+        style = "--" if style in ("--", "dashed") else style
+    face = (
+        "none"
+        if isinstance(face, str) and face.lower() == "none"
+        else tuple(np.round(to_rgba(face), 3))
+    )
+    return tuple(np.round(to_rgba(color), 3)), style, str(marker), face, round(width, 2)
+
+
+def _drawn(ax) -> list:
+    return [*ax.lines, *[c for c in ax.collections if hasattr(c, "get_segments")]]
+
+
+def _visible_label(artist) -> str | None:
+    label = artist.get_label()
+    return None if not label or label.startswith("_") else label
+
+
+def _series(results) -> dict[str, list[np.ndarray]]:
+    """Every series a line labelled with a joint or foot name may hold, by that name."""
+    out: dict[str, list[np.ndarray]] = {}
+    for r in results:
+        for p in (r.initial, r.plan):
+            if p is None:
+                continue
+            tq = p.torques
+            for j, name in enumerate(tq.names):
+                out.setdefault(name, []).extend([tq.tau[:, j], tq.tau[:, j] - tq.tau_static[:, j]])
+            dyn = p.dynamics
+            if dyn is not None and dyn.effort_ratio is not None:
+                for j, name in enumerate(dyn.effort_names):
+                    out.setdefault(name, []).append(dyn.effort_ratio[:, j])
+            if dyn is not None and dyn.feet_friction_ratio:
+                for name, ratio in dyn.feet_friction_ratio.items():
+                    out.setdefault(name, []).append(ratio)
+                for name, force in dyn.feet_normal_force.items():
+                    out.setdefault(name, []).append(force)
+    return out
+
+
+def assert_legends_tell_the_truth(figures: dict, results: list) -> int:
+    """Each legend entry's look names only lines that carry its label, and a line labelled with a
+    joint (or foot) holds that joint's data; returns the lines checked against their data."""
+    series = _series(results)
+    checked = 0
+    for file, fig in figures.items():
+        legends = [(leg, fig.axes) for leg in fig.legends]
+        legends += [(ax.get_legend(), [ax]) for ax in fig.axes if ax.get_legend() is not None]
+        for legend, scope in legends:
+            for handle, text in zip(legend.legend_handles, legend.get_texts(), strict=True):
+                text = text.get_text()
+                if handle is None or not hasattr(handle, "get_color"):
+                    continue  # a patch (bars, fills): not a line
+                if handle.get_linewidth() == 0 and handle.get_marker() in ("None", "", None):
+                    continue  # a text-only note
+                look = _look(handle)
+                for ax in scope:
+                    for line in _drawn(ax):
+                        label = _visible_label(line)
+                        if label is None or _look(line) != look:
+                            continue
+                        assert text == label or text.startswith(label + " "), (
+                            f"{file}: the legend says {text!r} for a line holding {label!r}"
+                        )
+        for ax in fig.axes:
+            for line in ax.lines:
+                label = _visible_label(line)
+                if label in series:
+                    y = np.asarray(line.get_ydata(), dtype=float)
+                    assert any(
+                        len(c) == len(y) and np.allclose(c, y, atol=1e-9, equal_nan=True)
+                        for c in series[label]
+                    ), f"{file}: the line labelled {label!r} does not hold {label}'s data"
+                    checked += 1
+    return checked
+
+
+def _joint_panels_hold_their_joint(figure, result) -> int:
+    """In ``joints.png`` each panel's lines are its joint's angle in each plan (by label)."""
+    robot = result.scenario.robot
+    plans = {c.label: c.plan for c in plots._curves(result)}
+    checked = 0
+    for ax in figure.axes:
+        name = ax.get_title()
+        if not ax.get_visible() or name not in robot.actuated_joint_names:
+            continue
+        joint = robot.model.joints[robot.joint_id(name)]
+        for line in ax.lines:
+            label = _visible_label(line)
+            if label is None:
+                continue
+            angle = np.degrees(plans[label].trajectory.q[:, joint.idx_q])
+            np.testing.assert_allclose(line.get_ydata(), angle, atol=1e-9, err_msg=label)
+            checked += 1
+    return checked
+
+
+def test_every_legend_names_the_data_of_its_lines(
+    adapted_run, plain_run, talos_suite, tmp_path, monkeypatch
+):
+    planar_suite = RunResult(
+        "suite", adapted_run.config, {}, variants={"adapted": adapted_run, "plain": plain_run}
+    )
+    plain_suite = RunResult(
+        "plain", plain_run.config, {}, variants={"a": plain_run, "b": plain_run}
+    )
+    cases = [
+        (adapted_run, [adapted_run]),
+        (plain_run, [plain_run]),
+        (planar_suite, [adapted_run, plain_run]),
+        (plain_suite, [plain_run]),
+        (talos_suite, list(talos_suite.variants.values())),
+        *[(r, [r]) for r in talos_suite.variants.values()],
+    ]
+    checked = 0
+    for k, (result, results) in enumerate(cases):
+        figures = _written_figures(result, tmp_path / str(k), monkeypatch)
+        checked += assert_legends_tell_the_truth(figures, results)
+        if "joints.png" in figures:
+            checked += _joint_panels_hold_their_joint(figures["joints.png"], result)
+    assert checked > 100  # the joints' lines of every torques, dynamics and joints figure
+
+
+def test_the_suite_torques_share_one_colour_per_joint(talos_suite):
+    fig = plots.suite_torques_figure(talos_suite.variants)
+    colour = {}
+    for ax in fig.axes:
+        for line in ax.lines:
+            label = _visible_label(line)
+            if label and label != "Q_peak":
+                colour.setdefault(label, line.get_color())
+                assert line.get_color() == colour[label], label
+    # each variant's largest joint has a colour (the low reach's is a leg joint)
+    for r in talos_suite.variants.values():
+        assert r.torques.peak_joint in colour
+
+
+def test_notes_do_not_hide_the_peak_they_describe(talos_suite, adapted_run):
+    for fig in (
+        plots.torques_figure(adapted_run),
+        plots.suite_torques_figure(talos_suite.variants),
+    ):
+        FigureCanvasAgg(fig).draw()
+        renderer = fig.canvas.get_renderer()
+        stars = 0
+        for ax in fig.axes:
+            legend = ax.get_legend()
+            for line in ax.lines:
+                if line.get_label() != "Q_peak":
+                    continue
+                x, y = line.get_xdata()[0], line.get_ydata()[0]
+                point = ax.transData.transform((x, y))
+                box = legend.get_window_extent(renderer)
+                assert not box.contains(*point), ax.get_title()
+                stars += 1
+        assert stars >= 2
+
+
+def test_qpeak_legends_hide_no_step(adapted_run):
+    fig = plots.qpeak_figure(adapted_run)
+    FigureCanvasAgg(fig).draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        box = ax.get_legend().get_window_extent(renderer)
+        for line in ax.lines:
+            for x, y in zip(line.get_xdata(), line.get_ydata(), strict=True):
+                assert not box.contains(*ax.transData.transform((x, y))), line.get_label()
+
+
+def test_cvec_figure_counts_steps_as_the_command_line_and_joins_no_joints(adapted_run):
+    fig = plots.cvec_figure(adapted_run)
+    ax = fig.axes[0]
+    steps = adapted_run.metrics["adaptation_steps"]
+    labels = [line.get_label() for line in ax.lines]
+    assert any(f"{steps} adaptation steps" in t or f"of {steps} steps" in t for t in labels)
+    assert all(line.get_linestyle() == "None" for line in ax.lines)  # categories: markers only
+    m = adapted_run.metrics
+    assert f"{m['q_peak_initial_nm']:.1f} -> {m['q_peak_adapted_nm']:.1f} N m" in ax.get_title()
+
+
+def test_a_suite_without_adaptation_says_so(plain_run):
+    fig = plots.suite_qpeak_figure({"a": plain_run, "b": plain_run})
+    ax = fig.axes[0]
+    assert "adaptation" not in ax.get_title() and ax.get_legend() is None
+    parts = fig.axes[1].get_legend()
+    assert all("adapted" not in t.get_text() for t in parts.get_texts())
+
+
+def test_the_moving_target_is_drawn_over_the_hand_path(adapted_run):
+    fig = plots.posture_figure(adapted_run)
+    for ax in fig.axes:
+        lines = {line.get_label(): line for line in ax.lines}
+        target = next(v for k, v in lines.items() if k.startswith("moving target"))
+        assert target.get_zorder() > lines["hand path"].get_zorder()
+        assert target.get_linestyle() == "None" and target.get_marker() == "o"
+
+
+def test_the_posture_figure_draws_the_configured_posture_when_relaxed(adapted_run):
+    relax = adapted_run.trajectory.relaxation
+    assert relax.max_joint_change_deg > 2
+    fig = plots.posture_figure(adapted_run)
+    labels = [c.get_label() for ax in fig.axes for c in ax.collections]
+    assert "configured posture (robot.posture)" in labels and "start posture (relaxed)" in labels
 
 
 def test_dynamics_figure_draws_each_series_against_its_limit(adapted_run):

@@ -243,7 +243,7 @@ def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
                 v.name: _export_run_dir(v, out.parent / v.name / out.name, options, robots)
                 for v in variants
             }
-            write_text_atomic(out, index_page(run_dir.name, pages, out.parent))
+            write_text_atomic(out, index_page(_suite_name(run_dir), pages, out.parent))
             return out
         raise RunDirError(
             "no trajectory.npz: not a run folder written by pmp-pin run", file=str(run_dir)
@@ -260,6 +260,17 @@ def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
         from ..loading import robot_source_key
 
         raise exc.at(key=robot_source_key(config), file=config.file_label) from None
+
+
+def _suite_name(run_dir: Path) -> str:
+    """The ``name`` of a suite folder's ``config.yaml`` (the folder's name when it has none)."""
+    import yaml
+
+    try:
+        name = yaml.safe_load((run_dir / "config.yaml").read_text()).get("name")
+    except (OSError, yaml.YAMLError, AttributeError):
+        name = None
+    return name if isinstance(name, str) and name else run_dir.name
 
 
 def _run_robot(run_dir: Path, robots: dict) -> tuple[Robot, Config]:
