@@ -8,7 +8,6 @@ import pytest
 pytest.importorskip("matplotlib")
 
 from conftest import STANDING
-
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from pmp_pin import plots
