@@ -370,3 +370,69 @@ def test_out_that_is_a_file_is_bad_input(tmp_path, capsys):
     line = one_error_line(capsys)
     assert line == f"pmp-pin: error: --out: {out} exists and is not a folder (use another --out)"
     assert out.read_text() == "not a folder"
+
+
+def test_a_suite_says_each_variant_as_it_finishes_and_writes_an_index(
+    tmp_path, capsys, monkeypatch
+):
+    variants = [
+        {"name": "near", "task": {"offset": [0.05, -0.05]}},
+        {"name": "far", "task": {"offset": [0.15, -0.1]}},
+    ]
+    path = planar_config(tmp_path, "paced", variants=variants)
+    printed_before = []
+    plan_one = runner.run_scenario
+
+    def planning(scenario, **kwargs):
+        printed_before.append(capsys.readouterr().out)  # what the user saw before this variant
+        return plan_one(scenario, **kwargs)
+
+    monkeypatch.setattr(runner, "run_scenario", planning)
+    out = tmp_path / "paced_out"
+    assert main(["run", str(path), "--out", str(out), "--no-plots"]) == 0
+    rest = capsys.readouterr().out
+    assert printed_before[0] == "" and printed_before[1].startswith("near: reached=True")
+    assert rest.startswith("far: reached=") and rest.rstrip().endswith(f"wrote {out}")
+    index = (out / "scene.html").read_text()
+    assert "<title>paced — pmp_pin</title>" in index
+    assert 'href="near/scene.html"' in index and 'href="far/scene.html"' in index
+    # pmp-pin view titles the index with the config's name, not the folder's
+    assert main(["view", str(out), "--out", str(tmp_path / "again" / "scene.html")]) == 0
+    assert "<title>paced — pmp_pin</title>" in (tmp_path / "again" / "scene.html").read_text()
+
+
+def test_write_run_reports_each_output_it_writes(tmp_path):
+    from pmp_pin.output import progress_steps, write_run
+    from pmp_pin.runner import run
+
+    variants = [{"name": "a"}, {"name": "b", "task": {"offset": [0.05, -0.05]}}]
+    result = run(load_config(planar_config(tmp_path, "told", variants=variants)), progress=False)
+    told = []
+    write_run(result, tmp_path / "told_out", html=False, progress=lambda n, what: told.append(what))
+    assert told == ["a: figures", "b: figures", "comparison figures"]
+    assert len(told) == progress_steps(result, html=False)
+    assert progress_steps(result) == 6  # figures and a page per variant, and the suite's
+
+
+def test_a_reach_that_was_only_late_is_limited_by_time_and_settle_lets_it_arrive():
+    # Fig. 3 with a soft focal spring (30 N/m) misses the 1 mm tolerance by 43 um: the range walls
+    # oppose half of the pull's power there, so they would hold the hand at ~0.55 mm, inside it
+    from pmp_pin.cli import run_line
+    from pmp_pin.runner import run
+
+    fig3 = ROOT / "configs/paper/fig3.yaml"
+    late = run(load_config(fig3, ["adaptation=null", "fields.focal.stiffness=30"]), progress=False)
+    m = late.metrics
+    assert not m["reached"] and 1.0e-3 < m["final_error_m"] < 1.1e-3
+    assert m["limiting"] == "time" and m["com_min_margin_m"] > 0.01
+    line = run_line("fig3", m)
+    assert "limited by time (the hand was still converging: task.settle: " in line
+    settle = m["settle_needed_s"]
+    assert 0.01 <= settle <= 0.1  # measured: 0.03
+    arrived = run(
+        load_config(
+            fig3, ["adaptation=null", "fields.focal.stiffness=30", f"task.settle={settle}"]
+        ),
+        progress=False,
+    )
+    assert arrived.metrics["reached"]  # the suggestion is enough
