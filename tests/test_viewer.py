@@ -410,6 +410,53 @@ def test_bad_run_folders_raise_run_dir_errors(planar_run, tmp_path):
     assert issubclass(RunDirError, pp.PmpError)
 
 
+@pytest.fixture(scope="module")
+def adapted_run(tmp_path_factory):
+    from pmp_pin.config import load_config
+    from pmp_pin.runner import run
+
+    config = load_config(
+        PLANAR_URDF.parents[1] / "configs" / "paper" / "fig3.yaml",
+        [f"task.duration={REACH_S}", "adaptation.steps=1"],
+    )
+    result = run(config, progress=False)
+    return result, write_run_folder(tmp_path_factory.mktemp("runs") / "adapted", result)
+
+
+def _page_info(path: Path) -> dict:
+    text = path.read_text()
+    return json.loads(re.search(r'id="pmp-info">(.*?)</script>', text, re.S).group(1))
+
+
+def test_an_adapted_run_shows_both_plans_and_says_which_is_which(adapted_run, planar_run, tmp_path):
+    result, folder = adapted_run
+    page = folder / "scene.html"
+    info = _page_info(page)
+    assert info["title"] == f"{result.name}: adapted Cvec plan"
+    assert f"<title>{result.name}: adapted Cvec plan — pmp_pin</title>" in page.read_text()
+    labels = [e["label"] for e in info["legend"]]
+    assert labels[0] == "robot: adapted Cvec plan" and "uniform Cvec plan (ghost)" in labels
+    (ghost,) = info["ghosts"]
+    assert ghost["root"] == "/meshcat/uniform_plan" and ghost["nodes"]
+    assert "Scene &rsaquo; uniform_plan" in page.read_text()  # the switch is named
+    # the ghost holds the uniform plan: its first keys are the uniform plan's poses
+    from pmp_pin.viewer.ghost import plan_ghost
+    from pmp_pin.viewer.skeleton import skeleton_geometry
+
+    robot, first = result.scenario.robot, result.initial.trajectory
+    geometry = skeleton_geometry(robot.model, robot.ee_frame_id)
+    assert not np.allclose(first.q[-1], result.trajectory.q[-1])  # two different plans
+    shown = plan_ghost(robot, first.t, first.q, result.initial.compliance)
+    assert np.array_equal(shown.q, first.q) and shown.label == "uniform Cvec plan (ghost)"
+    assert len(ghost["nodes"]) == geometry.ngeoms
+    # pmp-pin view rebuilds the same page from the folder (trajectory.npz keeps initial_*)
+    again = export_run_dir(folder, tmp_path / "again.html")
+    assert again.read_bytes() == page.read_bytes()
+    # a run without adaptation: one plan, no ghost, the run's name as the title
+    plain = _page_info(planar_run[1] / "scene.html")
+    assert plain["ghosts"] == [] and plain["title"] == "fig3" and plain["plan"] is None
+
+
 def test_suite_gets_a_page_per_variant_and_an_index(planar_run, tmp_path):
     from pmp_pin.runner import RunResult
 

@@ -62,7 +62,9 @@ class LoadedPage:
         self.page = browser.new_page(viewport={"width": 960, "height": 720})
         self.page_errors: list[str] = []
         self.requests: list[str] = []
+        self.console: list[tuple[str, str]] = []
         self.page.on("pageerror", lambda e: self.page_errors.append(str(e)))
+        self.page.on("console", lambda m: self.console.append((m.type, m.text)))
         self.page.route("**/*", self._route)
         start = time.perf_counter()
         self.page.goto(path.as_uri())
@@ -166,6 +168,9 @@ def test_page_loads_offline_without_errors(loaded):
     assert all(u.startswith("file:") for u in page.requests), page.requests
     assert len(page.requests) == 1  # the page itself: nothing else is fetched
     assert page.info["commands"] and len(page.info["commands"]) == report.commands
+    # meshcat's viewer warns once per mesh recorded under its deprecated type (47 for Talos)
+    warnings = [text for kind, text in page.console if kind in ("warning", "error")]
+    assert not [w for w in warnings if "deprecated" in w], warnings
 
 
 def test_robot_nodes_and_overlays_are_in_the_scene_tree(loaded):
@@ -327,5 +332,41 @@ def test_obstacles_are_drawn_at_their_pose(browser, planar, tmp_path):
         page.page.evaluate("() => { viewer.needs_render = true; }")
         page.next_frames()
         assert np.abs(shown.astype(int) - page.screenshot().astype(int)).sum() > 0
+    finally:
+        page.page.close()
+
+
+def test_the_uniform_plan_ghost_follows_its_own_plan(browser, planar, tmp_path):
+    from dataclasses import replace
+
+    import pinocchio as pin
+
+    from pmp_pin.viewer.ghost import plan_ghost
+    from pmp_pin.viewer.skeleton import skeleton_geometry
+
+    data = replace(planar_reach(planar), plan="adapted Cvec plan")
+    other = data.q.copy()
+    other[:, 4] += np.linspace(0.0, 0.4, len(other))  # the shoulder: another plan
+    ghost = plan_ghost(planar, data.t, other, np.ones(planar.nv))
+    report = export(planar, data, tmp_path / "scene.html", ghosts=(ghost,))
+    page = LoadedPage(browser, report.path)
+    try:
+        assert page.page_errors == [] and page.page.evaluate("window.__pmp_errors") == []
+        (shown,) = page.info["ghosts"]
+        geometry = skeleton_geometry(planar.model, planar.ee_frame_id)
+        gdata, mdata = geometry.createData(), planar.model.createData()
+        frames = animation_frames(data.t, page.info["fps"])
+        names = {obj.name: i for i, obj in enumerate(geometry.geometryObjects)}
+        worst = 0.0
+        for k in (0, len(frames) - 1):
+            page.seek(float(frames.times[k]))
+            pin.forwardKinematics(planar.model, mdata, other[frames.index[k]])
+            pin.updateGeometryPlacements(planar.model, mdata, geometry, gdata)
+            got = page.world_matrices(shown["nodes"])
+            for path, matrix in got.items():
+                i = names[path.rsplit("/", 1)[-1]]
+                scale = np.diag([*geometry.geometryObjects[i].meshScale, 1.0])
+                worst = max(worst, float(np.abs(matrix - gdata.oMg[i].homogeneous @ scale).max()))
+        assert worst <= POSE_TOLERANCE, worst
     finally:
         page.page.close()

@@ -42,6 +42,8 @@ class SceneData:
         effector_goal: Their final targets [m], shape (E, k), or None.
         segment_goals: The targets of a sequence's segments [m], shape (S, k), or None.
         obstacles: The run's obstacles (:class:`pmp_pin.obstacles.Obstacle`), drawn as they are.
+        plan: Which plan the motion is (``adapted Cvec plan``), or None: the page's title and
+            legend say it.
     """
 
     t: np.ndarray
@@ -61,6 +63,7 @@ class SceneData:
     effector_goal: np.ndarray | None = None
     segment_goals: np.ndarray | None = None
     obstacles: tuple = ()
+    plan: str | None = None
 
     def __post_init__(self):
         def fail(message: str):

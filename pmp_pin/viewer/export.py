@@ -12,6 +12,7 @@ import os
 import stat
 import time
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -23,7 +24,7 @@ from ..run_folder import MARKER, is_pmp_pin_page
 from .data import SceneData
 from .errors import RunDirError, ViewerError
 from .frames import DEFAULT_FPS
-from .ghost import GhostData
+from .ghost import GhostData, plan_ghost
 from .page import generator_meta, render_page, write_text_atomic
 from .scene import build_scene
 
@@ -31,6 +32,8 @@ if TYPE_CHECKING:
     from ..config import Config
 
 PAGE_NAME = "scene.html"
+ADAPTED_PLAN = "adapted Cvec plan"
+"""What the robot of an adapted run's page plays (the plan before adaptation is a ghost)."""
 
 
 class ExportReport(NamedTuple):
@@ -63,6 +66,7 @@ def export(
     loop: bool = True,
     compress: bool = True,
     ghost: GhostData | None = None,
+    ghosts: tuple[GhostData, ...] = (),
 ) -> ExportReport:
     """Write the offline animated page of a motion.
 
@@ -74,6 +78,7 @@ def export(
         loop: Repeat the animation forever.
         compress: gzip the commands inside the page (about half the size).
         ghost: A motion executed in a physics engine, shown beside the plan, or None.
+        ghosts: More motions shown beside it (the plan before adaptation).
 
     Returns:
         The page written, its size and the time taken.
@@ -82,7 +87,7 @@ def export(
         ViewerError: for arrays that do not fit the robot, or a page that cannot be written.
     """
     start = time.perf_counter()
-    scene = build_scene(robot, data, fps=fps, loop=loop, ghost=ghost)
+    scene = build_scene(robot, data, fps=fps, loop=loop, ghost=ghost, ghosts=ghosts)
     text = render_page(scene, compress=compress)
     path = Path(path)
     write_text_atomic(path, text)
@@ -140,6 +145,15 @@ def export_scene(result, path: str | Path, *, notes: list[str] | None = None, **
         from ..execution.report import executed_arrays
 
         options.setdefault("ghost", _ghost(executed_arrays(executed)))
+    if (
+        result.initial is not None
+    ):  # adapted: the robot plays the adapted plan, the other is a ghost
+        first = result.initial
+        data = replace(data, plan=ADAPTED_PLAN)
+        options.setdefault(
+            "ghosts",
+            (plan_ghost(robot, first.trajectory.t, first.trajectory.q, first.compliance),),
+        )
     try:
         report = export(robot, data, path, **options)
     except MeshPathError as exc:  # a mesh coal cannot load: the config's model is at fault
@@ -251,9 +265,16 @@ def _export_run_dir(run_dir: Path, out, options: dict, robots: dict) -> Path:
     robot, config = _run_robot(run_dir, robots)
     from ..obstacles import obstacles_of
 
-    data = _run_data(run_dir / "trajectory.npz", config.name, obstacles_of(config))
+    arrays = _read_npz(run_dir / "trajectory.npz")
+    data = _run_data(run_dir / "trajectory.npz", config.name, obstacles_of(config), arrays)
     if (run_dir / "executed.npz").exists():
         options = {**options, "ghost": _ghost(_read_npz(run_dir / "executed.npz"))}
+    if all(f"initial_{k}" in arrays for k in ("t", "q", "compliance")):
+        data = replace(data, plan=ADAPTED_PLAN)
+        ghost = plan_ghost(
+            robot, arrays["initial_t"], arrays["initial_q"], arrays["initial_compliance"]
+        )
+        options = {**options, "ghosts": (ghost,)}
     try:
         return export(robot, data, out, **options).path
     except MeshPathError as exc:
@@ -311,12 +332,9 @@ def _ghost(arrays: dict[str, np.ndarray]) -> GhostData:
     return GhostData.from_arrays(arrays, label=label)
 
 
-def _run_data(npz_path: Path, name: str, obstacles=()) -> SceneData:
-    try:
-        with np.load(npz_path, allow_pickle=False) as npz:
-            arrays = {key: npz[key] for key in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise RunDirError(f"cannot read: {exc}", file=str(npz_path)) from exc
+def _run_data(npz_path: Path, name: str, obstacles=(), arrays=None) -> SceneData:
+    if arrays is None:
+        arrays = _read_npz(npz_path)
     try:
         return SceneData.from_arrays(arrays, name=name, source=str(npz_path), obstacles=obstacles)
     except ViewerError as exc:

@@ -1,4 +1,4 @@
-"""The executed motion as a ghost beside the plan: MuJoCo's robot, semi-transparent, in the scene.
+"""A second motion as a ghost beside the plan: MuJoCo's robot, or the plan before adaptation.
 
 When a run was executed in a physics engine (``pmp-pin run --execute``), its scene also shows what
 the engine did: a second, semi-transparent robot under ``/meshcat/executed`` (a stick figure of the
@@ -7,6 +7,10 @@ with the executed configurations and the pose of the robot's root (a fixed base'
 engine), and the executed hand path. The plan's robot keeps its own nodes and animation; the page's
 legend names the ghost and says whether the robot fell. The animation runs to the end of the
 longer of the two motions; the one that ends first holds its last pose.
+
+After a compliance adaptation the robot plays the adapted plan and the plan with the config's
+(uniform) compliance is a ghost too (:func:`plan_ghost`, under ``/meshcat/uniform_plan``, cyan). Each ghost is one node of meshcat's scene tree: its checkbox in the
+controls (Scene) shows or hides it.
 """
 
 from __future__ import annotations
@@ -33,6 +37,10 @@ GHOST_COLOR = 0x9467BD
 GHOST_OPACITY = 0.45
 PLATE_THICKNESS = 0.004
 """[m] thickness of a sole plate."""
+PLAN_GHOST_ROOT = "uniform_plan"
+"""Root node of the ghost of the plan before adaptation, under ``/meshcat``."""
+PLAN_GHOST_COLOR = 0x17BECF
+"""Its colour (cyan: the scene's hand path is already blue)."""
 
 
 @dataclass(frozen=True)
@@ -47,6 +55,8 @@ class GhostData:
         sole_min: Lower corner of each sole's box in its foot frame [m], shape (F, 3).
         sole_max: Upper corner of each sole's box in its foot frame [m], shape (F, 3).
         label: Legend entry.
+        root: Its node under ``/meshcat`` (its hand path is ``<root>_path``).
+        color: Its colour (``0xRRGGBB``).
     """
 
     t: np.ndarray
@@ -56,6 +66,8 @@ class GhostData:
     sole_min: np.ndarray | None = None
     sole_max: np.ndarray | None = None
     label: str = "MuJoCo execution"
+    root: str = GHOST_ROOT
+    color: int = GHOST_COLOR
 
     @classmethod
     def from_arrays(
@@ -104,6 +116,28 @@ class GhostData:
             p_target=more(data.p_target),
             com=more(data.com),
         )
+
+
+def plan_label(robot: Robot, compliance) -> str:
+    """``uniform Cvec plan`` or ``plan with the config's Cvec`` (its actuated compliance)."""
+    c = np.asarray(compliance, dtype=float)[robot.actuated_v_idx]
+    return "uniform Cvec plan" if len(c) and np.allclose(c, c[0]) else "plan with the config's Cvec"
+
+
+def plan_ghost(robot: Robot, t: np.ndarray, q: np.ndarray, compliance) -> GhostData:
+    """The ghost of a planned motion (the plan before adaptation).
+
+    Its configurations hold the base, so its root stays at the world origin.
+    """
+    identity = np.tile([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0], (len(t), 1))
+    return GhostData(
+        t=np.asarray(t, dtype=float),
+        q=np.asarray(q, dtype=float),
+        root_pose=identity,
+        label=f"{plan_label(robot, compliance)} (ghost)",
+        root=PLAN_GHOST_ROOT,
+        color=PLAN_GHOST_COLOR,
+    )
 
 
 def frames_at(times: np.ndarray, t: np.ndarray, fps: float) -> Frames:
@@ -177,11 +211,11 @@ def add_ghost(vis, window, robot: Robot, ghost: GhostData, frames: Frames, size:
     geometry = ghost_geometry(robot, ghost)
     viz = MeshcatVisualizer(robot.model, None, geometry)
     first = len(window.entries)
-    rgba = [((GHOST_COLOR >> s) & 0xFF) / 255 for s in (16, 8, 0)] + [GHOST_OPACITY]
+    rgba = [((ghost.color >> s) & 0xFF) / 255 for s in (16, 8, 0)] + [GHOST_OPACITY]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         viz.initViewer(viewer=vis)
-        viz.loadViewerModel(rootNodeName=GHOST_ROOT, visual_color=rgba)
+        viz.loadViewerModel(rootNodeName=ghost.root, visual_color=rgba)
     loaded = {path for kind, path in window.entries[first:] if kind == "set_object"}
     paths = {}
     for i, obj in enumerate(geometry.geometryObjects):
@@ -204,8 +238,8 @@ def add_ghost(vis, window, robot: Robot, ghost: GhostData, frames: Frames, size:
         pin.forwardKinematics(robot.model, data, q)
         p = pin.updateFramePlacement(robot.model, data, robot.ee_frame_id).translation
         hand[k] = root[:3, :3] @ p + root[:3, 3]
-    node = vis[f"{GHOST_ROOT}_path"]
+    node = vis[f"{ghost.root}_path"]
     node.set_object(
-        tube(thin_out(hand, 400), 0.004 * size), material(GHOST_COLOR, 0.9, on_top=True)
+        tube(thin_out(hand, 400), 0.004 * size), material(ghost.color, 0.9, on_top=True)
     )
     return GhostLayer(nodes, nodes.clips(oMg), node.path.lower(), hand)

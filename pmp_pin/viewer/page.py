@@ -187,6 +187,10 @@ def render_page(scene: Scene, *, compress: bool = True) -> str:
         for e in info.get("legend", [])
     )
     notes = "".join(f"<li>{html.escape(n)}</li>" for n in info.get("notes", []))
+    switches = ", ".join(
+        f"Scene &rsaquo; {html.escape(g['root'].rsplit('/', 1)[-1])}"
+        for g in info.get("ghosts", [])
+    )
     panel = (
         f"<h1>{html.escape(str(info.get('title', '')))}</h1>"
         f"<div>{html.escape(str(info.get('robot', '')))}, "
@@ -194,7 +198,8 @@ def render_page(scene: Scene, *, compress: bool = True) -> str:
         f"<ul>{legend}</ul>"
         + (f'<ul class="hint">{notes}</ul>' if notes else "")
         + '<div class="hint">Play / pause: Animations &rsaquo; default (controls, top right). '
-        "Drag to orbit, scroll to zoom.</div>"
+        + (f"Show or hide a ghost: {switches}. " if switches else "")
+        + "Drag to orbit, scroll to zoom.</div>"
     )
     return (
         "<!DOCTYPE html>\n"

@@ -35,6 +35,11 @@ def import_meshcat() -> ModuleType:
     return meshcat
 
 
+DEPRECATED_MESH = "_meshfile"
+"""meshcat's Python still names a mesh geometry ``_meshfile``, which its JavaScript converts to
+``_meshfile_geometry`` with a console warning per mesh (47 for Talos): recorded as the new name."""
+MESH_GEOMETRY = "_meshfile_geometry"
+
 UUID = re.compile(r"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
 """A three.js object id (meshcat draws a random one per object)."""
 
@@ -43,7 +48,8 @@ class RecordingWindow:
     """A meshcat window that records commands instead of sending them to a server.
 
     meshcat gives every object a random uuid; the window renames them ``0...01``, ``0...02``, ... in
-    the order it meets them, so the same scene always records the same bytes.
+    the order it meets them, so the same scene always records the same bytes. A mesh geometry goes
+    under its current type name (:data:`MESH_GEOMETRY`), not the deprecated one.
 
     Attributes:
         commands: The packed commands, in the order they were sent.
@@ -71,7 +77,10 @@ class RecordingWindow:
                 return self._uuids[value]
             return value
         if isinstance(value, dict):
-            return {k: self._rename(v) for k, v in value.items()}
+            out = {k: self._rename(v) for k, v in value.items()}
+            if out.get("type") == DEPRECATED_MESH:  # what the viewer would convert it to
+                out["type"] = MESH_GEOMETRY
+            return out
         if isinstance(value, list | tuple):
             return [self._rename(v) for v in value]
         return value

@@ -20,11 +20,14 @@ from ..robot import Robot
 from .camera import frame_points
 from .data import SceneData
 from .frames import DEFAULT_FPS, Frames, animation_frames
-from .ghost import GHOST_COLOR, GHOST_ROOT, GhostData, add_ghost
+from .ghost import GHOST_ROOT, GhostData, add_ghost
 from .ground import Ground
 from .overlays import add_overlays
 from .recorder import RecordingWindow, import_meshcat
 from .robot_nodes import ROOT_NODE, RobotNodes
+
+ROBOT_SWATCH = 0x7F7F7F
+"""Legend swatch of the robot itself (its meshes keep their own colours)."""
 
 
 @dataclass
@@ -89,6 +92,7 @@ def build_scene(
     fps: float = DEFAULT_FPS,
     loop: bool = True,
     ghost: GhostData | None = None,
+    ghosts: tuple[GhostData, ...] = (),
 ) -> Scene:
     """Record the scene of ``data`` played by ``robot``.
 
@@ -99,6 +103,7 @@ def build_scene(
         loop: Repeat the animation forever (else play once).
         ghost: The motion executed in a physics engine, shown beside the plan
             (:mod:`~.ghost`), or None.
+        ghosts: More motions shown beside it (the plan before adaptation, :func:`~.ghost.plan_ghost`).
 
     Returns:
         The recorded scene.
@@ -107,8 +112,9 @@ def build_scene(
         ViewerError: for arrays that do not fit the robot, or a robot with no loadable geometry.
     """
     data.check_model(robot.nq)
-    if ghost is not None:
-        data = ghost.extend(data)
+    shown_ghosts = ([ghost] if ghost is not None else []) + list(ghosts)
+    for g in shown_ghosts:
+        data = g.extend(data)
     window = RecordingWindow()
     vis = window.visualizer()
     frames = animation_frames(data.t, fps)
@@ -131,18 +137,25 @@ def build_scene(
     layer = add_overlays(vis, data, frames, p_world_ee, ground, size)
 
     clips = nodes.clips(oMg)
-    if ghost is not None:
-        shown = add_ghost(vis, window, robot, ghost, frames, size)
+    if data.plan:  # which plan the robot plays (the ghosts are the others)
+        layer.legend.insert(0, (f"robot: {data.plan}", ROBOT_SWATCH))
+    ghost_info = []
+    for g in shown_ghosts:
+        shown = add_ghost(vis, window, robot, g, frames, size)
         clips.update(shown.clips)
-        layer.nodes["ghost_path"] = shown.path_node
-        layer.legend.append((ghost.label, GHOST_COLOR))
+        layer.nodes["ghost_path" if g.root == GHOST_ROOT else f"{g.root}_path"] = shown.path_node
+        layer.legend.append((g.label, g.color))
         layer.points.append(shown.points)
+        ghost_info.append(
+            {"label": g.label, "root": f"/meshcat/{g.root}", "nodes": sorted(shown.clips)}
+        )
     if len(frames) > 1:
         _animate(vis, frames, clips, layer.tracks, loop)
     every = np.vstack([c.reshape(-1, 3) for c in corners.values()])
     camera = frame_points(np.vstack([every, *layer.points]), data.task_axes, up)
     info = {
-        "title": data.name,
+        "title": f"{data.name}: {data.plan}" if data.plan else data.name,
+        "plan": data.plan,
         "robot": robot.name,
         "duration_s": frames.duration,
         "fps": frames.fps,
@@ -158,9 +171,11 @@ def build_scene(
         "ground_height_m": ground.height,
         "notes": nodes.notes,
     }
-    if ghost is not None:
-        info["ghost_root"] = f"/meshcat/{GHOST_ROOT}"
-        info["ghost_nodes"] = sorted(shown.clips)
+    info["ghosts"] = ghost_info
+    executed = next((g for g in ghost_info if g["root"] == f"/meshcat/{GHOST_ROOT}"), None)
+    if executed is not None:
+        info["ghost_root"] = executed["root"]
+        info["ghost_nodes"] = executed["nodes"]
     return Scene(window.commands, window.entries, info)
 
 
