@@ -57,10 +57,10 @@ def test_the_results_page_is_up_to_date():
 def test_the_page_check_tells_a_changed_number_from_another_cpus_rounding():
     mr = _make_results()
     page = (ROOT / "docs" / "results.md").read_text()
-    assert "| 210.9 -> 68.3 |" in page
+    assert "| 208.1 -> 62.3 |" in page
     assert mr.compare_pages(page, page) == []
-    assert mr.compare_pages(page, page.replace("| 210.9 -> 68.3 |", "| 210.9 -> 68.4 |")) == []
-    assert mr.compare_pages(page, page.replace("| 210.9 -> 68.3 |", "| 210.9 -> 70.3 |"))
+    assert mr.compare_pages(page, page.replace("| 208.1 -> 62.3 |", "| 208.1 -> 62.4 |")) == []
+    assert mr.compare_pages(page, page.replace("| 208.1 -> 62.3 |", "| 208.1 -> 64.3 |"))
     assert mr.compare_pages(page, page.replace("**NOT reproduced**", "reproduced", 1))
     stale = page.replace(mr.DIGEST_LINE.format(mr.sources_digest()), "- sources: digest `0`")
     assert mr.compare_pages(page, stale) == []  # the environment is not compared

@@ -7,7 +7,7 @@ robot:
   urdf: ../../urdf/planar7.urdf
   end_effector: hand_tip
   task_axes: [y, z]
-  posture: {ankle: 86, knee: 15, hip: -5, lumbar: -5, shoulder: -70, elbow: 60, wrist: 0}
+  posture: {ankle: 86, knee: 15, hip: -5, lumbar: -5, shoulder: -100, elbow: 85, wrist: 0}
 support:
   com_interval: [-0.05, 0.25]
   com_frame: pelvis_center
@@ -16,17 +16,17 @@ fields:
   com: {gain: 400.0, sharpness: 50}
   rom: {gain: 300.0, sharpness: 50}
 compliance: [1, 1, 1, 1, 1, 1, 1]
-adaptation: {steps: 15, step_size: 1.0}
+adaptation: {steps: 15, step_size: 0.5}
 task:
-  offset: [0.21499999999999994, -0.37239092362730863]
+  offset: [0.11129218939408392, -0.4153481053042994]
   duration: 1.0
   load: 0.0
 sweep:
   grid:
-    robot.posture.shoulder: [-80.0, -75.0, -70.0, -65.0, -60.0]
-    robot.posture.elbow: [50.0, 55.0, 60.0, 65.0, 70.0]
+    robot.posture.shoulder: [-110.0, -105.0, -100.0, -95.0, -90.0]
+    robot.posture.elbow: [75.0, 80.0, 85.0, 90.0, 95.0]
   targets:
     disc:
       radius: 0.43
-      angles_deg: [-70.0, -50.0]
+      angles_deg: [-85.0, -65.0]
     n: [1, 5]
