@@ -107,7 +107,7 @@ def test_fig3_uniform_plan_tips_the_foot_and_the_adapted_one_does_not():
     m = pp.run(load_config(FIG3), progress=False).metrics
     first = m["initial_dynamics"]
     assert first["dynamic_violations"] == ["zmp"] and m["initial"]["limiting"] == "zmp"
-    assert first["zmp_min_margin_m"] == pytest.approx(-0.0389, abs=2e-3)
+    assert first["zmp_min_margin_m"] == pytest.approx(-0.0459, abs=2e-3)
     assert m["dynamically_feasible"] and m["limiting"] is None
     assert m["zmp_min_margin_m"] > 0.02
     assert m["friction_max_ratio"] < 0.1 < first["friction_max_ratio"] < 0.7

@@ -280,16 +280,26 @@ def test_max_steps_raises_the_limit_for_a_run_that_needs_it(tmp_path, capsys):
     assert load_config(config, ["integrator.dt=1e-8"], max_steps=10**8).max_steps == 10**8
 
 
-def test_the_step_and_sample_estimates_bound_what_a_plan_takes(planar):
-    # relaxation included, the estimate is at most a few steps above what simulate() takes
-    for method, dt, record_dt in (("implicit", 5e-3, 1e-2), ("euler", 1e-4, 1e-3)):
-        composer = _composer(planar, 0.4)
-        integ = pp.Integrator(method, dt)
-        traj = pp.simulate(composer, 0.4, integ, settle=0.1, record_dt=record_dt)
-        taken = traj.steps + 2 + traj.relaxation.steps  # the step before and after the motion
-        estimate = budget.plan_steps(0.4, 0.1, dt)
-        assert taken <= estimate <= taken + 3, (method, taken, estimate)
-        assert budget.plan_samples(0.4, 0.1, dt, record_dt) == len(traj.t)
+def test_the_step_and_sample_estimates_bound_what_a_plan_takes(planar, monkeypatch):
+    # relaxation included, the estimate bounds what simulate() takes, and is at most a few steps
+    # above it when the relaxation runs its whole flow (a drift tolerance of 0 is never met)
+    import importlib
+
+    simulate_module = importlib.import_module("pmp_pin.simulate")  # not the function
+
+    for full in (False, True):
+        if full:
+            monkeypatch.setattr(simulate_module, "RELAX_TORQUE_SHARE", 0.0)
+            monkeypatch.setattr(simulate_module, "RELAX_TORQUE_FLOOR", 0.0)
+        for method, dt, record_dt in (("implicit", 5e-3, 1e-2), ("euler", 1e-4, 1e-3)):
+            composer = _composer(planar, 0.4)
+            integ = pp.Integrator(method, dt)
+            traj = pp.simulate(composer, 0.4, integ, settle=0.1, record_dt=record_dt)
+            taken = traj.steps + 2 + traj.relaxation.steps  # the step before and after the motion
+            estimate = budget.plan_steps(0.4, 0.1, dt)
+            assert taken <= estimate, (method, taken, estimate)
+            assert not full or estimate <= taken + 3, (method, taken, estimate)
+            assert budget.plan_samples(0.4, 0.1, dt, record_dt) == len(traj.t)
 
 
 def test_simulate_refuses_a_plan_above_its_max_steps(planar):

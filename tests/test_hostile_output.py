@@ -738,13 +738,13 @@ def test_an_interrupt_lost_in_a_callback_still_stops_the_command(tmp_path, capsy
     """An interrupt raised inside a ctypes callback (the JIT compiler) never reaches the CLI."""
     import pmp_pin.cli as cli
 
-    def swallowed(config, progress):
+    def swallowed(config, progress, **options):
         cli._signals.received.append("SIGINT")  # what the handler does, then its raise is lost
         sys.unraisablehook(
             type("Info", (), {"exc_type": cli.Interrupted, "exc_value": cli.Interrupted("x")})
         )
         assert not cli._signals.raised  # the next signal raises again
-        return real(config, progress=progress)
+        return real(config, progress=progress, **options)
 
     real = run
     monkeypatch.setattr("pmp_pin.runner.run", swallowed)

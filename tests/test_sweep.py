@@ -188,8 +188,9 @@ def test_a_row_is_the_run_of_its_task(small):
         assert row["status"] == "ok"
         for key in ("q_peak_nm", "final_error_m", "path_max_deviation_m", "com_min_margin_m"):
             assert row[key] == result.metrics[key], key
-        # the goal is the offset from where the hand is at the Go signal (relaxed: ~20 um away)
-        assert row["distance_m"] == pytest.approx(math.hypot(*task.offset), abs=5e-5)
+        # the goal is the offset from where the hand is at the Go signal (relaxed: the drift
+        # the relaxation leaves keeps it up to ~60 um from where it started)
+        assert row["distance_m"] == pytest.approx(math.hypot(*task.offset), abs=1e-4)
         if task.values["adaptation"] is not None:
             assert row["q_peak_adapted_nm"] == result.metrics["q_peak_adapted_nm"]
             assert row["q_peak_adapted_nm"] < row["q_peak_initial_nm"]
