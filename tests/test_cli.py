@@ -436,3 +436,23 @@ def test_a_reach_that_was_only_late_is_limited_by_time_and_settle_lets_it_arrive
         progress=False,
     )
     assert arrived.metrics["reached"]  # the suggestion is enough
+
+
+def test_run_says_once_that_it_compiles_when_numba_compiles(tmp_path, capsys, monkeypatch):
+    from pmp_pin import numba_cache
+
+    plan_one = runner.run_scenario
+
+    def compiling(scenario, **kwargs):
+        numba_cache._tell()  # what a kernel missing the cache does (twice: told once)
+        numba_cache._tell()
+        return plan_one(scenario, **kwargs)
+
+    monkeypatch.setattr(runner, "run_scenario", compiling)
+    path = planar_config(tmp_path, "cold")
+    assert main(["run", str(path), "--out", str(tmp_path / "o"), "--no-html", "--no-plots"]) == 0
+    err = capsys.readouterr().err
+    assert err == f"pmp-pin: {numba_cache.COMPILE_NOTICE}\n"
+    assert numba_cache._notice[0] is None  # the command removed its callback
+    assert main(["run", str(path), "--out", str(tmp_path / "q"), *QUIET]) == 0
+    assert capsys.readouterr().err == ""  # --quiet says nothing
