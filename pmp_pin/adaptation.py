@@ -261,6 +261,9 @@ class Adapter:
     friction: float = 0.7
     progress: Callable[[int, float], None] | None = None
     evaluations: int = 0
+    penalize: bool = True
+    """Add the constraints' penalties to the objective (False: the constraints only judge which
+    steps are feasible, the descent lowers the objective alone)."""
 
     def __post_init__(self):
         if self.objective_name not in ("q_peak", "effort"):
@@ -299,7 +302,7 @@ class Adapter:
         penalty += PENALTY_WEIGHT * err_excess**2
         penalty += PENALTY_WEIGHT * (max(0.0, -out.com_margin) / 0.01) ** 2
         penalty += PENALTY_WEIGHT * (max(0.0, -out.rom_margin) / 0.01) ** 2
-        for name in self.constraints:
+        for name in self.constraints if self.penalize else ():
             penalty += PENALTY_WEIGHT * out.penalties.get(name, 0.0)
         return surrogate + scale * penalty
 

@@ -166,9 +166,11 @@ def test_planar_effort_objective_with_a_zmp_constraint():
     assert m["q_peak_initial_nm"] > m["q_peak_adapted_nm"]  # the q_peak keys stay
     best = m["adaptation_history"][m["adaptation_best_step"]]
     assert best["feasible"] and best["zmp_margin"] >= 0
-    # the objective of a step that tips carries the penalty (one cm = 10 x the initial ratio)
+    # The penalised descent stalls 10 mm past the heel (a basin of the exterior penalty: measured);
+    # the descent on the effort alone, the constraint judging its steps, meets it and is kept.
+    assert any("the descent on the objective alone met them" in n for n in m["notes"])
     first = m["adaptation_history"][0]
-    assert not first["feasible"] and first["objective"] > 100 * m["effort_initial_ratio"]
+    assert not first["feasible"] and first["objective"] < 1.1 * m["effort_initial_ratio"]
 
 
 def test_talos_adaptation_under_every_constraint_ends_dynamically_feasible():
@@ -188,3 +190,15 @@ def test_talos_adaptation_under_every_constraint_ends_dynamically_feasible():
     assert m["dynamically_feasible"] and m["reached"], m["dynamic_violations"]
     assert m["com_min_margin_m"] > 0 and m["rom_min_margin_rad"] > 0
     assert m["adaptation_history"][m["adaptation_best_step"]]["feasible"]
+
+
+def test_without_penalties_the_constraints_only_judge_the_steps():
+    # penalize=False: the descent lowers Q_peak alone (to x = (1, 1), ratio 1.1), and each step's
+    # feasibility still says whether it meets the effort limit.
+    evaluate = toy(lambda x: 10 + (x[0] - 1) ** 2 + (x[1] - 1) ** 2, lambda x: 0.6 + 0.5 * x[0])
+    judged = descend(evaluate, constraints=("effort",), penalize=False)
+    free = descend(evaluate)
+    assert [h.q_peak for h in judged.history] == [h.q_peak for h in free.history]
+    assert all(h.feasible == (h.effort <= 1.0) for h in judged.history)
+    assert any(h.feasible for h in judged.history) and not judged.history[-1].feasible
+    assert judged.adapted.feasible  # the best step is the lowest feasible one, not the last

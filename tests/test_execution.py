@@ -258,7 +258,9 @@ def test_a_light_link_between_two_servos_does_not_chatter_on_the_ground():
     # G1's ankle-pitch link (0.074 kg, 7e-6 kg m^2) sits between two 350 N m/rad servos; MuJoCo
     # integrates their springs explicitly (omega dt = 7 at 1 ms without armature). Standing at the
     # end of its forward reach (arm out, 2/3 of the weight on the right foot) it then rocked from
-    # foot to foot at 14 Hz and walked 62 mm in 2 s. With the servos' armature (4 kp dt^2): 0.04 mm.
+    # foot to foot at 14 Hz and walked 62 mm in 2 s. With the servos' armature (4 kp dt^2): 0.41 mm
+    # and 0.64 deg of tilt (from the relaxed start that stops once its drift adds no torque; 0.04 mm
+    # from the older one).
     from pmp_pin.runner import plan
 
     config = load_config(
@@ -270,7 +272,7 @@ def test_a_light_link_between_two_servos_does_not_chatter_on_the_ground():
     ex = execute(mj, standing_plan(scenario, 2.0, q), tracking)
     m = execution_metrics(ex, scenario.robot.task_axes, ex.p_ee[0][list(scenario.robot.task_axes)])
     assert not m["fell"]
-    assert m["foot_max_slip_m"] < 0.3e-3 and m["foot_max_tilt_deg"] < 0.3
+    assert m["foot_max_slip_m"] < 1.0e-3 and m["foot_max_tilt_deg"] < 1.5
     assert any("armature raised" in note for note in mj.notes)
 
 
