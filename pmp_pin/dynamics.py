@@ -188,10 +188,8 @@ def torque_profile(
     ground = GroundWrench(model)
     if robot.floating_base and surfaces is None:
         if feet is None:
-            from .fields.feet import FootAnchorField
-
-            anchors = [f for f in composer.fields if isinstance(f, FootAnchorField)]
-            feet = anchors[0].frames if anchors else []
+            held = (f.contact_frames() for f in composer.fields)
+            feet = next((frames for frames in held if frames), [])
         surfaces = foot_surfaces(robot, feet) if feet else ()
     surfaces = tuple(surfaces or ()) if robot.floating_base else ()
     full = np.zeros((n, model.nv))

@@ -15,6 +15,8 @@ from .robot import Robot
 
 WALL_SHARPNESS = 50.0
 """``k`` of the range-of-motion walls (paper): a wall's length is 1/k of the joint's range."""
+MAX_BEYOND_WALLS = 10.0
+"""A start posture deeper than this many wall lengths into a wall is refused (exp(10) K)."""
 
 
 @dataclass(frozen=True)

@@ -26,9 +26,6 @@ from .config import Config
 from .dynamics import TorqueProfile, torque_profile
 from .errors import ConfigError, DivergenceError, PmpError
 from .feasibility import DYNAMICS_KEYS, Dynamics, dynamics_profile
-from .fields import ComField, FocalField, FootAnchorField, RomField
-from .fields.gaze import GazeField
-from .fields.orientation import OrientationField
 from .integrator import Integrator
 from .metrics import (
     effector_metrics,
@@ -182,16 +179,12 @@ def plan(
         metrics["effectors"] = per
         if scenario.config.spec.task.sequence is not None:
             metrics["segments"] = per[traj.effectors[0].frame]["segments"]
+    several = scenario.config.spec.task.effectors is not None
     for f in comp.fields:  # the state is at the last sample after simulate()
-        if isinstance(f, OrientationField):
-            error = float(np.degrees(f.error(comp.state, traj.t[-1])))
-            if scenario.config.spec.task.effectors is None:
-                metrics["orientation_error_deg"] = error
-            else:
-                metrics["effectors"][f.frame]["orientation_error_deg"] = error
-        elif isinstance(f, GazeField):
-            metrics.update(gaze_metrics(scenario, f, traj))
-        metrics.update(f.plan_metrics(traj))
+        frame = f.metrics_frame if several else None
+        (metrics if frame is None else metrics["effectors"][frame]).update(
+            f.plan_metrics(traj, comp.state)
+        )
     metrics.update(torque_metrics(torques))
     dynamics = dynamics_profile(scenario, torques)
     metrics.update(dynamics.metrics())
@@ -199,22 +192,6 @@ def plan(
     if scenario.per_effector:
         effector_limits(scenario, traj, metrics)
     return Plan(traj, torques, metrics, comp.compliance.copy(), dynamics)
-
-
-def gaze_metrics(scenario: Scenario, gaze: GazeField, traj: Trajectory) -> dict:
-    """The gaze's angle to its point [deg]: ``gaze_error_deg`` and ``gaze_max_error_deg``.
-
-    ``gaze_error_deg`` at the end, to the final point; ``gaze_max_error_deg`` the largest over the
-    samples, each to the point looked at then.
-    """
-    state = RobotState(scenario.robot, with_com=False)
-    worst = 0.0
-    for t, q in zip(traj.t, traj.q, strict=True):
-        worst = max(worst, gaze.error(state.update(q), float(t)))
-    return {
-        "gaze_error_deg": float(np.degrees(gaze.error(state.update(traj.q[-1])))),
-        "gaze_max_error_deg": float(np.degrees(worst)),
-    }
 
 
 def _motion(scenario, compliance, progress, relaxed, record_fields, static=True):
@@ -262,10 +239,10 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
 
     The pull of the focal field moves the robot with velocity ``C tau_focal``; a field that opposes
     it takes power ``-(C tau_focal) . tau_field``. The field (or, for the range walls, the joint)
-    taking the largest share names the limit: ``com``, ``rom:<joint>``, ``feet`` (another
-    effector's pull: its field's name, ``focal:<frame>``), or what another field calls itself
-    (:meth:`~pmp_pin.fields.base.Field.limit_label`: ``obstacle:<name>``,
-    ``self_collision:<link>/<link>``). When none takes more than :data:`LIMIT_SHARE` of the pull's
+    taking the largest share names the limit, as the field labels it
+    (:meth:`~pmp_pin.fields.base.Field.opposition`, :meth:`~pmp_pin.fields.base.Field.limit_label`):
+    ``com``, ``rom:<joint>``, ``feet`` (another effector's pull: its field's name,
+    ``focal:<frame>``), ``obstacle:<name>``, ``self_collision:<link>/<link>``. When none takes more than :data:`LIMIT_SHARE` of the pull's
     power the target is simply out of reach: ``reach``. With several effectors this is the limit
     of the one that missed its target by most (see :func:`effector_limits`).
 
@@ -280,7 +257,7 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
     if metrics["reached"]:
         violations = metrics.get("dynamic_violations") or []
         return violations[0] if violations else None
-    focal = next(f.name for f in scenario.composer.fields if isinstance(f, FocalField))
+    focal = traj.effectors[0].field  # the first effector's (the composer's first focal field)
     if scenario.per_effector:
         missed = [p for p in traj.effectors if not metrics["effectors"][p.frame]["reached"]]
         if missed:
@@ -322,20 +299,12 @@ def _opposition(scenario: Scenario, traj: Trajectory, focal: str) -> dict[str, f
         return None
     scores: dict[str, float] = {}
     state = comp.state.update(traj.q[-1])
+    t = float(traj.t[-1])
     for f in comp.fields:
         if f.name == focal:
             continue
-        tau = torques[f.name]
-        if isinstance(f, RomField):
-            for name, iv in zip(f.ranges.names, f.ranges.idx_v, strict=True):
-                scores[f"rom:{name}"] = -float(pull[iv] * tau[iv]) / power
-        elif isinstance(f, ComField):
-            scores["com"] = -float(pull @ tau) / power
-        elif isinstance(f, FootAnchorField):
-            scores["feet"] = -float(pull @ tau) / power
-        else:
-            label = f.limit_label(state, float(traj.t[-1]), pull)
-            scores[label] = scores.get(label, 0.0) - float(pull @ tau) / power
+        for label, taken in f.opposition(state, t, pull, torques[f.name]).items():
+            scores[label] = scores.get(label, 0.0) + taken / power
     return scores
 
 

@@ -25,13 +25,11 @@ from .budget import MAX_STEPS, check_max_steps, check_plan
 from .checks import number
 from .composer import Composer, checked_compliance
 from .errors import DivergenceError, TaskError
-from .fields.com import ComField
-from .fields.feet import FootAnchorField
-from .fields.focal import FocalField
+from .fields.base import Samples
 from .grid import DEFAULT_DT, RELAX_DT, RELAX_GROWTH, RELAX_MAX_TIME, SETTLE_TIME
 from .integrator import MAX_STEP_RAD, Integrator, check_step
 from .kernels import largest_abs, largest_speed, record_sample
-from .model import joint_value_text
+from .limits import MAX_BEYOND_WALLS as MAX_BEYOND_WALLS
 from .moving_target import MovingTarget, SequenceTarget
 from .robot import checked_configuration
 
@@ -41,8 +39,6 @@ dynamics of the drift's velocity and acceleration) is below this share of the st
 gravity torque: the Go signal then starts no transient a torque profile could show."""
 RELAX_TORQUE_FLOOR = 1.0e-3
 """[N m] the smallest drift torque tolerance (a start posture that gravity does not load)."""
-MAX_BEYOND_WALLS = 10.0
-"""A start posture deeper than this many wall lengths into a wall is refused (exp(10) K)."""
 
 
 @dataclass
@@ -146,6 +142,9 @@ class Trajectory:
         relaxation: What relaxing the start posture did.
         effectors: Each focal field's path and target, in the composer's order (the first is
             ``p_ee`` / ``p_target`` / ``goal`` / ``start``); empty without a focal field.
+        series: The per-sample series the fields measured
+            (:meth:`~pmp_pin.fields.base.Field.sample_series`), name -> (N,) (``com_margin`` and
+            ``foot_drift`` among them, when their fields are there).
     """
 
     t: np.ndarray
@@ -165,6 +164,7 @@ class Trajectory:
     steps: int
     relaxation: Relaxation = field(default_factory=Relaxation)
     effectors: tuple[EffectorPath, ...] = ()
+    series: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def duration(self) -> float:
@@ -202,32 +202,34 @@ def path_speed(p: np.ndarray, t: np.ndarray) -> np.ndarray:
 class _Recorder:
     """Collects samples from the composer's current state into preallocated arrays.
 
-    A sample only copies the state's live views (time, q, the end-effector, the CoM, the held
-    frames); margins and drifts are computed from those, for all samples at once, in
-    :meth:`finish`.
+    A sample only copies the state's live views (time, q, the CoM, the frames the fields record:
+    :meth:`~pmp_pin.fields.base.Field.recorded_frames`, and the robot's end-effector); the
+    fields turn those into effector paths and series, for all samples at once, in :meth:`finish`.
     """
 
     def __init__(self, composer: Composer, n: int, record_fields: bool):
         self.composer = composer
         robot = composer.robot
         st = composer.state
-        self.focals = [f for f in composer.fields if isinstance(f, FocalField)]
-        self.focal = self.focals[0] if self.focals else None
-        self.com_field = next((f for f in composer.fields if isinstance(f, ComField)), None)
-        self.feet = next((f for f in composer.fields if isinstance(f, FootAnchorField)), None)
-        ees = [f.frame_id for f in self.focals] or [robot.ee_frame_id]
-        self._n_ee = len(ees)
-        held = [] if self.feet is None else list(self.feet.frame_ids)
-        self._frames = st.frames((*ees, *held))[0]  # live translations: the effectors, the feet
-        self._ee_rows = self.focal._rows if self.focal is not None else slice(None)
+        frames: list[int] = []
+        self._columns: list[list[int]] = []  # each field's recorded frames, as columns of frames
+        for f in composer.fields:
+            cols = []
+            for fid in f.recorded_frames():
+                if fid not in frames:
+                    frames.append(fid)
+                cols.append(frames.index(fid))
+            self._columns.append(cols)
+        if robot.ee_frame_id not in frames:  # p_ee without an effector field
+            frames.append(robot.ee_frame_id)
+        self._ee_column = frames.index(robot.ee_frame_id)
+        self._frames = st.frames(tuple(frames))[0]  # live translations
         self._com = st.view_com()
-        k = len(self.focal.axes) if self.focal is not None else 3
         self.n = 0
         self.t = np.zeros(n)
         self.q = np.zeros((n, robot.nq))
         self.v = np.zeros((n, robot.nv))
         self.a = np.zeros((n, robot.nv))
-        self.p_mt = np.zeros((n, k))
         self.com = np.zeros((n, 3))
         self.frames = np.zeros((n, len(self._frames), 3))
         self.torques = (
@@ -255,43 +257,37 @@ class _Recorder:
         self, integrator: Integrator, steps: int, relaxation: Relaxation, t_end: float, dt: float
     ) -> Trajectory:
         n = self.n
-        p_ee = self.frames[:n, 0][:, self._ee_rows]
-        if self.focal is not None:  # the moving target in closed form, all samples at once
-            self.p_mt[:n] = self.focal.moving_target.positions(self.t[:n])
+        t, q, com = self.t[:n], self.q[:n], self.com[:n]
+        effectors: list[EffectorPath] = []
+        series: dict[str, np.ndarray] = {}
+        for f, cols in zip(self.composer.fields, self._columns, strict=True):
+            samples = Samples(t, q, com, self.frames[:n, cols])
+            path = f.effector_path(samples)
+            if path is not None:
+                effectors.append(path)
+            for name, values in f.sample_series(samples).items():
+                series.setdefault(name, values)
+        if effectors:
+            first = effectors[0]
+            p_ee, p_target, goal = first.p, first.p_target, first.goal
         else:
-            self.p_mt[:n] = p_ee
-        margin = None if self.com_field is None else self.com_field.margins(self.com[:n])
-        drift = None if self.feet is None else self.feet.drifts(self.frames[:n, self._n_ee :])
+            p_ee = self.frames[:n, self._ee_column]
+            p_target, goal = p_ee.copy(), np.array(p_ee[n - 1], dtype=float)
         before, after = self.v[:n], self.a[:n]
         self.v, self.a = (before + after) * (0.5 / dt), (after - before) * (1.0 / dt**2)
         st = self.composer.state
         final = {f.name: f.torque(st, t_end) for f in self.composer.fields}
-        goal = self.focal.goal if self.focal is not None else p_ee[n - 1]
-        effectors = []
-        for i, f in enumerate(self.focals):
-            p = p_ee if i == 0 else self.frames[:n, i][:, f._rows]
-            effectors.append(
-                EffectorPath(
-                    frame=f.frame,
-                    field=f.name,
-                    p=p,
-                    p_target=self.p_mt[:n] if i == 0 else f.moving_target.positions(self.t[:n]),
-                    start=p[0].copy(),
-                    goal=np.array(f.goal, dtype=float),
-                    target=f.moving_target,
-                )
-            )
         return Trajectory(
-            t=self.t[:n],
-            q=self.q[:n],
+            t=t,
+            q=q,
             v=self.v,
             a=self.a,
             p_ee=p_ee,
-            p_target=self.p_mt[:n],
-            com=self.com[:n],
-            com_margin=margin,
-            foot_drift=drift,
-            goal=np.array(goal, dtype=float),
+            p_target=p_target,
+            com=com,
+            com_margin=series.get("com_margin"),
+            foot_drift=series.get("foot_drift"),
+            goal=goal,
             start=p_ee[0].copy(),
             final_torques=final,
             field_torques=None
@@ -301,6 +297,7 @@ class _Recorder:
             steps=steps,
             relaxation=relaxation,
             effectors=tuple(effectors),
+            series=series,
         )
 
 
@@ -336,38 +333,16 @@ def _check_arguments(
 def check_start(composer: Composer, q: np.ndarray) -> None:
     """Refuse a start posture the fields cannot recover from.
 
-    Raises:
-        TaskError: when the CoM's ground projection lies outside the support (giving the CoM
-            and the support), or a joint lies deeper than :data:`MAX_BEYOND_WALLS` wall lengths
-            beyond a limit.
-    """
-    from .fields.rom import RomField
+    Each field judges it (:meth:`~pmp_pin.fields.base.Field.check_start`).
 
+    Raises:
+        TaskError: e.g. when the CoM's ground projection lies outside the support (giving the
+            CoM and the support), or a joint lies deeper than :data:`MAX_BEYOND_WALLS` wall
+            lengths beyond a limit.
+    """
     state = composer.state.update(q)
     for f in composer.fields:
-        if isinstance(f, ComField) and f.support is not None:
-            margin = f.margin(state)
-            if margin < 0:
-                com = f.ground_com(state)
-                raise TaskError(
-                    f"start posture has its CoM outside the support: CoM at "
-                    f"{np.array2string(com, precision=3)} m, support {f.support.describe()} "
-                    f"({-1000 * margin:.1f} mm outside); change robot.posture",
-                    key="robot.posture",
-                )
-        if isinstance(f, RomField):
-            r = f.ranges
-            depth = -r.margins(q) / f.delta
-            if np.any(depth > MAX_BEYOND_WALLS):
-                i = int(np.argmax(depth))
-                joint = composer.robot.model.joints[composer.robot.joint_id(r.names[i])]
-                raise TaskError(
-                    f"start posture puts joint {r.names[i]!r} at "
-                    f"{joint_value_text(joint, q[r.idx_q[i]])}, beyond its range "
-                    f"[{joint_value_text(joint, r.lower[i])}, {joint_value_text(joint, r.upper[i])}]"
-                    "; change robot.posture or lock it",
-                    key="robot.posture",
-                )
+        f.check_start(state)
 
 
 def _fastest_dof(composer: Composer, velocity: np.ndarray) -> str | None:

@@ -29,10 +29,11 @@ import numpy as np
 
 from .. import terms
 from ..checks import number
-from ..errors import ModelError
+from ..errors import ModelError, TaskError
 from ..robot import Robot
 from ..state import RobotState
 from ..support import Support
+from .base import Samples
 from .compiled import TermField
 
 DEFAULT_GAIN = 400.0
@@ -198,3 +199,26 @@ class ComField(TermField):
             y = com[:, axis]
             return np.minimum(y - lo, hi - y)
         return np.asarray(self._known().signed_distance(com[:, self._axes]), dtype=float)
+
+    # ------------------------------------------------------------------ plan hooks (Field)
+    def check_start(self, state: RobotState) -> None:
+        """Refuse a start posture whose CoM's ground projection lies outside the support."""
+        if self.support is None:
+            return
+        margin = self.margin(state)
+        if margin < 0:
+            com = self.ground_com(state)
+            raise TaskError(
+                f"start posture has its CoM outside the support: CoM at "
+                f"{np.array2string(com, precision=3)} m, support {self.support.describe()} "
+                f"({-1000 * margin:.1f} mm outside); change robot.posture",
+                key="robot.posture",
+            )
+
+    def sample_series(self, samples: Samples) -> dict[str, np.ndarray]:
+        """``com_margin``: :meth:`margins` of the sampled CoM [m], shape (N,)."""
+        return {"com_margin": self.margins(samples.com)}
+
+    def limit_label(self, state: RobotState, t: float, pull: np.ndarray) -> str:
+        """``com`` (the run contract's label of the balance walls)."""
+        return "com"

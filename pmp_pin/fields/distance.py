@@ -170,7 +170,7 @@ class DistanceField(Field):
         a, b = ds.pairs[k]
         return best, ds.names[a], ds.names[b]
 
-    def plan_metrics(self, trajectory) -> dict:
+    def plan_metrics(self, trajectory, state: RobotState) -> dict:
         """The plan's smallest distance over its samples [m] and its pair (None without pairs).
 
         ``{metric: d_min, metric + "_pair": "<a>/<b>"}``, e.g. ``self_collision_min_distance_m``

@@ -21,6 +21,7 @@ from ..checks import names, number
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
+from .base import Samples
 from .compiled import TermField
 
 DEFAULT_STIFFNESS = 3.0e5
@@ -112,3 +113,20 @@ class FootAnchorField(TermField):
         """
         anchors = np.array([a.translation for a in self.anchors]).reshape(1, -1, 3)
         return np.linalg.norm(np.asarray(positions) - anchors, axis=2).max(axis=1)
+
+    # ------------------------------------------------------------------ plan hooks (Field)
+    def recorded_frames(self) -> tuple[int, ...]:
+        """The held frames (their drift is measured at every sample)."""
+        return tuple(self.frame_ids)
+
+    def sample_series(self, samples: Samples) -> dict[str, np.ndarray]:
+        """``foot_drift``: :meth:`drifts` at the samples [m], shape (N,)."""
+        return {"foot_drift": self.drifts(samples.positions)}
+
+    def contact_frames(self) -> list[str]:
+        """The held frames: they carry the contact wrenches."""
+        return self.frames
+
+    def limit_label(self, state: RobotState, t: float, pull: np.ndarray) -> str:
+        """``feet`` (the run contract's label of the foot anchors)."""
+        return "feet"

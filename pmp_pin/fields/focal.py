@@ -19,6 +19,8 @@ focal fields, one per frame: the composer sums them.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .. import terms
@@ -28,7 +30,11 @@ from ..model import task_axes
 from ..moving_target import MovingTarget, Segment, SequenceTarget
 from ..robot import Robot
 from ..state import RobotState
+from .base import Samples
 from .compiled import TermField
+
+if TYPE_CHECKING:
+    from ..simulate import EffectorPath
 
 DEFAULT_STIFFNESS = 2000.0
 """[N/m] tracking lags well under 1 mm on the planar body at C = 1 (``K_e`` is not in the paper)."""
@@ -186,3 +192,23 @@ class FocalField(TermField):
         if norm <= self._e_sat:
             return 0.5 * self.stiffness * norm**2
         return self._max_force * (norm - 0.5 * self._e_sat)
+
+    # ------------------------------------------------------------------ plan hooks (Field)
+    def recorded_frames(self) -> tuple[int, ...]:
+        """The effector's frame (its path is recorded at every sample)."""
+        return (self.frame_id,)
+
+    def effector_path(self, samples: Samples) -> EffectorPath:
+        """The effector along the task axes and its moving target at the samples [m]."""
+        from ..simulate import EffectorPath  # the plan's record (simulate imports the fields)
+
+        p = samples.positions[:, 0][:, self._rows]
+        return EffectorPath(
+            frame=self.frame,
+            field=self.name,
+            p=p,
+            p_target=self.moving_target.positions(samples.t),
+            start=p[0].copy(),
+            goal=np.array(self.goal, dtype=float),
+            target=self.moving_target,
+        )

@@ -174,6 +174,22 @@ class GazeField(Field):
             return 0.0
         return self.stiffness * (1.0 - float(a @ u))
 
+    # ------------------------------------------------------------------ plan hooks (Field)
+    def plan_metrics(self, trajectory, state: RobotState) -> dict:
+        """The gaze's angle to its point [deg]: ``gaze_error_deg`` and ``gaze_max_error_deg``.
+
+        ``gaze_error_deg`` at the end, to the final point; ``gaze_max_error_deg`` the largest
+        over the samples, each to the point looked at then.
+        """
+        scratch = RobotState(state.robot, with_com=False)
+        worst = 0.0
+        for t, q in zip(trajectory.t, trajectory.q, strict=True):
+            worst = max(worst, self.error(scratch.update(q), float(t)))
+        return {
+            "gaze_error_deg": float(np.degrees(self.error(scratch.update(trajectory.q[-1])))),
+            "gaze_max_error_deg": float(np.degrees(worst)),
+        }
+
 
 def neck_joints(robot: Robot, frame: str, others: list[str]) -> list[str]:
     """The actuated joints that move ``frame`` and none of the ``others`` (effectors, feet).

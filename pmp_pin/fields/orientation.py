@@ -110,3 +110,13 @@ class OrientationField(Field):
         """``K_r |e|^2 / 2`` [J]."""
         _, e = self._moment(state, t)
         return 0.5 * self.stiffness * float(e @ e)
+
+    # ------------------------------------------------------------------ plan hooks (Field)
+    def plan_metrics(self, trajectory, state: RobotState) -> dict:
+        """``orientation_error_deg``: :meth:`error` at the plan's end [deg]."""
+        return {"orientation_error_deg": float(np.degrees(self.error(state, trajectory.t[-1])))}
+
+    @property
+    def metrics_frame(self) -> str:
+        """The oriented frame (an effector's, with ``task.effectors``)."""
+        return self.frame

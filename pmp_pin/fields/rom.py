@@ -19,7 +19,9 @@ import numpy as np
 
 from .. import terms
 from ..checks import names, number
-from ..limits import WALL_SHARPNESS, joint_ranges
+from ..errors import TaskError
+from ..limits import MAX_BEYOND_WALLS, WALL_SHARPNESS, joint_ranges
+from ..model import joint_value_text
 from ..robot import Robot
 from ..state import RobotState
 from .compiled import TermField
@@ -102,3 +104,33 @@ class RomField(TermField):
         if not len(self.ranges.names):
             return None
         return float(self.ranges.margins(state.q).min())
+
+    # ------------------------------------------------------------------ plan hooks (Field)
+    def check_start(self, state: RobotState) -> None:
+        """Refuse a start posture with a joint deep beyond a limit.
+
+        Deeper than :data:`~pmp_pin.limits.MAX_BEYOND_WALLS` wall lengths ``D_i`` (where the
+        wall's torque is ``exp(depth) K_rom``).
+        """
+        r = self.ranges
+        q = state.q
+        depth = -r.margins(q) / self.delta
+        if np.any(depth > MAX_BEYOND_WALLS):
+            i = int(np.argmax(depth))
+            joint = state.model.joints[state.robot.joint_id(r.names[i])]
+            raise TaskError(
+                f"start posture puts joint {r.names[i]!r} at "
+                f"{joint_value_text(joint, q[r.idx_q[i]])}, beyond its range "
+                f"[{joint_value_text(joint, r.lower[i])}, {joint_value_text(joint, r.upper[i])}]"
+                "; change robot.posture or lock it",
+                key="robot.posture",
+            )
+
+    def opposition(
+        self, state: RobotState, t: float, pull: np.ndarray, tau: np.ndarray
+    ) -> dict[str, float]:
+        """Each joint's wall on its own: ``rom:<joint>`` takes ``-pull_i tau_i`` [W]."""
+        return {
+            f"rom:{name}": -float(pull[iv] * tau[iv])
+            for name, iv in zip(self.ranges.names, self.ranges.idx_v, strict=True)
+        }
