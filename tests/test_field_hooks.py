@@ -203,3 +203,33 @@ def test_field_base_and_the_program_do_not_import_each_other():
     assert sorted(runtime) == ["errors", "terms"]
     terms = ast.parse((ROOT / "pmp_pin" / "terms.py").read_text())
     assert not [n for n in terms.body if isinstance(n, ast.ImportFrom) and n.level]
+
+
+def test_a_program_goes_stale_when_a_field_changes_its_terms(planar, humanoid):
+    """A packed program is stale exactly when a field's :attr:`Field.generation` moved.
+
+    A restarted focal field has a new moving target (a new generation at every start); the foot
+    anchors are taken at the first start only (one new generation, then none).
+    """
+    from pmp_pin.program import Program
+    from pmp_pin.state import RobotState
+
+    state = RobotState(planar)
+    focal = pp.FocalField(planar, 1.0, offset=[0.1, 0.0])
+    focal.start(state, 0.0)
+    program = Program(state, [focal])
+    assert not program.stale()
+    before = focal.generation
+    focal.start(state, 0.5)
+    assert focal.generation == before + 1
+    assert program.stale()
+    assert not Program(state, [focal]).stale()
+
+    state = RobotState(humanoid)
+    feet = pp.FootAnchorField(humanoid, ["rleg_effector_body", "lleg_effector_body"])
+    assert feet.generation == 0
+    feet.start(state, 0.0)
+    program = Program(state, [feet])
+    feet.start(state, 1.0)  # the anchors stay: the program stays current
+    assert feet.generation == 1
+    assert not program.stale()
