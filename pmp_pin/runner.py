@@ -242,9 +242,10 @@ def limiting(scenario: Scenario, traj: Trajectory, metrics: dict) -> str | None:
     taking the largest share names the limit, as the field labels it
     (:meth:`~pmp_pin.fields.base.Field.opposition`, :meth:`~pmp_pin.fields.base.Field.limit_label`):
     ``com``, ``rom:<joint>``, ``feet`` (another effector's pull: its field's name,
-    ``focal:<frame>``), ``obstacle:<name>``, ``self_collision:<link>/<link>``. When none takes more than :data:`LIMIT_SHARE` of the pull's
-    power the target is simply out of reach: ``reach``. With several effectors this is the limit
-    of the one that missed its target by most (see :func:`effector_limits`).
+    ``focal:<frame>``), ``obstacle:<name>``, ``self_collision:<link>/<link>``. When none takes
+    more than :data:`LIMIT_SHARE` of the pull's power the target is simply out of reach: ``reach``.
+    With several effectors this is the limit of the one that missed its target by most (see
+    :func:`effector_limits`).
 
     ``time`` when the hand was still converging at the end (:func:`settle_needed`): the fields
     together would hold it within the tolerance, it only needed longer; ``metrics`` then gets

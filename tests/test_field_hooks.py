@@ -7,6 +7,7 @@ inverse dynamics take all of it without an edit; the built-in fields answer the 
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import subprocess
 import sys
@@ -188,11 +189,10 @@ def test_field_base_and_the_program_do_not_import_each_other():
     """
     code = (
         "import sys, pmp_pin.program\n"
-        "assert not [m for m in sys.modules if m.startswith('pmp_pin.fields')], sorted(sys.modules)\n"
-        "import pmp_pin.terms\n"
+        "loaded = [m for m in sys.modules if m.startswith('pmp_pin.fields')]\n"
+        "assert not loaded, loaded\n"
     )
-    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
-    import ast
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT, timeout=120)
 
     tree = ast.parse((ROOT / "pmp_pin" / "fields" / "base.py").read_text())
     runtime = [
