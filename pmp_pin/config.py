@@ -31,48 +31,112 @@ from pydantic import (
 
 from .budget import MAX_STEPS, check_max_steps
 from .errors import ConfigError, LimitError, suggestion
+from .fields.registry import (  # noqa: F401  (the fields' sections, re-exported)
+    ComSpec,
+    FeetSpec,
+    FieldsSpec,
+    FocalSpec,
+    ObstacleFieldSpec,
+    RomSpec,
+    SelfCollisionSpec,
+    UserFieldSpec,
+)
+from .schema_types import (  # noqa: F401  (re-exported: the sweeps' schema builds on them)
+    AtKey,
+    Axis,
+    FiniteFloat,
+    Lookahead,
+    NonNegativeFloat,
+    Number,
+    PositiveFloat,
+    Spec,
+    option,
+    show,
+    yaml_scalar,
+)
+
+_AtKey = AtKey
+_Number = Number
+_show = show
+_yaml_scalar = yaml_scalar
 
 
-class _AtKey(ValueError):
-    """A model validator's error about one of the model's keys (``key``), not the whole section."""
-
-    def __init__(self, key: str, message: str):
-        super().__init__(message)
-        self.key = key
-
-
-def _not_bool(value: Any) -> Any:
-    """Refuse YAML booleans where a number is expected (pydantic would read ``true`` as 1)."""
-    if isinstance(value, bool):
-        raise ValueError(f"must be a number, got {_yaml_scalar(value)}")
-    return value
-
-
-_Number = BeforeValidator(_not_bool)
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False), _Number]
-NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False), _Number]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False), _Number]
-Axis = Literal["x", "y", "z"]
-
-
-class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+class _Spec(Spec, BaseModel):  # BaseModel named so that linters see a pydantic model
+    """A config section (:class:`~pmp_pin.schema_types.Spec`)."""
 
 
 class RobotSpec(_Spec):
     """``robot:`` the model, its end-effector and its start posture."""
 
-    urdf: str | None = None
-    example_robot_data: str | None = None
-    srdf: str | None = None
-    reference_posture: str | None = None
-    package_dirs: list[str] = []
-    allow_mesh_paths: list[str] = []
-    end_effector: str
-    floating_base: bool | None = None
-    locked_joints: list[str] = []
-    posture: dict[str, FiniteFloat] = {}
-    task_axes: list[Axis] = ["x", "y", "z"]
+    urdf: str | None = option(
+        None,
+        "URDF file. Exactly one of `urdf` and `example_robot_data`. The file is checked before "
+        "Pinocchio reads it: XML, unique link and joint names, one tree (no cycle), masses > 0 "
+        "and positive-definite inertias (massless frames with zero inertia are allowed).",
+        kind="path",
+        shown="-",
+    )
+    example_robot_data: str | None = option(
+        None,
+        "A model name of example-robot-data (`pmp-pin robots` lists them: `talos`, `g1`, `icub`, "
+        "...). Close names are suggested for a typo.",
+        kind="string",
+        shown="-",
+    )
+    srdf: str | None = option(
+        None,
+        "SRDF with reference postures; only with `urdf` (example-robot-data models bring theirs).",
+        kind="path",
+    )
+    reference_posture: str | None = option(
+        None,
+        "SRDF posture the start posture is built on; `neutral` for Pinocchio's neutral "
+        "configuration. For example-robot-data models, the loader's posture.",
+        kind="string",
+        shown="`half_sitting` if the SRDF has it, else the neutral posture",
+    )
+    package_dirs: list[str] = option(
+        [],
+        "Extra folders for `package://` URIs. The URDF's folder, its parents, `ROS_PACKAGE_PATH` "
+        "and example-robot-data's model folder are always searched. Meshes may be read anywhere "
+        "inside these folders (see [Mesh files](#mesh-files-what-a-urdf-may-read)).",
+        kind="list of paths",
+    )
+    allow_mesh_paths: list[str] = option(
+        [],
+        "Places outside the URDF's package tree and `package_dirs` its meshes may be read from. "
+        "Each must exist. Only for a URDF you trust: its meshes (an OBJ's comments included) are "
+        "embedded in `scene.html`.",
+        kind="list of paths (folders or files)",
+    )
+    end_effector: str = option(
+        ...,
+        "Frame pulled to the target (e.g. `hand_tip`, `gripper_right_base_link`).",
+        kind="string",
+    )
+    floating_base: bool | None = option(
+        None,
+        "Add a free-flyer root joint (a humanoid standing on its feet).",
+        kind="bool",
+        shown="`false` for `urdf`; the loader's choice for `example_robot_data`",
+    )
+    locked_joints: list[str] = option(
+        [],
+        "Joints removed from the model, fixed at the start posture (grippers, head).",
+        kind="list of joint names",
+    )
+    posture: dict[str, FiniteFloat] = option(
+        {},
+        "Start posture, applied on top of the reference posture; 1-dof joints only.",
+        unit="deg (revolute, continuous), m (prismatic)",
+        kind="mapping joint -> number",
+    )
+    task_axes: list[Axis] = option(
+        ["x", "y", "z"],
+        "World axes of the end-effector task, distinct. A planar body in the y-z plane uses `[y, "
+        "z]`.",
+        kind="list of `x`, `y`, `z`",
+    )
 
     @model_validator(mode="after")
     def _one_source(self):
@@ -107,12 +171,53 @@ for a robot held by its feet, 0 otherwise: see :func:`pmp_pin.scenario.support_m
 class SupportSpec(_Spec):
     """``support:`` the balance constraint (omit for no CoM field)."""
 
-    com_interval: tuple[FiniteFloat, FiniteFloat] | None = None
-    com_frame: str | None = None
-    feet: list[str] = []
-    foot_polygon: list[tuple[FiniteFloat, FiniteFloat]] | None = None
-    margin: SupportMargin = None
-    friction: PositiveFloat = 0.7
+    com_interval: tuple[FiniteFloat, FiniteFloat] | None = option(
+        None,
+        "Interval of the CoM's ground projection along the first task axis, `lower < upper` (the "
+        "paper's foot, ankle at the origin: `[-0.05, 0.25]`).",
+        unit="m",
+        kind="`[lower, upper]`",
+    )
+    com_frame: str | None = option(
+        None,
+        "Frame where the balance force acts (the paper: the centre of the pelvis, "
+        "`pelvis_center`).",
+        kind="frame name",
+        shown="null (the CoM itself)",
+    )
+    feet: list[str] = option(
+        [],
+        "Frames standing on the ground, distinct. They define the support polygon (convex hull of"
+        " their soles on the ground) and, with a floating base, are held at their start "
+        "placements by the foot anchors.",
+        kind="list of frame names",
+    )
+    foot_polygon: list[tuple[FiniteFloat, FiniteFloat]] | None = option(
+        None,
+        "Sole outline in each foot frame's xy plane; needs `feet`.",
+        unit="m",
+        kind="list of `[x, y]`, at least 3",
+        shown="null (read from each foot's collision geometry)",
+    )
+    margin: SupportMargin = option(
+        None,
+        "The CoM walls' support inset by this on every side (an exact polygon offset); must leave"
+        " a non-empty support. `auto` is 0.2 x the support's smallest width: room for the centre "
+        "of pressure beyond the capture point the walls hold (`docs/method.md`, *Room for the "
+        "centre of pressure*). The ZMP margin is measured against the physical soles, "
+        "`com_min_margin_m` against the inset.",
+        unit="m",
+        kind="number >= 0, `auto`, or unset",
+        shown="unset: `auto` for a floating base held by `feet`, else `0.0`",
+    )
+    friction: PositiveFloat = option(
+        0.7,
+        "Coulomb friction coefficient `mu` of the soles on the ground: the feet's contact wrench "
+        "cones, the `friction` feasibility limit (see `docs/method.md`) and the physics engine's "
+        "(`execution:`).",
+        unit="-",
+        kind="number > 0",
+    )
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -136,18 +241,58 @@ class SupportSpec(_Spec):
 class OrientationSpec(_Spec):
     """``task.orientation:`` an optional hand orientation target (off by default)."""
 
-    rpy_deg: tuple[FiniteFloat, FiniteFloat, FiniteFloat] | None = None
-    relative: bool = True
-    stiffness: PositiveFloat = 200.0
+    rpy_deg: tuple[FiniteFloat, FiniteFloat, FiniteFloat] | None = option(
+        None,
+        "Target orientation of the end-effector.",
+        unit="deg",
+        kind="`[roll, pitch, yaw]`",
+        shown="null (off)",
+    )
+    relative: bool = option(
+        True,
+        "Relative to the start orientation (in the frame's own axes); `false`: absolute, world "
+        "frame.",
+        kind="bool",
+    )
+    stiffness: PositiveFloat = option(
+        200.0,
+        "Stiffness of the orientation attractor.",
+        unit="N m/rad",
+        kind="number > 0",
+    )
 
 
 class SegmentSpec(_Spec):
     """One entry of ``task.sequence`` (or ``task.effectors[i].sequence``): a move, then a hold."""
 
-    offset: list[FiniteFloat] | None = None
-    target: list[FiniteFloat] | None = None
-    duration: PositiveFloat
-    hold: NonNegativeFloat = 0.0
+    offset: list[FiniteFloat] | None = option(
+        None,
+        "Target relative to the previous segment's target (the first: to the end-effector's "
+        "start). Exactly one of `offset` and `target`.",
+        unit="m",
+        kind="list, one value per task axis",
+        shown="-",
+    )
+    target: list[FiniteFloat] | None = option(
+        None,
+        "Absolute target, world frame, along the task axes.",
+        unit="m",
+        kind="list, one value per task axis",
+        shown="-",
+    )
+    duration: PositiveFloat = option(
+        ...,
+        "Movement time of the segment.",
+        unit="s",
+        kind="number > 0",
+    )
+    hold: NonNegativeFloat = option(
+        0.0,
+        "Time the target stays at the segment's target before the next segment starts (after the "
+        "last: before `settle`).",
+        unit="s",
+        kind="number >= 0",
+    )
 
     @model_validator(mode="after")
     def _one_goal(self):
@@ -175,13 +320,49 @@ def _one_move(spec) -> None:
 class EffectorSpec(_Spec):
     """One entry of ``task.effectors``: a frame and where it goes (a focal field of its own)."""
 
-    frame: str
-    offset: list[FiniteFloat] | None = None
-    target: list[FiniteFloat] | None = None
-    sequence: list[SegmentSpec] | None = None
-    duration: PositiveFloat | None = None
-    orientation: OrientationSpec | None = None
-    weight: PositiveFloat = 1.0
+    frame: str = option(
+        ...,
+        "The frame pulled; distinct across entries.",
+        kind="frame name",
+    )
+    offset: list[FiniteFloat] | None = option(
+        None,
+        "Target relative to the frame's start. Exactly one of `offset`, `target` and `sequence`.",
+        unit="m",
+        kind="list, one value per task axis",
+        shown="-",
+    )
+    target: list[FiniteFloat] | None = option(
+        None,
+        "Absolute target, world frame.",
+        unit="m",
+        kind="list, one value per task axis",
+        shown="-",
+    )
+    sequence: list[SegmentSpec] | None = option(
+        None,
+        "The frame's own sequence (as `task.sequence`); each effector may have one, of any length.",
+        kind="list of segments",
+        shown="-",
+    )
+    duration: PositiveFloat | None = option(
+        None,
+        "Movement time (not with `sequence`).",
+        unit="s",
+        kind="number > 0",
+        shown="`task.duration`",
+    )
+    orientation: OrientationSpec | None = option(
+        None,
+        "The frame's orientation target, as `task.orientation` (field `orientation:<frame>`).",
+        kind="mapping",
+        shown="null (off)",
+    )
+    weight: PositiveFloat = option(
+        1.0,
+        "Scales `fields.focal.stiffness` and `fields.focal.max_force` for this frame.",
+        kind="number > 0",
+    )
 
     @model_validator(mode="after")
     def _one_goal(self):
@@ -192,11 +373,40 @@ class EffectorSpec(_Spec):
 class GazeSpec(_Spec):
     """``task.gaze:`` a camera axis of a (head) frame kept pointing at the target."""
 
-    frame: str
-    axis: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = (1.0, 0.0, 0.0)
-    target: str | tuple[FiniteFloat, FiniteFloat, FiniteFloat] = "effector"
-    stiffness: PositiveFloat = 50.0
-    joints: Literal["all", "neck"] | list[str] = "all"
+    frame: str = option(
+        ...,
+        "The frame carrying the camera: Talos `head_2_link` (axis `[1, 0, 0]`), iCub `head` (axis"
+        " `[-1, 0, 0]`).",
+        kind="frame name",
+    )
+    axis: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = option(
+        (1.0, 0.0, 0.0),
+        "The camera axis in the frame's own coordinates (normalised).",
+        kind="`[x, y, z]`, non-zero",
+    )
+    target: str | tuple[FiniteFloat, FiniteFloat, FiniteFloat] = option(
+        "effector",
+        "What is looked at: the moving target of the end-effector (with `effectors`: the first; "
+        "or the one whose `frame` is given), so the head follows the hand's commanded path and "
+        "ends on its target; or a fixed world point.",
+        unit="m",
+        kind="`effector`, an effector's frame, or `[x, y, z]`",
+    )
+    stiffness: PositiveFloat = option(
+        50.0,
+        "`k` of `U = k (1 - a·u)`.",
+        unit="N m",
+        kind="number > 0",
+    )
+    joints: Literal["all", "neck"] | list[str] = option(
+        "all",
+        "The joints the gaze turns. `all`: every joint that moves the frame (the exact `-dU/dq`; "
+        "the trunk helps where the neck's range ends, and the start posture relaxes to look at "
+        "the hand before the Go signal, reported in `relaxation`). `neck`: only the joints that "
+        "move the frame and no effector or foot (Talos `head_1_joint`, `head_2_joint`; iCub "
+        "`neck_*`): the gaze then never moves the body, but stops at the neck's limits.",
+        kind="`all`, `neck` or a list of joint names",
+    )
 
     @field_validator("axis")
     @classmethod
@@ -209,17 +419,79 @@ class GazeSpec(_Spec):
 class TaskSpec(_Spec):
     """``task:`` where the end-effector goes, how fast, with which load."""
 
-    offset: list[FiniteFloat] | None = None
-    target: list[FiniteFloat] | None = None
-    sequence: list[SegmentSpec] | None = None
-    effectors: list[EffectorSpec] | None = None
-    duration: PositiveFloat = 1.0
-    load: NonNegativeFloat = 0.0
-    settle: NonNegativeFloat = 0.0
-    tolerance: PositiveFloat = 1.0e-3
-    relax: bool = True
-    orientation: OrientationSpec | None = None
-    gaze: GazeSpec | None = None
+    offset: list[FiniteFloat] | None = option(
+        None,
+        "Target relative to the end-effector's start. Exactly one of `offset` and `target`.",
+        unit="m",
+        kind="list, one value per task axis",
+        shown="-",
+    )
+    target: list[FiniteFloat] | None = option(
+        None,
+        "Absolute target in the world frame, along the task axes. A target out of reach is not an"
+        " error: the run completes with `reached: false` and `limiting` says what stopped it.",
+        unit="m",
+        kind="list, one value per task axis",
+        shown="-",
+    )
+    sequence: list[SegmentSpec] | None = option(
+        None,
+        "Instead of `offset` / `target`: a chain of moves of the end-effector, below.",
+        kind="list of segments",
+    )
+    effectors: list[EffectorSpec] | None = option(
+        None,
+        "Instead of `offset` / `target` / `sequence` / `orientation`: several frames at once, "
+        "below.",
+        kind="list of effectors",
+    )
+    duration: PositiveFloat = option(
+        1.0,
+        "Movement time T: the minimum-jerk moving target arrives at T.",
+        unit="s",
+        kind="number > 0",
+    )
+    load: NonNegativeFloat = option(
+        0.0,
+        "Point mass at the end-effector, seen by the CoM and the inverse dynamics.",
+        unit="kg",
+        kind="number >= 0",
+    )
+    settle: NonNegativeFloat = option(
+        0.0,
+        "Extra planned time after T (the target stays at the goal).",
+        unit="s",
+        kind="number >= 0",
+    )
+    tolerance: PositiveFloat = option(
+        1.0e-3,
+        "`reached` is `final_error_m <= tolerance`.",
+        unit="m",
+        kind="number > 0",
+    )
+    relax: bool = option(
+        True,
+        "Relax the start posture before the Go signal until the drift it leaves adds no torque "
+        "(see `relaxation` below and `docs/method.md`). A relaxation that moves a joint by more "
+        "than 2 deg says so in `notes` (and on the command line); `figures/posture.png` then "
+        "draws the configured posture beside the relaxed one. `false` starts the plan exactly at "
+        "`robot.posture` (checked as a start like any other: the CoM inside the support, no joint"
+        " deep beyond its range); when its fields do not hold it at rest (a joint in its wall), a"
+        " note says so and the plan starts with that transient.",
+        kind="`true` / `false`",
+    )
+    orientation: OrientationSpec | None = option(
+        None,
+        "Optional hand orientation target, below.",
+        kind="mapping",
+        shown="null (off)",
+    )
+    gaze: GazeSpec | None = option(
+        None,
+        "A camera axis of a (head) frame kept pointing at the target, below.",
+        kind="mapping",
+        shown="null (off)",
+    )
 
     @model_validator(mode="after")
     def _one_goal(self):
@@ -260,90 +532,56 @@ def _move_duration(spec, default: float) -> float:
     return float(default if own is None else own)
 
 
-class FocalSpec(_Spec):
-    """``fields.focal``."""
-
-    stiffness: PositiveFloat = 2000.0
-    max_force: PositiveFloat | None = 100.0
-
-
-def _lookahead(value: Any) -> Any:
-    """A lookahead is a number or ``auto``: say so for any other string."""
-    if isinstance(value, str) and value != "auto":
-        raise ValueError(f"must be a number of seconds >= 0 or 'auto', got {_yaml_scalar(value)}")
-    return value
-
-
-Lookahead = Annotated[NonNegativeFloat | Literal["auto"] | None, BeforeValidator(_lookahead)]
-"""A wall's lookahead [s]: a number, ``auto`` (the capture-point time ``sqrt(h / g)``) or unset
-(``auto`` for a robot held by its feet, 0 otherwise: see :func:`pmp_pin.scenario.wall_lookahead`)."""
-
-
-class ComSpec(_Spec):
-    """``fields.com``."""
-
-    gain: PositiveFloat = 400.0
-    sharpness: PositiveFloat = 50.0
-    lookahead: Lookahead = None
-
-
-class RomSpec(_Spec):
-    """``fields.rom``."""
-
-    enabled: bool = True
-    gain: PositiveFloat = 300.0
-    sharpness: PositiveFloat = 50.0
-    lookahead: Lookahead = None
-
-
-class FeetSpec(_Spec):
-    """``fields.feet``."""
-
-    stiffness: PositiveFloat = 3.0e5
-    rotational_stiffness: PositiveFloat = 3.0e4
-
-
-class SelfCollisionSpec(_Spec):
-    """``fields.self_collision``: repulsion between the robot's own links (off unless given)."""
-
-    distance: PositiveFloat = 0.05
-    gain: PositiveFloat = 400.0
-    enabled: bool = True
-
-
-class ObstacleFieldSpec(_Spec):
-    """``fields.obstacles``: repulsion from the ``obstacles:`` (on when there are obstacles)."""
-
-    distance: PositiveFloat = 0.05
-    gain: PositiveFloat = 400.0
-
-
-class FieldsSpec(_Spec):
-    """``fields:`` gains of each field (the paper's defaults where it has them)."""
-
-    focal: FocalSpec = FocalSpec()
-    com: ComSpec = ComSpec()
-    rom: RomSpec = RomSpec()
-    feet: FeetSpec = FeetSpec()
-    self_collision: SelfCollisionSpec | None = None
-    obstacles: ObstacleFieldSpec = ObstacleFieldSpec()
-
-
 class PoseSpec(_Spec):
     """``obstacles[i].pose``: position [m] and roll, pitch, yaw [rad] in the world."""
 
-    xyz: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = (0.0, 0.0, 0.0)
-    rpy: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = (0.0, 0.0, 0.0)
+    xyz: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = option(
+        (0.0, 0.0, 0.0),
+        "Position of the obstacle's frame (its centre for the primitives) in the world.",
+        unit="m",
+        kind="`[x, y, z]`",
+    )
+    rpy: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = option(
+        (0.0, 0.0, 0.0),
+        "Orientation, the URDF's convention `R = Rz(yaw) Ry(pitch) Rx(roll)`.",
+        unit="rad",
+        kind="`[roll, pitch, yaw]`",
+    )
 
 
 class ObstacleSpec(_Spec):
     """One entry of ``obstacles:`` (see :mod:`pmp_pin.obstacles`)."""
 
-    name: str
-    shape: Literal["box", "sphere", "capsule", "mesh"]
-    size: list[PositiveFloat] | None = None
-    mesh: str | None = None
-    scale: PositiveFloat | list[PositiveFloat] = 1.0
+    name: str = option(
+        ...,
+        "Unique; a reach it stops ends `limiting: obstacle:<name>`.",
+        kind="letters, digits, `_`, `-`, `.`",
+    )
+    shape: Literal["box", "sphere", "capsule", "mesh"] = option(
+        ...,
+        kind="`box`, `sphere`, `capsule` or `mesh`",
+    )
+    size: list[PositiveFloat] | None = option(
+        None,
+        "`box`: the full edge lengths `[x, y, z]`; `sphere`: `[radius]`; `capsule`: `[radius, "
+        "length]`, `length` the straight part along the capsule's z axis.",
+        unit="m",
+        kind="list of numbers > 0",
+        shown="required (not for `mesh`)",
+    )
+    mesh: str | None = option(
+        None,
+        "STL, OBJ, DAE or PLY, relative to the config file; it must lie inside the config's "
+        "folder, `robot.package_dirs` or `robot.allow_mesh_paths` and look like its format (as a "
+        "URDF's meshes). The field uses its convex hull.",
+        kind="path",
+        shown="required for `mesh`",
+    )
+    scale: PositiveFloat | list[PositiveFloat] = option(
+        1.0,
+        "Scale of the mesh (`mesh` only).",
+        kind="number > 0 or 3 of them",
+    )
     pose: PoseSpec = PoseSpec()
 
     @field_validator("name")
@@ -386,9 +624,28 @@ class ObstacleSpec(_Spec):
 class IntegratorSpec(_Spec):
     """``integrator:`` method and step (default: the fast linearly-implicit method)."""
 
-    method: str = "implicit"
-    dt: PositiveFloat | None = None
-    record_dt: PositiveFloat | None = None
+    method: str = option(
+        "implicit",
+        "`implicit`: linearly-implicit (Rosenbrock-Euler), stable on the stiff walls at large "
+        "steps; `euler`: explicit Euler, the paper's method; `rk4`: classical Runge-Kutta 4.",
+        kind="`implicit`, `euler` or `rk4`",
+    )
+    dt: PositiveFloat | None = option(
+        None,
+        "Step. Too large a step for an explicit method makes the integration diverge: the run "
+        "stops with an error that names the field and suggests a smaller `dt` or `method: "
+        "implicit`.",
+        unit="s",
+        kind="number > 0",
+        shown="{implicit_dt} for `implicit`, {euler_dt} for `euler` and `rk4`",
+    )
+    record_dt: PositiveFloat | None = option(
+        None,
+        "Spacing of the recorded samples (rounded to whole steps).",
+        unit="s",
+        kind="number > 0",
+        shown="max(`dt`, {record_dt})",
+    )
 
     @field_validator("method")
     @classmethod
@@ -406,16 +663,72 @@ class IntegratorSpec(_Spec):
 class AdaptationSpec(_Spec):
     """``adaptation:`` gradient descent of the compliance on the peak torque."""
 
-    steps: Annotated[int, Field(ge=1, le=1000)] = 15
-    groups: dict[str, list[str]] | None = None
-    step_size: PositiveFloat = 0.5
-    temperature: PositiveFloat = 0.02
-    gradient: Literal["central", "forward"] = "forward"
-    workers: Annotated[int, Field(ge=1, le=64)] | None = None
-    min_compliance: PositiveFloat = 1.0e-5
-    dt: PositiveFloat | None = None
-    objective: Literal["q_peak", "effort"] = "q_peak"
-    constraints: list[Literal["zmp", "friction", "effort"]] = []
+    steps: Annotated[int, Field(ge=1, le=1000)] = option(
+        15,
+        "Accepted descent steps (the paper: 15).",
+        kind="integer, 1 to 1000",
+    )
+    groups: dict[str, list[str]] | None = option(
+        None,
+        "Joints adapted together (e.g. legs, torso, arms); a joint is in at most one group.",
+        kind="mapping name -> list of actuated joints",
+        shown="null (one group per actuated joint)",
+    )
+    step_size: PositiveFloat = option(
+        0.5,
+        "Initial step.",
+        unit="log-compliance",
+        kind="number > 0",
+    )
+    temperature: PositiveFloat = option(
+        0.02,
+        "Of the log-sum-exp surrogate of the peak, relative to the initial `Q_peak`.",
+        unit="-",
+        kind="number > 0",
+    )
+    gradient: Literal["central", "forward"] = option(
+        "forward",
+        "Finite differences of the gradient.",
+        kind="`forward` or `central`",
+    )
+    workers: Annotated[int, Field(ge=1, le=64)] | None = option(
+        None,
+        "Processes evaluating the differences (the result does not depend on it).",
+        kind="integer, 1 to 64",
+        shown="the available cores, at most {max_workers}",
+    )
+    min_compliance: PositiveFloat = option(
+        1.0e-5,
+        "Lower bound of a group's compliance relative to the largest.",
+        unit="-",
+        kind="number > 0",
+    )
+    dt: PositiveFloat | None = option(
+        None,
+        "Step of the descent's plans (multi-fidelity); the adapted Cvec is re-planned at "
+        "`integrator.dt` and that plan is reported.",
+        unit="s",
+        kind="number > 0 or null",
+        shown="{adaptation_dt_factor} x `integrator.dt` (implicit), else `integrator.dt`",
+    )
+    objective: Literal["q_peak", "effort"] = option(
+        "q_peak",
+        "What the descent lowers: the peak torque `Q_peak`, or the largest effort ratio `max "
+        "|tau_i| / tau_max,i` over the joints with a URDF effort limit (`effort` needs some).",
+        kind="`q_peak` or `effort`",
+        shown="`q_peak` (the paper)",
+    )
+    constraints: list[Literal["zmp", "friction", "effort"]] = option(
+        [],
+        "Dynamic constraints the reported plan must meet: `zmp` (ground pushes up, ZMP margin >= "
+        "0), `friction` (`|F_t| / F_n <= support.friction`, the feet's cones balance every "
+        "sample), `effort` (`effort_max_ratio <= 1`); all three = `dynamically_feasible`. "
+        "Penalties on the per-sample series guide the descent; the reported step meets them by "
+        "the re-planned plan's own metrics. `zmp` and `friction` need a ground (`support:`, with "
+        "`feet` for a floating base).",
+        kind="list of `zmp`, `friction`, `effort`, distinct",
+        shown="`[]` (the paper's rule)",
+    )
 
     @field_validator("constraints")
     @classmethod
@@ -428,15 +741,64 @@ class AdaptationSpec(_Spec):
 class ExecutionSpec(_Spec):
     """``execution:`` run the plan in a physics engine (``pmp-pin run --execute``)."""
 
-    engine: Literal["mujoco"] = "mujoco"
-    dt: PositiveFloat = 1.0e-3
-    hold: NonNegativeFloat = 0.5
-    settle: NonNegativeFloat = 0.2
-    kp: PositiveFloat | None = None
-    kd: NonNegativeFloat | None = None
-    foot_mass: PositiveFloat = 1.0
-    fall_tilt_deg: Annotated[float, Field(gt=0, lt=90, allow_inf_nan=False), _Number] = 10.0
-    fall_com_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False), _Number] = 0.5
+    engine: Literal["mujoco"] = option(
+        "mujoco",
+        "The physics engine.",
+        kind="`mujoco`",
+    )
+    dt: PositiveFloat = option(
+        1.0e-3,
+        "MuJoCo's time step; the plan is interpolated to it.",
+        unit="s",
+        kind="number > 0",
+    )
+    hold: NonNegativeFloat = option(
+        0.5,
+        "Time the last posture is held, at rest, after the plan.",
+        unit="s",
+        kind="number >= 0",
+    )
+    settle: NonNegativeFloat = option(
+        0.2,
+        "Time the robot settles on its soles holding the first posture before the plan starts "
+        "(not recorded).",
+        unit="s",
+        kind="number >= 0",
+    )
+    kp: PositiveFloat | None = option(
+        None,
+        "PD stiffness of every actuated joint.",
+        unit="N m/rad (N/m)",
+        kind="number > 0 or null",
+        shown="null: each joint's effort limit / {gain_angle} rad ({default_kp} without a limit)",
+    )
+    kd: NonNegativeFloat | None = option(
+        None,
+        "PD damping of every actuated joint.",
+        unit="N m s/rad (N s/m)",
+        kind="number >= 0 or null",
+        shown="null: {damping_time} s x `kp`",
+    )
+    foot_mass: PositiveFloat = option(
+        1.0,
+        "A fixed base (the planar body) stands on its root link, which has no mass in Pinocchio: "
+        "the mass of that foot in MuJoCo.",
+        unit="kg",
+        kind="number > 0",
+    )
+    fall_tilt_deg: Annotated[float, Field(gt=0, lt=90, allow_inf_nan=False), _Number] = option(
+        10.0,
+        "A foot tilting more than this means the robot fell.",
+        unit="deg",
+        kind="number in (0, 90)",
+    )
+    fall_com_ratio: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False), _Number] = option(
+        0.5,
+        "The CoM's height above the ground dropping below this share of its start value means the"
+        " robot fell.",
+        unit="-",
+        kind="number in (0, 1)",
+    )
 
 
 SUITE_ENTRIES = (
@@ -495,19 +857,53 @@ def variant_name_problem(name: str) -> str | None:
 class RunSpec(_Spec):
     """The whole config file."""
 
-    name: str | None = None
-    description: str | None = None
+    name: str | None = option(
+        None,
+        "Run name: the default output folder is `runs/<name>`.",
+        kind="letters, digits, `_`, `-`, `.`",
+        shown="the file's stem",
+    )
+    description: str | None = option(
+        None,
+        "Free text.",
+        kind="string",
+    )
     robot: RobotSpec
     support: SupportSpec | None = None
     task: TaskSpec
     fields: FieldsSpec = FieldsSpec()
-    compliance: list[NonNegativeFloat] | dict[str, NonNegativeFloat] | None = None
-    base_compliance: NonNegativeFloat | list[NonNegativeFloat] = 1.0
+    compliance: list[NonNegativeFloat] | dict[str, NonNegativeFloat] | None = option(
+        None,
+        "The paper's `Cvec`: `q_dot = C tau`. A list has one value per actuated dof in model "
+        "order (`pmp-pin validate` prints the count); a mapping names actuated joints, the others"
+        " get 1. At least one value must be > 0.",
+        unit="rad/(N m s) (m/(N s) for prismatic joints)",
+        kind="list of numbers >= 0, or mapping joint -> number >= 0",
+        shown="null (all 1)",
+    )
+    base_compliance: NonNegativeFloat | list[NonNegativeFloat] = option(
+        1.0,
+        "Compliance of the floating base rows (x y z translation, then rotation); ignored with a "
+        "fixed base.",
+        unit="m/(N s) for translation, rad/(N m s) for rotation",
+        kind="number >= 0, or list of 6",
+    )
     integrator: IntegratorSpec = IntegratorSpec()
     adaptation: AdaptationSpec | None = None
     execution: ExecutionSpec | None = None
     obstacles: list[ObstacleSpec] | None = None
-    variants: list[VariantSpec] | None = None
+    variants: list[VariantSpec] | None = option(
+        None,
+        "A suite: each entry has a `name` (same characters as `name`, at most 100, not starting "
+        "with `.`, unique even ignoring letter case, and none of the suite's own entries "
+        "`summary.json`, `summary.md`, `config.yaml`, `figures`, `NOTES.txt`, `scene.html`, "
+        "`metrics.json`, `trajectory.npz` in any case: it names the variant's folder) and "
+        "overrides of any other key, merged into the rest of the file (mappings key by key, other"
+        " values replaced). Each variant is validated up front and runs as its own task, named "
+        "`<name>_<variant name>` unless it sets `name`. Errors in a variant carry its key path, "
+        "`variants[i].<key>`, from `validate` and `run` alike.",
+        kind="list of mappings",
+    )
     sweep: SweepSpec | None = None  # pmp_pin/sweeps/spec.py (``pmp-pin sweep``)
 
     @field_validator("obstacles")
@@ -1121,15 +1517,6 @@ def _kind(value: Any) -> str:
     return f"{kind} {_show(value)}"
 
 
-def _yaml_scalar(value: Any) -> str:
-    """A value as YAML writes it (``true``, ``null``) for messages."""
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return _show(value)
-
-
 def _yaml_problem(exc: yaml.YAMLError) -> str:
     mark = getattr(exc, "problem_mark", None)
     problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
@@ -1401,11 +1788,6 @@ def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> Conf
         msg = msg[0].lower() + msg[1:]
         msg = f"{msg}, got {_show(value)}"
     return ConfigError(msg, key=key, file=label)
-
-
-def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 from .sweeps.spec import SweepSpec  # noqa: E402  (it builds on the models above)

@@ -11,9 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ModelError
+from .fields.registry import RomSpec, default
 from .robot import Robot
 
-WALL_SHARPNESS = 50.0
+WALL_SHARPNESS: float = default(RomSpec, "sharpness")
 """``k`` of the range-of-motion walls (paper): a wall's length is 1/k of the joint's range."""
 
 

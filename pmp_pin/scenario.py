@@ -8,7 +8,7 @@ and the planar body go through the same code.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -17,8 +17,8 @@ from .compliance import compliance_vector
 from .composer import Composer
 from .config import Config, RunSpec
 from .errors import ConfigError, MeshPathError, ModelError, PmpError, suggestion
-from .fields import ComField, FocalField, FootAnchorField, RomField
 from .fields.base import Field
+from .fields.registry import UserFieldSpec, build_order, field_class
 from .grid import DEFAULT_RECORD_DT
 from .integrator import Integrator
 from .limits import JointRanges, joint_ranges
@@ -28,7 +28,9 @@ from .robot import Robot
 from .support import Support
 
 if TYPE_CHECKING:
+    from .fields.com import ComField
     from .fields.distance import DistanceField
+    from .fields.focal import FocalField
 
 
 @dataclass
@@ -56,6 +58,8 @@ class Scenario:
         obstacles: The config's obstacles (``obstacles:``), possibly none.
         relax: Relax the start posture before the Go signal (``task.relax``); False starts the
             plan exactly at the configured posture.
+        roles: The fields by role, as their builders made them: ``focal`` (one per effector, in
+            the config's order) and ``com`` (the balance field, when there is a support).
     """
 
     name: str
@@ -75,24 +79,23 @@ class Scenario:
     friction: float = 0.7
     obstacles: list = field(default_factory=list)
     relax: bool = True
+    roles: dict[str, list[Field]] = field(default_factory=dict)
 
     @property
     def support(self) -> Support | None:
         """The CoM field's support region (None without one)."""
-        for f in self.composer.fields:
-            if isinstance(f, ComField):
-                return f.support
-        return None
+        com: list[ComField] = self.roles.get("com", [])  # type: ignore[assignment]
+        return com[0].support if com else None
 
     @property
     def focal(self) -> FocalField:
         """The focal field (with ``task.effectors``: the first effector's)."""
-        return next(f for f in self.composer.fields if isinstance(f, FocalField))
+        return self.focals[0]
 
     @property
     def focals(self) -> list[FocalField]:
         """Every focal field, one per effector, in the config's order."""
-        return [f for f in self.composer.fields if isinstance(f, FocalField)]
+        return list(self.roles["focal"])  # type: ignore[arg-type]
 
     @property
     def per_effector(self) -> bool:
@@ -144,56 +147,22 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         robot = base.with_load(spec.task.load)
     task = spec.task
     fs = spec.fields
-    fields: list[Field] = _effector_fields(config, robot)
-    if task.gaze is not None:
-        fields.append(_gaze_field(config, robot, [f for f in fields if isinstance(f, FocalField)]))
     feet: list[str] = []
-    surfaces: tuple = ()
     sup = spec.support
     if sup is not None:
         feet = list(sup.feet)
         for i, foot in enumerate(feet):
             with _context(config, f"support.feet[{i}]"):
                 robot.frame_id(foot)
-    if fs.rom.enabled:
-        with _context(config, "fields.rom.lookahead"):
-            lookahead = wall_lookahead(fs.rom.lookahead, robot, feet)
-        with _context(config, "robot.locked_joints"):
-            fields.append(
-                RomField(robot, gain=fs.rom.gain, sharpness=fs.rom.sharpness, lookahead=lookahead)
-            )
-    if sup is not None:
-        if sup.com_frame is not None:
-            with _context(config, "support.com_frame"):
-                robot.frame_id(sup.com_frame)
-        outlines = _outlines(config, robot, feet) if feet else {}
-        with _context(config, "support"):
-            support = _support(config, robot, feet, outlines)
-            surfaces = _surfaces(robot, feet, outlines, sup.friction)
-        with _context(config, "fields.com.lookahead"):
-            lookahead = wall_lookahead(fs.com.lookahead, robot, feet)
-        with _context(config, "fields.com"):
-            fields.append(
-                ComField(
-                    robot,
-                    support,
-                    gain=fs.com.gain,
-                    sharpness=fs.com.sharpness,
-                    frame=sup.com_frame,
-                    lookahead=lookahead,
-                )
-            )
-        if feet and robot.floating_base:
-            with _context(config, "fields.feet"):
-                fields.append(
-                    FootAnchorField(
-                        robot,
-                        feet,
-                        stiffness=fs.feet.stiffness,
-                        rotational_stiffness=fs.feet.rotational_stiffness,
-                    )
-                )
-    obstacles = _geometry_fields(config, robot, fields, notes)
+    ctx = BuildContext(config, robot, feet, notes)
+    for entry in build_order():
+        made = entry.build(getattr(fs, entry.key), ctx)
+        ctx.fields.extend(made)
+    for name, user in fs.user_fields().items():
+        ctx.fields.append(_user_field(ctx, name, user))
+    fields = ctx.fields
+    surfaces = ctx.surfaces
+    obstacles = ctx.obstacles
     if robot.floating_base and not (sup and sup.feet):
         notes.append("floating base without support.feet: nothing holds the robot on the ground")
     _check_compliance(config, robot)
@@ -225,7 +194,143 @@ def build_scenario(config: Config, robot: Robot | None = None) -> Scenario:
         friction=sup.friction if sup is not None else 0.7,
         obstacles=obstacles,
         relax=task.relax,
+        roles={k: ctx.roles[k] for k in ("focal", "com") if k in ctx.roles},
     )
+
+
+class BuildContext:
+    """What a field's builder (:mod:`pmp_pin.fields.registry`) is given besides its spec.
+
+    Attributes:
+        config: The config.
+        robot: The robot, load included.
+        feet: The frames held on the ground (``support.feet``), checked.
+        notes: The scenario's notes, which a builder may add to.
+        fields: The fields built so far, in the composer's order.
+        roles: Fields by role, set by their builders: ``focal`` (the effectors' focal fields) and
+            ``com`` (the balance field).
+    """
+
+    def __init__(self, config: Config, robot: Robot, feet: list[str], notes: list[str]):
+        self.config = config
+        self.robot = robot
+        self.feet = feet
+        self.notes = notes
+        self.fields: list[Field] = []
+        self.roles: dict[str, list[Field]] = {}
+        self._support: Any = None
+        self._surfaces: tuple | None = None
+        self._obstacles: list | None = None
+
+    def at(self, key: str):
+        """A block whose engine errors name the config file and ``key``."""
+        return _context(self.config, key)
+
+    def vector(self, value, key: str) -> np.ndarray | None:
+        """A target or offset as an array, one value per task axis (naming ``key``)."""
+        return _checked_vector(self.config, self.robot, value, key)
+
+    def segments(self, sequence, key: str) -> list[Segment]:
+        """The segments of a ``sequence`` key (``task.sequence``, ``task.effectors[i].sequence``)."""
+        return _segments(self.config, self.robot, sequence, key)
+
+    def lookahead(self, value: float | str | None, key: str) -> float:
+        """A wall's lookahead [s] (see :func:`wall_lookahead`), naming ``key``."""
+        with self.at(key):
+            return wall_lookahead(value, self.robot, self.feet)
+
+    @property
+    def support(self):
+        """The support region of ``support:`` (a :class:`Support`, or its function of the start).
+
+        Built on first use, with the contact surfaces (:attr:`surfaces`).
+        """
+        if self._surfaces is None:
+            config, robot, feet = self.config, self.robot, self.feet
+            sup = config.spec.support
+            if sup is None:
+                raise ConfigError(
+                    "needs a 'support:' section", key="support", file=config.file_label
+                )
+            if sup.com_frame is not None:
+                with self.at("support.com_frame"):
+                    robot.frame_id(sup.com_frame)
+            outlines = _outlines(config, robot, feet) if feet else {}
+            with self.at("support"):
+                self._support = _support(config, robot, feet, outlines)
+                self._surfaces = _surfaces(robot, feet, outlines, sup.friction)
+        return self._support
+
+    @property
+    def surfaces(self) -> tuple:
+        """The contact surfaces (see :attr:`Scenario.surfaces`); none without a support."""
+        if self.config.spec.support is None:
+            return ()
+        self.support  # noqa: B018 - built with the support
+        assert self._surfaces is not None
+        return self._surfaces
+
+    @property
+    def obstacles(self) -> list:
+        """The config's obstacles (``obstacles:``), read on first use."""
+        if self._obstacles is None:
+            from .obstacles import obstacles_of
+
+            self._obstacles = obstacles_of(self.config)
+        return self._obstacles
+
+    def start_geometry(self, f: DistanceField) -> None:
+        """Start a distance field on the start posture and note what it ignores or cannot hold.
+
+        The pairs in contact from the start become notes; planning from the same posture reuses
+        that start.
+        """
+        from .state import RobotState
+
+        f.start(RobotState(self.robot, with_com=False), 0.0)
+        if f.ignored:
+            shown = ", ".join(f"{a}/{b}" for a, b in f.ignored[:6])
+            more = f" and {len(f.ignored) - 6} more" if len(f.ignored) > 6 else ""
+            self.notes.append(
+                f"{f.name}: {len(f.ignored)} pairs already in contact in the start posture are "
+                f"ignored: {shown}{more}"
+            )
+        pull = self.config.spec.fields.focal.max_force
+        if f.enabled and (pull is None or pull >= f.gain):
+            self.notes.append(
+                f"{f.name}: its gain ({f.gain:g} N at contact) does not exceed the focal pull "
+                f"(fields.focal.max_force: {pull}): the target can pull the robot into contact"
+            )
+
+
+def _user_field(ctx: BuildContext, name: str, user: UserFieldSpec) -> Field:
+    """A user field of ``fields.<name>``: ``Class(robot, **params)`` named ``name``."""
+    label = ctx.config.file_label
+    try:
+        cls = field_class(user.type)
+    except ValueError as exc:
+        raise ConfigError(str(exc), key=f"fields.{name}.type", file=label) from None
+    params = user.params
+    try:
+        made = cls(ctx.robot, **params)
+    except PmpError as exc:
+        raise exc.at(key=f"fields.{name}", file=label) from None
+    except Exception as exc:  # the user's constructor refused its params
+        given = ", ".join(params) if params else "none"
+        raise ConfigError(
+            f"{user.type} refused its parameters ({given}): {type(exc).__name__}: {exc}",
+            key=f"fields.{name}",
+            file=label,
+        ) from None
+    taken = [f.name for f in ctx.fields]
+    if name in taken:
+        raise ConfigError(
+            f"the name {name!r} is taken by a built-in field of this task ({', '.join(taken)})",
+            key=f"fields.{name}",
+            file=label,
+        )
+    made.name = name
+    return made
 
 
 def _checked_vector(config: Config, robot: Robot, value, key: str) -> np.ndarray | None:
@@ -254,197 +359,6 @@ def _segments(config: Config, robot: Robot, sequence, key: str) -> list[Segment]
         )
         for i, seg in enumerate(sequence)
     ]
-
-
-def _effector_fields(config: Config, robot: Robot) -> list[Field]:
-    """The focal fields (one per effector) and their orientation fields.
-
-    The single-effector form (``task.offset|target|sequence`` on ``robot.end_effector``) is one
-    focal field named ``focal``; ``task.effectors`` gives one named ``focal:<frame>`` per entry,
-    with its own duration (default ``task.duration``), weight (scaling ``fields.focal``'s stiffness
-    and max force) and orientation (``orientation:<frame>``).
-    """
-    from .fields.orientation import OrientationField
-
-    task, focal = config.spec.task, config.spec.fields.focal
-    fields: list[Field] = []
-    if task.effectors is None:
-        goal = _checked_vector(config, robot, task.target, "task.target")
-        offset = _checked_vector(config, robot, task.offset, "task.offset")
-        segments = None
-        if task.sequence is not None:
-            segments = _segments(config, robot, task.sequence, "task.sequence")
-        with _context(config, "fields.focal"):
-            fields.append(
-                FocalField(
-                    robot,
-                    None if segments else task.duration,
-                    goal=goal,
-                    offset=offset,
-                    segments=segments,
-                    stiffness=focal.stiffness,
-                    max_force=focal.max_force,
-                )
-            )
-        if task.orientation is not None and task.orientation.rpy_deg is not None:
-            with _context(config, "task.orientation"):
-                fields.append(
-                    OrientationField(
-                        robot,
-                        task.motion_duration(),
-                        rpy_deg=task.orientation.rpy_deg,
-                        relative=task.orientation.relative,
-                        stiffness=task.orientation.stiffness,
-                    )
-                )
-        return fields
-    orientations: list[Field] = []
-    for i, eff in enumerate(task.effectors):
-        key = f"task.effectors[{i}]"
-        with _context(config, f"{key}.frame"):
-            robot.frame_id(eff.frame)
-        segments = None
-        if eff.sequence is not None:
-            segments = _segments(config, robot, eff.sequence, f"{key}.sequence")
-        duration = eff.duration if eff.duration is not None else task.duration
-        with _context(config, "fields.focal"):
-            effector = FocalField(
-                robot,
-                None if segments else duration,
-                goal=_checked_vector(config, robot, eff.target, f"{key}.target"),
-                offset=_checked_vector(config, robot, eff.offset, f"{key}.offset"),
-                segments=segments,
-                stiffness=eff.weight * focal.stiffness,
-                max_force=None if focal.max_force is None else eff.weight * focal.max_force,
-                frame=eff.frame,
-                name=f"focal:{eff.frame}",
-            )
-        fields.append(effector)
-        if eff.orientation is not None and eff.orientation.rpy_deg is not None:
-            with _context(config, f"{key}.orientation"):
-                orientations.append(
-                    OrientationField(
-                        robot,
-                        effector.duration,
-                        rpy_deg=eff.orientation.rpy_deg,
-                        relative=eff.orientation.relative,
-                        stiffness=eff.orientation.stiffness,
-                        frame=eff.frame,
-                        name=f"orientation:{eff.frame}",
-                    )
-                )
-    return fields + orientations
-
-
-def _gaze_field(config: Config, robot: Robot, focals: list[FocalField]) -> Field:
-    """``task.gaze``: look at a world point or at an effector's moving target."""
-    from .fields.gaze import GazeField, neck_joints
-
-    gaze = config.spec.task.gaze
-    assert gaze is not None  # called for a task with a gaze
-    with _context(config, "task.gaze.frame"):
-        robot.frame_id(gaze.frame)
-    point, follow = None, None
-    if isinstance(gaze.target, str):
-        frames = [f.frame for f in focals]
-        if gaze.target == "effector":
-            follow = focals[0]
-        elif gaze.target in frames and config.spec.task.effectors is not None:
-            follow = focals[frames.index(gaze.target)]
-        else:
-            listed = ", ".join(repr(f) for f in frames) if config.spec.task.effectors else ""
-            raise ConfigError(
-                "must be 'effector', [x, y, z] [m]"
-                + (f" or an effector's frame ({listed})" if listed else "")
-                + f", got {gaze.target!r}{suggestion(gaze.target, ['effector', *frames])}",
-                key="task.gaze.target",
-                file=config.file_label,
-            )
-    else:
-        point = np.array(gaze.target, dtype=float)
-    joints: list[str] | None
-    if gaze.joints == "neck":
-        others = [f.frame for f in focals] + list(
-            config.spec.support.feet if config.spec.support else []
-        )
-        joints = neck_joints(robot, gaze.frame, others)
-        if not joints:
-            raise ConfigError(
-                f"no actuated joint turns {gaze.frame!r} without moving an effector or a foot "
-                "(is the neck in robot.locked_joints?); list the joints instead",
-                key="task.gaze.joints",
-                file=config.file_label,
-            )
-    elif gaze.joints == "all":
-        joints = None
-    else:
-        joints = gaze.joints
-        for i, name in enumerate(joints):
-            with _context(config, f"task.gaze.joints[{i}]"):
-                robot.joint_id(name)
-    with _context(config, "task.gaze.joints" if isinstance(gaze.joints, list) else "task.gaze"):
-        return GazeField(
-            robot,
-            frame=gaze.frame,
-            axis=gaze.axis,
-            point=point,
-            follow=follow,
-            stiffness=gaze.stiffness,
-            joints=joints,
-        )
-
-
-def _geometry_fields(config: Config, robot: Robot, fields: list[Field], notes: list[str]) -> list:
-    """Add the self-collision and obstacle fields a config asks for; returns the obstacles.
-
-    Each is started on the start posture here, so that the pairs it ignores (in contact from the
-    start) become notes; planning from the same posture reuses that start.
-    """
-    from .obstacles import obstacles_of
-    from .state import RobotState
-
-    fs = config.spec.fields
-    obstacles = obstacles_of(config)
-    added: list[DistanceField] = []
-    if fs.self_collision is not None:
-        from .fields.self_collision import SelfCollisionField
-
-        spec = fs.self_collision
-        with _context(config, "fields.self_collision"):
-            added.append(
-                SelfCollisionField(
-                    robot, distance=spec.distance, gain=spec.gain, enabled=spec.enabled
-                )
-            )
-    if obstacles:
-        from .fields.obstacles import ObstacleField
-
-        with _context(config, "obstacles"):
-            added.append(
-                ObstacleField(
-                    robot, obstacles, distance=fs.obstacles.distance, gain=fs.obstacles.gain
-                )
-            )
-    if not added:
-        return obstacles
-    state = RobotState(robot, with_com=False)
-    pull = fs.focal.max_force
-    for f in added:
-        f.start(state, 0.0)
-        if f.ignored:
-            shown = ", ".join(f"{a}/{b}" for a, b in f.ignored[:6])
-            more = f" and {len(f.ignored) - 6} more" if len(f.ignored) > 6 else ""
-            notes.append(
-                f"{f.name}: {len(f.ignored)} pairs already in contact in the start posture are "
-                f"ignored: {shown}{more}"
-            )
-        if f.enabled and (pull is None or pull >= f.gain):
-            notes.append(
-                f"{f.name}: its gain ({f.gain:g} N at contact) does not exceed the focal pull "
-                f"(fields.focal.max_force: {pull}): the target can pull the robot into contact"
-            )
-    fields.extend(added)
-    return obstacles
 
 
 def _check_adaptation_length(config: Config, robot: Robot, integrator: Integrator) -> None:

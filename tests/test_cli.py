@@ -20,7 +20,7 @@ from pmp_pin.cli import main
 from pmp_pin.config import load_config
 
 CASES = ROOT / "tests" / "bad_configs"
-CASE_FILES = sorted(CASES.glob("[0-9][0-9]_*.yaml"))
+CASE_FILES = sorted(CASES.glob("[0-9]*_*.yaml"))
 
 METRIC_KEYS = (
     "final_error_m",
@@ -92,7 +92,7 @@ def one_error_line(capsys) -> str:
 
 def test_the_corpus_is_large_and_well_formed():
     assert len(CASE_FILES) >= 35
-    numbers = [p.name[:2] for p in CASE_FILES]
+    numbers = [p.name.split("_")[0] for p in CASE_FILES]
     assert len(set(numbers)) == len(numbers), "case numbers must be unique"
     for path in CASE_FILES:
         case = read_case(path)

@@ -181,7 +181,7 @@ def run_case(path: Path, work: Path) -> str:
 
 def refused_block() -> str:
     """Every corpus case with the key and message it really produces."""
-    cases = sorted(CORPUS.glob("[0-9][0-9]_*.yaml"))
+    cases = sorted(CORPUS.glob("[0-9]*_*.yaml"), key=lambda p: int(p.name.split("_")[0]))
     lines = [
         f"{len(cases)} cases, each run by `tests/test_cli.py` (exit 2, one line, nothing written):",
         "",

@@ -24,6 +24,7 @@ its support can stop without stepping. The field then brakes a CoM moving toward
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -33,11 +34,16 @@ from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
 from ..support import Support
+from .base import Field
 from .compiled import TermField
+from .registry import ComSpec, default
 
-DEFAULT_GAIN = 400.0
+if TYPE_CHECKING:
+    from ..scenario import BuildContext
+
+DEFAULT_GAIN: float = default(ComSpec, "gain")
 """``K_com`` [N] (paper)."""
-DEFAULT_SHARPNESS = 50.0
+DEFAULT_SHARPNESS: float = default(ComSpec, "sharpness")
 """``k`` (paper): the wall length is the support's width / k."""
 
 
@@ -198,3 +204,28 @@ class ComField(TermField):
             y = com[:, axis]
             return np.minimum(y - lo, hi - y)
         return np.asarray(self._known().signed_distance(com[:, self._axes]), dtype=float)
+
+
+def from_spec(spec: ComSpec, ctx: BuildContext) -> list[Field]:
+    """``fields.com``: the balance walls of ``support:`` (none without a support).
+
+    The field is the role ``com`` of the context.
+    """
+    sup = ctx.config.spec.support
+    if sup is None:
+        return []
+    support = ctx.support
+    lookahead = ctx.lookahead(spec.lookahead, "fields.com.lookahead")
+    with ctx.at("fields.com"):
+        made: list[Field] = [
+            ComField(
+                ctx.robot,
+                support,
+                gain=spec.gain,
+                sharpness=spec.sharpness,
+                frame=sup.com_frame,
+                lookahead=lookahead,
+            )
+        ]
+    ctx.roles["com"] = made
+    return made

@@ -13,6 +13,8 @@ The reaction forces of these springs are the contact forces the feet feel during
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
 
@@ -21,12 +23,17 @@ from ..checks import names, number
 from ..errors import ModelError
 from ..robot import Robot
 from ..state import RobotState
+from .base import Field
 from .compiled import TermField
+from .registry import FeetSpec, default
 
-DEFAULT_STIFFNESS = 3.0e5
+if TYPE_CHECKING:
+    from ..scenario import BuildContext
+
+DEFAULT_STIFFNESS: float = default(FeetSpec, "stiffness")
 """``K_p`` [N/m]: a held foot drifts by ~F / K_p (measured at 1e5: 0.06 mm on Talos, 0.1-0.2 mm
 on iCub; drift scales as 1 / K_p); the linearly-implicit integrator is stable at any stiffness."""
-DEFAULT_ROTATIONAL_STIFFNESS = 3.0e4
+DEFAULT_ROTATIONAL_STIFFNESS: float = default(FeetSpec, "rotational_stiffness")
 """``K_r`` [N m/rad]."""
 
 
@@ -112,3 +119,18 @@ class FootAnchorField(TermField):
         """
         anchors = np.array([a.translation for a in self.anchors]).reshape(1, -1, 3)
         return np.linalg.norm(np.asarray(positions) - anchors, axis=2).max(axis=1)
+
+
+def from_spec(spec: FeetSpec, ctx: BuildContext) -> list[Field]:
+    """``fields.feet``: the foot anchors of a floating base held by ``support.feet``."""
+    if not (ctx.feet and ctx.robot.floating_base):
+        return []
+    with ctx.at("fields.feet"):
+        return [
+            FootAnchorField(
+                ctx.robot,
+                ctx.feet,
+                stiffness=spec.stiffness,
+                rotational_stiffness=spec.rotational_stiffness,
+            )
+        ]

@@ -19,6 +19,8 @@ focal fields, one per frame: the composer sums them.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .. import terms
@@ -28,11 +30,16 @@ from ..model import task_axes
 from ..moving_target import MovingTarget, Segment, SequenceTarget
 from ..robot import Robot
 from ..state import RobotState
+from .base import Field
 from .compiled import TermField
+from .registry import FocalSpec, default
 
-DEFAULT_STIFFNESS = 2000.0
+if TYPE_CHECKING:
+    from ..scenario import BuildContext
+
+DEFAULT_STIFFNESS: float = default(FocalSpec, "stiffness")
 """[N/m] tracking lags well under 1 mm on the planar body at C = 1 (``K_e`` is not in the paper)."""
-DEFAULT_MAX_FORCE = 100.0
+DEFAULT_MAX_FORCE: float | None = default(FocalSpec, "max_force")
 """[N] saturation of the pull (only an unreachable target meets it)."""
 
 
@@ -186,3 +193,87 @@ class FocalField(TermField):
         if norm <= self._e_sat:
             return 0.5 * self.stiffness * norm**2
         return self._max_force * (norm - 0.5 * self._e_sat)
+
+
+def from_spec(spec: FocalSpec, ctx: BuildContext) -> list[Field]:
+    """``fields.focal`` and ``task``: the focal fields, their orientations and the gaze, in order.
+
+    The single-effector form (``task.offset|target|sequence`` on ``robot.end_effector``) is one
+    focal field named ``focal``; ``task.effectors`` gives one named ``focal:<frame>`` per entry,
+    with its own duration (default ``task.duration``), weight (scaling ``fields.focal``'s stiffness
+    and max force) and orientation (``orientation:<frame>``). The focal fields are the role
+    ``focal`` of the context.
+    """
+    from .gaze import from_task as gaze_from_task
+    from .orientation import OrientationField
+
+    robot, task = ctx.robot, ctx.config.spec.task
+    focals: list[Field] = []
+    orientations: list[Field] = []
+    if task.effectors is None:
+        segments = None
+        goal = ctx.vector(task.target, "task.target")
+        offset = ctx.vector(task.offset, "task.offset")
+        if task.sequence is not None:
+            segments = ctx.segments(task.sequence, "task.sequence")
+        with ctx.at("fields.focal"):
+            focals.append(
+                FocalField(
+                    robot,
+                    None if segments else task.duration,
+                    goal=goal,
+                    offset=offset,
+                    segments=segments,
+                    stiffness=spec.stiffness,
+                    max_force=spec.max_force,
+                )
+            )
+        if task.orientation is not None and task.orientation.rpy_deg is not None:
+            with ctx.at("task.orientation"):
+                orientations.append(
+                    OrientationField(
+                        robot,
+                        task.motion_duration(),
+                        rpy_deg=task.orientation.rpy_deg,
+                        relative=task.orientation.relative,
+                        stiffness=task.orientation.stiffness,
+                    )
+                )
+    else:
+        for i, eff in enumerate(task.effectors):
+            key = f"task.effectors[{i}]"
+            with ctx.at(f"{key}.frame"):
+                robot.frame_id(eff.frame)
+            segments = None
+            if eff.sequence is not None:
+                segments = ctx.segments(eff.sequence, f"{key}.sequence")
+            duration = eff.duration if eff.duration is not None else task.duration
+            with ctx.at("fields.focal"):
+                effector = FocalField(
+                    robot,
+                    None if segments else duration,
+                    goal=ctx.vector(eff.target, f"{key}.target"),
+                    offset=ctx.vector(eff.offset, f"{key}.offset"),
+                    segments=segments,
+                    stiffness=eff.weight * spec.stiffness,
+                    max_force=None if spec.max_force is None else eff.weight * spec.max_force,
+                    frame=eff.frame,
+                    name=f"focal:{eff.frame}",
+                )
+            focals.append(effector)
+            if eff.orientation is not None and eff.orientation.rpy_deg is not None:
+                with ctx.at(f"{key}.orientation"):
+                    orientations.append(
+                        OrientationField(
+                            robot,
+                            effector.duration,
+                            rpy_deg=eff.orientation.rpy_deg,
+                            relative=eff.orientation.relative,
+                            stiffness=eff.orientation.stiffness,
+                            frame=eff.frame,
+                            name=f"orientation:{eff.frame}",
+                        )
+                    )
+    ctx.roles["focal"] = focals
+    gaze = [] if task.gaze is None else [gaze_from_task(ctx, focals)]  # type: ignore[arg-type]
+    return [*focals, *orientations, *gaze]

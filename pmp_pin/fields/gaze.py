@@ -25,17 +25,23 @@ torque is then the partial gradient ``-dU/dq_j`` on those joints' coordinates an
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..checks import number, vector
-from ..errors import ModelError
+from ..config import GazeSpec
+from ..errors import ConfigError, ModelError, suggestion
 from ..robot import Robot
 from ..state import RobotState, support_columns
 from .base import Field
 from .focal import FocalField
+from .registry import default
 
-DEFAULT_STIFFNESS = 50.0
+if TYPE_CHECKING:
+    from ..scenario import BuildContext
+
+DEFAULT_STIFFNESS: float = default(GazeSpec, "stiffness")
 """[N m] ``k``: the largest gaze moment (the axis at 90 deg from the point) [N m]."""
 MIN_DISTANCE = 1.0e-6
 """[m] closer than this to the frame's origin, the point has no direction: no gaze torque."""
@@ -191,3 +197,60 @@ def neck_joints(robot: Robot, frame: str, others: list[str]) -> list[str]:
         if set(range(joint.idx_v, joint.idx_v + joint.nv)) <= moving:
             out.append(model.names[j])
     return out
+
+
+def from_task(ctx: BuildContext, focals: list[FocalField]) -> Field:
+    """``task.gaze``: look at a world point or at an effector's moving target (of ``focals``)."""
+    config, robot = ctx.config, ctx.robot
+    gaze = config.spec.task.gaze
+    assert gaze is not None  # called for a task with a gaze
+    with ctx.at("task.gaze.frame"):
+        robot.frame_id(gaze.frame)
+    point, follow = None, None
+    if isinstance(gaze.target, str):
+        frames = [f.frame for f in focals]
+        if gaze.target == "effector":
+            follow = focals[0]
+        elif gaze.target in frames and config.spec.task.effectors is not None:
+            follow = focals[frames.index(gaze.target)]
+        else:
+            listed = ", ".join(repr(f) for f in frames) if config.spec.task.effectors else ""
+            raise ConfigError(
+                "must be 'effector', [x, y, z] [m]"
+                + (f" or an effector's frame ({listed})" if listed else "")
+                + f", got {gaze.target!r}{suggestion(gaze.target, ['effector', *frames])}",
+                key="task.gaze.target",
+                file=config.file_label,
+            )
+    else:
+        point = np.array(gaze.target, dtype=float)
+    joints: list[str] | None
+    if gaze.joints == "neck":
+        others = [f.frame for f in focals] + list(
+            config.spec.support.feet if config.spec.support else []
+        )
+        joints = neck_joints(robot, gaze.frame, others)
+        if not joints:
+            raise ConfigError(
+                f"no actuated joint turns {gaze.frame!r} without moving an effector or a foot "
+                "(is the neck in robot.locked_joints?); list the joints instead",
+                key="task.gaze.joints",
+                file=config.file_label,
+            )
+    elif gaze.joints == "all":
+        joints = None
+    else:
+        joints = gaze.joints
+        for i, name in enumerate(joints):
+            with ctx.at(f"task.gaze.joints[{i}]"):
+                robot.joint_id(name)
+    with ctx.at("task.gaze.joints" if isinstance(gaze.joints, list) else "task.gaze"):
+        return GazeField(
+            robot,
+            frame=gaze.frame,
+            axis=gaze.axis,
+            point=point,
+            follow=follow,
+            stiffness=gaze.stiffness,
+            joints=joints,
+        )

@@ -9,6 +9,7 @@ only. A reach that an obstacle stops names it: ``limiting: obstacle:<name>``.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import pinocchio as pin
 
@@ -16,7 +17,12 @@ from ..collision import DistanceSet, convex_collision_geometry
 from ..errors import ModelError
 from ..obstacles import Obstacle
 from ..robot import Robot
+from .base import Field
 from .distance import DistanceField
+from .registry import ObstacleFieldSpec, default
+
+if TYPE_CHECKING:
+    from ..scenario import BuildContext
 
 
 class ObstacleField(DistanceField):
@@ -40,8 +46,8 @@ class ObstacleField(DistanceField):
         robot: Robot,
         obstacles: Sequence[Obstacle],
         *,
-        distance: float = 0.05,
-        gain: float = 400.0,
+        distance: float = default(ObstacleFieldSpec, "distance"),
+        gain: float = default(ObstacleFieldSpec, "gain"),
         name: str = "obstacles",
     ):
         obstacles = list(obstacles)
@@ -72,3 +78,14 @@ class ObstacleField(DistanceField):
     def pair_label(self, a: str, b: str) -> str:
         """``obstacle:<name>`` (``b`` is the obstacle)."""
         return f"obstacle:{b}"
+
+
+def from_spec(spec: ObstacleFieldSpec, ctx: BuildContext) -> list[Field]:
+    """``fields.obstacles``: the obstacle field (none without ``obstacles:``)."""
+    obstacles = ctx.obstacles
+    if not obstacles:
+        return []
+    with ctx.at("obstacles"):
+        made = ObstacleField(ctx.robot, obstacles, distance=spec.distance, gain=spec.gain)
+    ctx.start_geometry(made)
+    return [made]

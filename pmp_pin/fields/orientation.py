@@ -13,11 +13,13 @@ import numpy as np
 import pinocchio as pin
 
 from ..checks import number, vector
+from ..config import OrientationSpec
 from ..kernels.fields import attractor
 from ..moving_target import rho
 from ..robot import Robot
 from ..state import RobotState
 from .base import Field
+from .registry import default
 
 _NO_STIFFNESS = np.zeros((1, 1))
 _ZERO3 = np.zeros(3)
@@ -46,7 +48,7 @@ class OrientationField(Field):
         *,
         rpy_deg: tuple[float, float, float],
         relative: bool = True,
-        stiffness: float = 200.0,
+        stiffness: float = default(OrientationSpec, "stiffness"),
         frame: str | None = None,
         name: str = "orientation",
     ):

@@ -15,18 +15,25 @@ The torque is then ``-dU/dq`` of the potential at the extrapolated joints.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .. import terms
 from ..checks import names, number
-from ..limits import WALL_SHARPNESS, joint_ranges
+from ..limits import joint_ranges
 from ..robot import Robot
 from ..state import RobotState
+from .base import Field
 from .compiled import TermField
+from .registry import RomSpec, default
 
-DEFAULT_GAIN = 300.0
+if TYPE_CHECKING:
+    from ..scenario import BuildContext
+
+DEFAULT_GAIN: float = default(RomSpec, "gain")
 """``K_rom`` [N m] (paper)."""
-DEFAULT_SHARPNESS = WALL_SHARPNESS
+DEFAULT_SHARPNESS: float = default(RomSpec, "sharpness")
 """``k`` (paper): ``D_i`` is 1/k of the joint's range."""
 
 
@@ -102,3 +109,12 @@ class RomField(TermField):
         if not len(self.ranges.names):
             return None
         return float(self.ranges.margins(state.q).min())
+
+
+def from_spec(spec: RomSpec, ctx: BuildContext) -> list[Field]:
+    """``fields.rom``: the range-of-motion walls (none when ``enabled: false``)."""
+    if not spec.enabled:
+        return []
+    lookahead = ctx.lookahead(spec.lookahead, "fields.rom.lookahead")
+    with ctx.at("robot.locked_joints"):
+        return [RomField(ctx.robot, gain=spec.gain, sharpness=spec.sharpness, lookahead=lookahead)]

@@ -9,11 +9,16 @@ The repulsion is :class:`~pmp_pin.fields.distance.DistanceField`'s. Off unless a
 from __future__ import annotations
 
 from pathlib import Path
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 from ..collision import DistanceSet, convex_collision_geometry, self_collision_pairs
 from ..robot import Robot
+from .base import Field
 from .distance import DistanceField
+from .registry import SelfCollisionSpec, default
+
+if TYPE_CHECKING:
+    from ..scenario import BuildContext
 
 _FROM_ROBOT = object()
 
@@ -39,8 +44,8 @@ class SelfCollisionField(DistanceField):
         self,
         robot: Robot,
         *,
-        distance: float = 0.05,
-        gain: float = 400.0,
+        distance: float = default(SelfCollisionSpec, "distance"),
+        gain: float = default(SelfCollisionSpec, "gain"),
         srdf: str | Path | object | None = _FROM_ROBOT,
         enabled: bool = True,
         name: str = "self_collision",
@@ -58,3 +63,15 @@ class SelfCollisionField(DistanceField):
             enabled=enabled,
             name=name,
         )
+
+
+def from_spec(spec: SelfCollisionSpec | None, ctx: BuildContext) -> list[Field]:
+    """``fields.self_collision``: the self-collision field (none unless the section is given)."""
+    if spec is None:
+        return []
+    with ctx.at("fields.self_collision"):
+        made = SelfCollisionField(
+            ctx.robot, distance=spec.distance, gain=spec.gain, enabled=spec.enabled
+        )
+    ctx.start_geometry(made)
+    return [made]
