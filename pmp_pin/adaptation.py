@@ -464,13 +464,17 @@ class Adapter:
         )
 
 
+MAX_DEFAULT_WORKERS = 8
+"""Most processes :func:`default_workers` gives (``adaptation.workers`` unset)."""
+
+
 def default_workers() -> int:
-    """Processes for the gradient's plans: the available cores, at most 8."""
+    """Processes for the gradient's plans: the available cores, at most :data:`MAX_DEFAULT_WORKERS`."""
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         cores = os.cpu_count() or 1
-    return max(1, min(8, cores))
+    return max(1, min(MAX_DEFAULT_WORKERS, cores))
 
 
 _EVALUATE: Callable[[np.ndarray], Outcome] | None = None

@@ -559,6 +559,7 @@ class ObstacleSpec(_Spec):
     )
     shape: Literal["box", "sphere", "capsule", "mesh"] = option(
         ...,
+        "The solid: a primitive sized by `size`, or a mesh file (`mesh`, `scale`).",
         kind="`box`, `sphere`, `capsule` or `mesh`",
     )
     size: list[PositiveFloat] | None = option(
