@@ -1,37 +1,38 @@
-"""YAML task files: schema, validation and clear errors (the run contract).
+"""YAML task files: the schema of the run contract, and the door to loading and its errors.
 
-A config is read with PyYAML's safe loader only (libyaml's ``CSafeLoader`` when installed), merged
-with ``--set`` overrides, and validated by pydantic models with ``extra="forbid"``. Every problem becomes a :class:`~pmp_pin.errors.ConfigError`
-naming the file, the dotted key path, what is wrong and the bad value (and close names for unknown
-keys). Paths inside a config (``robot.urdf``, ``robot.srdf``, ``robot.package_dirs``,
-``robot.allow_mesh_paths``, ``obstacles[i].mesh``) are relative to the config file. See ``docs/config.md`` for every key and its default.
+This module holds the schema: one pydantic model per section (``extra="forbid"``), each key
+declared once with its default, meaning and unit (:func:`~pmp_pin.schema_types.option`; the fields'
+sections come from :mod:`pmp_pin.fields.registry`). ``docs/config.md`` is generated from it. The
+rest of the contract lives next door and is re-exported here:
+
+- :mod:`pmp_pin.config_loading` -- :func:`load_config`, :func:`from_dict`, ``--set`` overrides and
+  the :class:`Config` a run reads;
+- :mod:`pmp_pin.config_yaml` -- the safe YAML reader, its duplicate keys and its limits;
+- :mod:`pmp_pin.config_messages` -- pydantic's errors as one :class:`~pmp_pin.errors.ConfigError`
+  naming the file, the dotted key path, what is wrong and the bad value (close names for unknown
+  keys).
+
+Paths inside a config (``robot.urdf``, ``robot.srdf``, ``robot.package_dirs``,
+``robot.allow_mesh_paths``, ``obstacles[i].mesh``) are relative to the config file.
 """
 
 from __future__ import annotations
 
-import copy
 import math
 import re
-import sys
-from dataclasses import dataclass, field
-from os import PathLike
-from pathlib import Path
 from typing import Annotated, Any, Literal
 
-import yaml
 from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
     Field,
-    ValidationError,
     field_validator,
     model_validator,
 )
 
-from .budget import MAX_STEPS, check_max_steps
-from .errors import ConfigError, LimitError, suggestion
-from .fields.registry import (  # noqa: F401  (the fields' sections, re-exported)
+from .errors import suggestion
+from .fields.registry import (
     ComSpec,
     FeetSpec,
     FieldsSpec,
@@ -958,839 +959,67 @@ class RunSpec(_Spec):
         return value
 
 
-# ---------------------------------------------------------------------- loading
-@dataclass
-class Config:
-    """A validated config.
-
-    Attributes:
-        spec: The validated content.
-        raw: The content as plain data (overrides applied), as written to ``config.yaml``.
-        path: The file it came from (None for a config built in code).
-        base_dir: Directory that relative paths are resolved against.
-        max_steps: Integration steps the run may take in all (:data:`pmp_pin.budget.MAX_STEPS`;
-            ``--max-steps`` raises it); not part of the file.
-    """
-
-    spec: RunSpec
-    raw: dict
-    path: Path | None = None
-    base_dir: Path = field(default_factory=Path.cwd)
-    max_steps: int = MAX_STEPS
-
-    @property
-    def name(self) -> str:
-        """The run's name: ``name:`` or the file's stem."""
-        if self.spec.name:
-            return self.spec.name
-        return self.path.stem if self.path is not None else "run"
-
-    @property
-    def file_label(self) -> str:
-        """How error messages name this config."""
-        return str(self.path) if self.path is not None else "<config>"
-
-    def resolve(self, value: str) -> Path:
-        """A path of the config, relative to its folder."""
-        path = Path(value).expanduser()
-        return path if path.is_absolute() else (self.base_dir / path).resolve()
-
-    @property
-    def variant_names(self) -> list[str]:
-        """Names of the variants (empty for a single run)."""
-        return [v.name for v in self.spec.variants or []]
-
-    def variant(self, name: str) -> Config:
-        """The config of one variant: the base merged with the variant's overrides."""
-        names = self.variant_names
-        if name not in names:
-            raise ConfigError(
-                f"no variant {name!r}{suggestion(str(name), names)}",
-                key="variants",
-                file=self.file_label,
-            )
-        index = names.index(name)
-        overrides = dict(self.raw["variants"][index])
-        overrides.pop("name")
-        base = {k: v for k, v in self.raw.items() if k != "variants"}
-        merged = deep_merge(base, overrides)
-        merged["name"] = f"{self.name}_{name}" if "name" not in overrides else merged["name"]
-        return from_dict(
-            merged,
-            path=self.path,
-            base_dir=self.base_dir,
-            prefix=f"variants[{index}]",
-            max_steps=self.max_steps,
-        )
-
-    def resolved(self) -> dict:
-        """The config's data with every default filled in and file paths made absolute.
-
-        This is what a run folder's ``config.yaml`` holds: loading it from anywhere reproduces the
-        run (``robot.urdf``, ``robot.srdf``, ``robot.package_dirs`` and ``robot.allow_mesh_paths``
-        no longer depend on the original file's folder).
-        """
-        data = self.spec.model_dump(mode="json", exclude_none=False)
-        robot = data["robot"]
-        for key in ("urdf", "srdf"):
-            if robot.get(key):
-                robot[key] = str(self.resolve(robot[key]))
-        for key in ("package_dirs", "allow_mesh_paths"):
-            robot[key] = [str(self.resolve(d)) for d in robot.get(key, [])]
-        for obstacle in data.get("obstacles") or []:
-            if obstacle.get("mesh"):  # absolute, and readable from the run folder's copy too
-                obstacle["mesh"] = str(self.resolve(obstacle["mesh"]))
-                if obstacle["mesh"] not in robot["allow_mesh_paths"]:
-                    robot["allow_mesh_paths"].append(obstacle["mesh"])
-        if self.spec.variants:
-            data["variants"] = copy.deepcopy(self.raw["variants"])
-        if self.spec.sweep is None:
-            data.pop("sweep", None)
-        else:
-            data["sweep"] = copy.deepcopy(self.raw["sweep"])
-        return data
-
-    def dump(self) -> str:
-        """The resolved config as YAML (what ``config.yaml`` of a run holds)."""
-        return yaml.safe_dump(self.resolved(), sort_keys=False, default_flow_style=None)
-
-
-def deep_merge(base: dict, overrides: dict) -> dict:
-    """``base`` with ``overrides`` merged in (mappings recursively, everything else replaced)."""
-    out = copy.deepcopy(base)
-    for key, value in overrides.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
-
-
-def parse_override(text: str) -> tuple[list[str], Any]:
-    """Parse ``key.path=value`` (the value is YAML: numbers, lists, mappings work).
-
-    Raises:
-        ConfigError: when there is no ``=`` or the key path is empty.
-    """
-    if "=" not in text:
-        raise ConfigError(f"needs key.path=value, got {text!r}", key="--set")
-    key, value = text.split("=", 1)
-    parts = [p for p in key.strip().split(".")]
-    if not key.strip() or any(not p for p in parts):
-        raise ConfigError(f"needs key.path=value, got {text!r}", key="--set")
-    if len(value) > MAX_CONFIG_BYTES:
-        raise LimitError(
-            f"the value is longer than {MAX_CONFIG_BYTES // 1024} KiB", key=key.strip()
-        )
-    try:
-        parsed = read_yaml(value, "--set") if value.strip() else None
-    except ConfigError as exc:
-        where = "" if exc.key == TOP else f" at {exc.key}"
-        problem = exc.message
-        for prefix in ("YAML syntax error: ", "YAML error: "):
-            if problem.startswith(prefix):
-                problem = f"is not valid YAML ({problem[len(prefix) :]}{where})"
-                break
-        else:
-            problem = f"is refused{where}: {problem}"
-        raise type(exc)(f"value {_show(value)} {problem}", key=key.strip()) from None
-    return parts, parsed
-
-
-def apply_overrides(raw: dict, overrides: list[str]) -> dict:
-    """Apply ``--set`` overrides to raw config data."""
-    out = copy.deepcopy(raw)
-    for text in overrides:
-        parts, value = parse_override(text)
-        node = out
-        for i, part in enumerate(parts[:-1]):
-            if part not in node or node[part] is None:
-                node[part] = {}
-            if not isinstance(node[part], dict):
-                raise ConfigError(
-                    f"cannot set {'.'.join(parts)}: {'.'.join(parts[: i + 1])} is not a mapping",
-                    key=".".join(parts),
-                )
-            node = node[part]
-        node[parts[-1]] = value
-    return out
-
-
-def load_config(
-    path: str | Path,
-    overrides: list[str] | tuple[str, ...] = (),
-    *,
-    max_steps: int = MAX_STEPS,
-) -> Config:
-    """Read and validate a config file.
-
-    Args:
-        path: The YAML file.
-        overrides: ``key.path=value`` strings applied before validation.
-        max_steps: Integration steps a run may take in all (``pmp-pin --max-steps``); a config
-            estimated above it is refused (see :mod:`pmp_pin.budget`).
-
-    Returns:
-        The validated config (each variant is validated too).
-
-    Raises:
-        ConfigError: naming the file and key for any problem (:class:`LimitError` for a file or
-            a run beyond a limit).
-    """
-    max_steps = check_max_steps(max_steps)
-    if isinstance(overrides, str):  # one override given as a string, not a list of them
-        overrides = [overrides]
-    if not isinstance(overrides, list | tuple) or not all(isinstance(o, str) for o in overrides):
-        raise ConfigError(
-            f"overrides must be a list of 'key.path=value' strings, got {overrides!r}"
-        )
-    if not isinstance(path, str | PathLike):
-        raise ConfigError(f"the config path must be a file path, got {path!r}")
-    path = Path(path)
-    label = str(path)
-    if not path.is_file():
-        raise ConfigError(
-            "config file not found" if not path.exists() else "not a file", file=label
-        )
-    try:
-        with path.open("rb") as stream:
-            data = stream.read(MAX_CONFIG_BYTES + 1)
-        if len(data) > MAX_CONFIG_BYTES:
-            raise LimitError(
-                f"the file is larger than {MAX_CONFIG_BYTES // 1024} KiB: not a task config",
-                key=TOP,
-                file=label,
-            )
-        text = data.decode("utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"cannot read: {exc}", file=label) from exc
-    raw = read_yaml(text, label)
-    if raw is None:
-        raise ConfigError("the file is empty (no keys)", key=TOP, file=label)
-    if not isinstance(raw, dict):
-        raise ConfigError(
-            f"the file must hold a mapping of keys (robot:, task:, ...), got {_kind(raw)}",
-            key=TOP,
-            file=label,
-        )
-    try:
-        raw = apply_overrides(raw, list(overrides))
-    except ConfigError as exc:
-        raise exc.at(file=label) from None
-    config = from_dict(raw, path=path, base_dir=path.resolve().parent, max_steps=max_steps)
-    for name in config.variant_names:
-        config.variant(name)  # validate every variant up front
-    return config
-
-
-def from_dict(
-    raw: dict,
-    *,
-    path: Path | None = None,
-    base_dir: Path | None = None,
-    prefix: str = "",
-    max_steps: int = MAX_STEPS,
-) -> Config:
-    """Validate config data given as a mapping.
-
-    Args:
-        raw: The data.
-        path: The file it came from (for messages).
-        base_dir: Directory for relative paths (default: the file's folder or the cwd).
-        prefix: Key path prefix for messages (a variant's ``variants[i]``).
-        max_steps: Integration steps a run may take in all (see :func:`load_config`).
-
-    Raises:
-        ConfigError: naming the key for any problem.
-    """
-    max_steps = check_max_steps(max_steps)
-    label = str(path) if path is not None else "<config>"
-    if not isinstance(raw, dict):
-        raise ConfigError(
-            f"the config must be a mapping of keys (robot:, task:, ...), got {_kind(raw)}",
-            key=_key(prefix, ()),
-            file=label,
-        )
-    _check_numbers(raw, label, prefix)
-    try:
-        spec = RunSpec.model_validate(raw)
-    except ValidationError as exc:
-        raise _translate(exc, raw, label, prefix) from None
-    if not spec.variants:  # a suite's base is only the template of its variants
-        try:
-            check_length(spec, max_steps)
-        except ConfigError as exc:
-            if prefix and exc.key:
-                exc.key = f"{prefix}.{exc.key}"
-            raise exc.at(file=label) from None
-    base = base_dir or (path.resolve().parent if path is not None else Path.cwd())
-    return Config(spec=spec, raw=copy.deepcopy(raw), path=path, base_dir=base, max_steps=max_steps)
-
-
-def check_length(spec: RunSpec, max_steps: int = MAX_STEPS) -> int:
-    """Refuse a config whose plan takes too many steps or samples (see :mod:`pmp_pin.budget`).
-
-    Returns:
-        The estimated integration steps of one plan.
-
-    Raises:
-        LimitError: naming ``task.duration``, ``task.settle``, ``integrator.dt`` or
-            ``integrator.record_dt``.
-    """
-    from .budget import PLAN_KEYS, check_plan
-    from .grid import DEFAULT_DT, DEFAULT_RECORD_DT
-
-    task, integ = spec.task, spec.integrator
-    dt = integ.dt or DEFAULT_DT[integ.method]
-    return check_plan(
-        task.motion_duration(),
-        task.settle,
-        dt,
-        integ.record_dt or max(dt, DEFAULT_RECORD_DT),
-        default_dt=DEFAULT_DT[integ.method],
-        default_record_dt=DEFAULT_RECORD_DT,
-        max_steps=max_steps,
-        keys={**PLAN_KEYS, "duration": _duration_key(task)},
-    )
-
-
-def _duration_key(task: TaskSpec) -> str:
-    """The key that sets a task's length: ``task.duration``, or the sequence / effectors."""
-    if task.effectors is not None:
-        durations = [_move_duration(e, task.duration) for e in task.effectors]
-        i = durations.index(max(durations))
-        eff = task.effectors[i]
-        if eff.sequence is not None:
-            return f"task.effectors[{i}].sequence"
-        return f"task.effectors[{i}].duration" if eff.duration is not None else "task.duration"
-    return "task.sequence" if task.sequence is not None else "task.duration"
-
-
-# ---------------------------------------------------------------------- YAML
-TOP = "<top>"
-"""Key path of the whole document in messages (an empty file, a list instead of a mapping...)."""
-
-
-MAX_CONFIG_BYTES = 256 * 1024
-"""[bytes] largest config file read (the repository's largest is under 3 kB)."""
-MAX_YAML_DEPTH = 100
-"""Deepest nesting of mappings and lists, aliases expanded (a config needs 4)."""
-MAX_YAML_NODES = 20_000
-"""Most values (scalars, mappings, lists) a config may hold once its aliases are expanded."""
-MAX_INT_CHARS = 400
-"""Longest integer literal read; an integer must also lie within the float range (~1.8e308)."""
-
-
-def read_yaml(text: str, label: str) -> Any:
-    """Parse YAML safely, refusing duplicate keys and bombs, with errors naming the key path.
-
-    ``yaml.safe_load`` keeps the last of two equal keys without a word; a config with ``task:``
-    twice would silently lose the first. The text is first walked as parser events, which locates
-    a syntax error inside the key path it interrupts, finds duplicate keys, and bounds what loading
-    would build: nesting deeper than :data:`MAX_YAML_DEPTH`, more than :data:`MAX_YAML_NODES`
-    values once aliases are expanded (an alias bomb), a recursive alias, and integer literals
-    longer than :data:`MAX_INT_CHARS` are refused before anything is built. Then it is loaded.
-
-    Raises:
-        ConfigError: for a syntax error, a duplicate key or a limit, naming the key path and line.
-    """
-    fast = _FastLoader is not None
-    if fast:
-        try:
-            places = _walk_events(text, label, yaml.CSafeLoader)
-        except _SyntaxError:  # the pure-Python parser words syntax errors (and the tests pin them)
-            fast = False
-    if not fast:
-        places = _walk_events(text, label, yaml.SafeLoader)
-    try:
-        return yaml.load(text, Loader=_FastLoader if fast else _Loader)  # safe loaders
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        key = places.get((mark.line, mark.column), TOP) if mark is not None else TOP
-        raise ConfigError(f"YAML error: {_yaml_problem(exc)}", key=key, file=label) from exc
-
-
-class _SyntaxError(Exception):
-    """libyaml refused the text: the pure-Python parser walks it again for the message."""
-
-
-class _ValueErrors:
-    """A safe loader whose value errors (``2001-13-45`` as a date) are YAML errors."""
-
-    def construct_object(self, node, deep=False):
-        try:
-            return super().construct_object(node, deep)
-        except yaml.YAMLError:
-            raise
-        except (ValueError, TypeError, OverflowError) as exc:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"cannot read {_show(node.value)}: {exc}", node.start_mark
-            ) from exc
-
-
-class _Loader(_ValueErrors, yaml.SafeLoader):
-    """``yaml.SafeLoader`` (pure Python)."""
-
-
-_FastLoader: type | None = None
-"""``yaml.CSafeLoader`` (libyaml: the same events and values, ~20 times faster), when installed."""
-if getattr(yaml, "CSafeLoader", None) is not None:
-
-    class _FastLoader(_ValueErrors, yaml.CSafeLoader):  # type: ignore[no-redef]
-        """``yaml.CSafeLoader``."""
-
-
-_RESOLVER = yaml.resolver.Resolver()
-_INT_TAG = "tag:yaml.org,2002:int"
-
-
-class _Node:
-    """A mapping or sequence being parsed: its current key or index and the keys seen."""
-
-    def __init__(self, kind: str, anchor: str | None = None, start: int = 0):
-        self.kind = kind
-        self.key: Any = None
-        self.index = -1
-        self.expect_key = True
-        self.seen: dict[str, int] = {}
-        self.anchor = anchor
-        self.start = start
-        """Values counted before this one (its size is the count at its end minus this)."""
-        self.height = 1
-        """Levels of nesting inside it, itself included (aliases expanded)."""
-
-
-def _path_of(stack: list[_Node], inner: bool = False) -> str:
-    """The key path of the parser's position; ``inner`` keeps the innermost key/index."""
-    loc: list = []
-    for i, node in enumerate(stack):
-        keep = inner or i < len(stack) - 1  # the innermost key only while its value is parsed
-        if node.kind == "map" and node.key is not None and (keep or not node.expect_key):
-            loc.append(str(node.key))
-        elif node.kind == "seq" and node.index >= 0 and keep:
-            loc.append(node.index)
-    return _key("", tuple(loc[:_PATH_PARTS])) if loc else TOP
-
-
-_PATH_PARTS = 6
-"""A key path in a message names at most this many levels (a 100-deep list is not spelled out)."""
-
-
-def _walk_events(text: str, label: str, parser: type) -> dict[tuple[int, int], str]:
-    """Check the parser events of ``text`` (see :func:`read_yaml`), parsed by ``parser``.
-
-    Returns:
-        The key path of each scalar, by its (line, column): where a value that fails to load is.
-
-    Raises:
-        ConfigError: for a syntax error (``parser`` is ``yaml.SafeLoader``), a duplicate key or
-            a limit.
-        _SyntaxError: for a syntax error found by another parser (libyaml).
-    """
-    stack: list[_Node] = []
-    places: dict[tuple[int, int], str] = {}
-    expanded: dict[str, tuple[int, int]] = {}  # anchor -> (values, height) once complete
-    count = 0  # values so far, aliases expanded
-    node_events = (
-        yaml.ScalarEvent,
-        yaml.AliasEvent,
-        yaml.MappingStartEvent,
-        yaml.SequenceStartEvent,
-    )
-
-    def refuse(message: str, event, kind: type[ConfigError] = LimitError) -> ConfigError:
-        mark = event.start_mark
-        return kind(
-            f"{message} (line {mark.line + 1}, column {mark.column + 1})",
-            key=_path_of(stack, inner=True),
-            file=label,
-        )
-
-    try:
-        for event in yaml.parse(text, Loader=parser):
-            if isinstance(event, node_events) and stack:
-                top = stack[-1]
-                if top.kind == "seq":
-                    top.index += 1
-                elif top.expect_key:
-                    top.expect_key = False
-                    if isinstance(event, yaml.ScalarEvent):
-                        key, line = event.value, event.start_mark.line + 1
-                        top.key = key
-                        if key in top.seen and key != "<<":
-                            raise ConfigError(
-                                f"duplicate key {key!r} (lines {top.seen[key]} and {line}): "
-                                "YAML would keep only the last one",
-                                key=_path_of(stack, inner=True),
-                                file=label,
-                            )
-                        top.seen[key] = line
-                        count += 1
-                        continue
-                else:
-                    top.expect_key = True
-            if isinstance(event, node_events):
-                size, height = 1, 0
-                if isinstance(event, yaml.AliasEvent):
-                    if event.anchor in (n.anchor for n in stack):
-                        raise refuse(
-                            f"alias *{event.anchor} refers to a value that contains it "
-                            "(a recursive structure)",
-                            event,
-                            ConfigError,
-                        )
-                    size, height = expanded.get(event.anchor, (1, 0))
-                    if len(stack) + height > MAX_YAML_DEPTH:
-                        raise refuse(
-                            f"alias *{event.anchor} nests values more than {MAX_YAML_DEPTH} "
-                            "levels deep",
-                            event,
-                        )
-                count += size
-                if count > MAX_YAML_NODES:
-                    raise refuse(
-                        f"the document holds more than {MAX_YAML_NODES} values"
-                        + (" once its aliases are expanded" if expanded else ""),
-                        event,
-                    )
-                if stack and height:
-                    stack[-1].height = max(stack[-1].height, height + 1)
-            if isinstance(event, yaml.ScalarEvent):
-                places[(event.start_mark.line, event.start_mark.column)] = _path_of(
-                    stack, inner=True
-                )
-                if event.anchor is not None:
-                    expanded[event.anchor] = (1, 0)
-                if len(event.value) > MAX_INT_CHARS and _is_int(event):
-                    raise refuse(
-                        f"an integer of {len(event.value)} characters: numbers must lie "
-                        f"within the float range (about {sys.float_info.max:.1e})",
-                        event,
-                    )
-            elif isinstance(event, yaml.MappingStartEvent | yaml.SequenceStartEvent):
-                if len(stack) >= MAX_YAML_DEPTH:
-                    raise refuse(
-                        f"mappings and lists nest more than {MAX_YAML_DEPTH} levels deep", event
-                    )
-                kind = "map" if isinstance(event, yaml.MappingStartEvent) else "seq"
-                stack.append(_Node(kind, event.anchor, count - 1))
-            elif isinstance(event, yaml.MappingEndEvent | yaml.SequenceEndEvent):
-                node = stack.pop()
-                if node.anchor is not None:
-                    expanded[node.anchor] = (count - node.start, node.height)
-                if stack:
-                    stack[-1].height = max(stack[-1].height, node.height + 1)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        if parser is not yaml.SafeLoader and "maximum nesting depth" in str(exc) and mark:
-            raise LimitError(  # libyaml's own limit (1000 levels) is far beyond ours
-                f"mappings and lists nest more than {MAX_YAML_DEPTH} levels deep "
-                f"(line {mark.line + 1}, column {mark.column + 1})",
-                key=_path_of(stack, inner=True),
-                file=label,
-            ) from exc
-        if parser is not yaml.SafeLoader:
-            raise _SyntaxError from exc
-        raise ConfigError(
-            f"YAML syntax error: {_yaml_problem(exc)}", key=_path_of(stack), file=label
-        ) from exc
-    return places
-
-
-def _is_int(event: yaml.ScalarEvent) -> bool:
-    """Whether a scalar event would load as an integer (plain and resolved, or tagged ``!!int``)."""
-    if event.tag not in (None, "!"):
-        return event.tag == _INT_TAG
-    return bool(event.implicit[0]) and (
-        _RESOLVER.resolve(yaml.ScalarNode, event.value, (True, False)) == _INT_TAG
-    )
-
-
-# ---------------------------------------------------------------------- messages
-def _kind(value: Any) -> str:
-    """``a list [1, 2]``: the YAML kind of a value and the value, for messages."""
-    if value is None:
-        return "nothing (null)"
-    kinds = {dict: "a mapping", list: "a list", str: "a string", bool: "a boolean"}
-    kind = next((k for t, k in kinds.items() if isinstance(value, t)), None)
-    if kind is None:
-        kind = "a number" if isinstance(value, int | float) else f"a {type(value).__name__}"
-    return f"{kind} {_show(value)}"
-
-
-def _yaml_problem(exc: yaml.YAMLError) -> str:
-    mark = getattr(exc, "problem_mark", None)
-    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-    if mark is not None:
-        return f"{problem} at line {mark.line + 1}, column {mark.column + 1}"
-    return problem
-
-
-def _check_numbers(node: Any, label: str, prefix: str, path: tuple = ()) -> None:
-    """Refuse NaN, infinities (YAML's ``.nan``/``.inf``) and integers beyond the float range.
-
-    The walk uses its own stack (no recursion), so any nesting :func:`read_yaml` admits is fine.
-    """
-    todo: list[tuple[Any, tuple]] = [(node, path)]
-    seen: set[int] = set()  # containers checked (aliases share them; data built in code may loop)
-    while todo:
-        value, loc = todo.pop()
-        if isinstance(value, dict | list | tuple):
-            if id(value) in seen:
-                continue
-            seen.add(id(value))
-            if len(loc) - len(path) >= MAX_YAML_DEPTH:
-                raise LimitError(
-                    f"mappings and lists nest more than {MAX_YAML_DEPTH} levels deep",
-                    key=_key(prefix, loc[: len(path) + _PATH_PARTS]),
-                    file=label,
-                )
-        if isinstance(value, float) and not math.isfinite(value):
-            raise ConfigError(
-                f"must be a finite number, got {value}", key=_key(prefix, loc), file=label
-            )
-        if isinstance(value, int) and not isinstance(value, bool) and abs(value) > _FLOAT_MAX:
-            raise LimitError(
-                f"the integer {_show(value)} ({len(str(abs(value)))} digits) lies beyond the "
-                f"float range (about {_FLOAT_MAX:.1e})",
-                key=_key(prefix, loc),
-                file=label,
-            )
-        if isinstance(value, dict):
-            todo.extend((v, (*loc, k)) for k, v in reversed(value.items()))
-        elif isinstance(value, list | tuple):
-            todo.extend((v, (*loc, i)) for i, v in reversed(list(enumerate(value))))
-
-
-_FLOAT_MAX = sys.float_info.max
-
-
-def _key(prefix: str, loc: tuple) -> str:
-    parts = [prefix] if prefix else []
-    for item in loc:
-        if isinstance(item, int):
-            if parts:
-                parts[-1] += f"[{item}]"
-            else:
-                parts.append(f"[{item}]")
-        else:
-            parts.append(str(item))
-    return ".".join(parts) or "<top>"
-
-
-def _known_keys(loc: tuple) -> list[str]:
-    model: Any = RunSpec
-    for item in loc[:-1]:
-        if isinstance(item, int):
-            continue
-        fld = getattr(model, "model_fields", {}).get(item)
-        if fld is None:
-            return []
-        model = _model_of(fld.annotation)
-        if model is None:
-            return []
-    return list(getattr(model, "model_fields", {}))
-
-
-def _model_of(annotation) -> Any:
-    import typing
-
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return annotation
-    for arg in typing.get_args(annotation):
-        found = _model_of(arg)
-        if found is not None:
-            return found
-    return None
-
-
-_TYPES = {
-    "float_type": "a number",
-    "float_parsing": "a number",
-    "int_type": "a whole number",
-    "int_parsing": "a whole number",
-    "int_from_float": "a whole number",
-    "bool_type": "true or false",
-    "bool_parsing": "true or false",
-    "string_type": "a string",
-    "list_type": "a list",
-    "tuple_type": "a list",
-    "dict_type": "a mapping (key: value)",
-    "model_type": "a mapping of keys",
-    "model_attributes_type": "a mapping of keys",
-}
-"""What a pydantic type error expected, in YAML words."""
-
-_BOUNDS = {
-    "greater_than": ">",
-    "greater_than_equal": ">=",
-    "less_than": "<",
-    "less_than_equal": "<=",
-}
-
-_UNITS = {
-    "task.duration": " s",
-    "task.settle": " s",
-    "task.load": " kg",
-    "task.tolerance": " m",
-    "task.orientation.stiffness": " N m/rad",
-    "task.sequence.duration": " s",
-    "task.sequence.hold": " s",
-    "task.effectors.duration": " s",
-    "task.effectors.orientation.stiffness": " N m/rad",
-    "task.effectors.sequence.duration": " s",
-    "task.effectors.sequence.hold": " s",
-    "task.gaze.stiffness": " N m",
-    "support.margin": " m",
-    "integrator.dt": " s",
-    "integrator.record_dt": " s",
-    "fields.focal.stiffness": " N/m",
-    "fields.focal.max_force": " N",
-    "fields.com.gain": " N",
-    "fields.rom.gain": " N m",
-    "fields.feet.stiffness": " N/m",
-    "fields.feet.rotational_stiffness": " N m/rad",
-    "execution.dt": " s",
-    "execution.hold": " s",
-    "execution.settle": " s",
-    "execution.kp": " N m/rad",
-    "execution.kd": " N m s/rad",
-    "execution.foot_mass": " kg",
-    "execution.fall_tilt_deg": " deg",
-    "fields.self_collision.distance": " m",
-    "fields.self_collision.gain": " N",
-    "fields.obstacles.distance": " m",
-    "fields.obstacles.gain": " N",
-    "obstacles.size": " m",
-}
-"""Units of the bounded keys, for the messages of out-of-range values."""
-
-_SECTION_NEEDS = {
-    ("robot",): "end_effector and one of urdf, example_robot_data",
-    ("task",): "offset or target, and duration",
-}
-"""What the required sections must hold, for the message of an empty or missing one."""
-
-
-def _clean_loc(loc: tuple, raw: Any, missing: bool = False) -> tuple:
-    """The location of an error as keys of the data, without pydantic's union-branch labels.
-
-    A union reports its branches as labels (``list[constrained-float]``, ``constrained-float``)
-    inside the location; only the items that are keys or indices of the data are kept (and the
-    last one of a ``missing`` error, which by definition is not in the data).
-    """
-    out = []
-    node = raw
-    for i, item in enumerate(loc):
-        in_map = isinstance(node, dict) and item in node
-        in_list = isinstance(node, list | tuple) and isinstance(item, int) and item < len(node)
-        if in_map or in_list:
-            node = node[item]
-        elif not (missing and i == len(loc) - 1):
-            continue
-        out.append(item)
-    return tuple(out)
-
-
-def _value_at(raw: Any, loc: tuple) -> Any:
-    node = raw
-    for item in loc:
-        node = node[item]
-    return node
-
-
-def _translate(exc: ValidationError, raw: dict, label: str, prefix: str) -> ConfigError:
-    errors: list[dict[str, Any]] = [dict(e) for e in exc.errors(include_url=False)]
-    for e in errors:
-        e["clean"] = _clean_loc(e["loc"], raw, missing=e["type"] == "missing")
-    # Prefer unknown keys, then the most specific error (longest location); a union reports
-    # one error per branch.
-    errors.sort(key=lambda e: (e["type"] != "extra_forbidden", -len(e["clean"])))
-    err = errors[0]
-    loc = err["clean"]
-    kind = err["type"]
-    value: Any = err.get("input")
-    ctx = err.get("ctx") or {}
-    key = _key(prefix, loc)
-    if kind == "extra_forbidden":
-        name = str(loc[-1])
-        known = _known_keys(loc)
-        hint = suggestion(name, known) if known else ""
-        listing = f"; known keys: {', '.join(known)}" if known and not hint else ""
-        return ConfigError(f"unknown key {name!r}{hint}{listing}", key=key, file=label)
-    if kind == "missing" and loc and isinstance(loc[-1], int):  # a fixed-size list too short
-        given = _value_at(raw, loc[:-1])
-        count = len(given) + sum(
-            1 for e in errors if e["type"] == "missing" and e["clean"][:-1] == loc[:-1]
-        )
-        return ConfigError(
-            f"needs {count} values, got {len(given)}: {_show(given)}",
-            key=_key(prefix, loc[:-1]),
-            file=label,
-        )
-    if kind == "missing":
-        needs = _SECTION_NEEDS.get(loc)
-        what = f"missing required section (it needs {needs})" if needs else "missing required key"
-        return ConfigError(what, key=key, file=label)
-    if kind in ("too_long", "too_short"):
-        length = ctx.get("max_length") if kind == "too_long" else ctx.get("min_length")
-        word = "at most" if kind == "too_long" and "min_length" not in ctx else ""
-        return ConfigError(
-            f"needs {word + ' ' if word else ''}{length} values, got {len(value)}: {_show(value)}",
-            key=key,
-            file=label,
-        )
-    if kind in ("model_type", "model_attributes_type") and value is None:
-        needs = _SECTION_NEEDS.get(loc)
-        keys = ", ".join(_known_keys((*loc, "?")))
-        return ConfigError(
-            "the section is empty: it needs " + (needs if needs else f"its keys ({keys})"),
-            key=key,
-            file=label,
-        )
-    if kind in _TYPES:
-        types = [_TYPES[kind]]
-        for e in errors[1:]:  # the other branches of a union at the same key
-            other = _TYPES.get(e["type"])
-            if e["clean"] == loc and other and other not in types:
-                types.append(other)
-        return ConfigError(f"must be {' or '.join(types)}, got {_kind(value)}", key=key, file=label)
-    if kind in _BOUNDS:
-        bound = next(iter(ctx.values()))
-        unit = _UNITS.get(".".join(str(x) for x in loc if not isinstance(x, int)), "")
-        return ConfigError(
-            f"must be {_BOUNDS[kind]} {bound:g}{unit}, got {_show(value)}", key=key, file=label
-        )
-    if kind == "finite_number":
-        return ConfigError(f"must be a finite number, got {_show(value)}", key=key, file=label)
-    if kind == "literal_error":
-        options = re.findall(r"'([^']*)'", str(ctx.get("expected", "")))
-        hint = suggestion(str(value), options) if isinstance(value, str) else ""
-        return ConfigError(
-            f"must be one of {', '.join(options)}, got {_show(value)}{hint}", key=key, file=label
-        )
-    if kind == "invalid_key":  # a YAML key that is a number or null (the key is the input)
-        parent = loc[:-1] if loc and loc[-1] == value else loc
-        return ConfigError(
-            f"keys must be names (strings), got {_yaml_scalar(value)}",
-            key=_key(prefix, (*parent, str(value))),
-            file=label,
-        )
-    if kind == "value_error" and isinstance(ctx.get("error"), _AtKey):
-        return ConfigError(
-            str(ctx["error"]), key=_key(prefix, (*loc, ctx["error"].key)), file=label
-        )
-    msg = err["msg"]
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, ") :]
-    elif msg.startswith("Assertion failed, "):
-        msg = msg[len("Assertion failed, ") :]
-    else:
-        msg = msg[0].lower() + msg[1:]
-        msg = f"{msg}, got {_show(value)}"
-    return ConfigError(msg, key=key, file=label)
-
-
+# The loading, the YAML reader and the messages are modules of their own (one idea each); their
+# public names are pmp_pin.config's too.
+from .config_loading import (  # noqa: E402
+    Config,
+    apply_overrides,
+    check_length,
+    deep_merge,
+    from_dict,
+    load_config,
+    parse_override,
+)
+from .config_yaml import (  # noqa: E402
+    MAX_CONFIG_BYTES,
+    MAX_INT_CHARS,
+    MAX_YAML_DEPTH,
+    MAX_YAML_NODES,
+    TOP,
+    read_yaml,
+)
 from .sweeps.spec import SweepSpec  # noqa: E402  (it builds on the models above)
 
 RunSpec.model_rebuild()
+
+__all__ = [
+    "MAX_CONFIG_BYTES",
+    "MAX_INT_CHARS",
+    "MAX_YAML_DEPTH",
+    "MAX_YAML_NODES",
+    "SUITE_ENTRIES",
+    "TOP",
+    "VARIANT_NAME_MAX",
+    "AdaptationSpec",
+    "ComSpec",
+    "Config",
+    "EffectorSpec",
+    "ExecutionSpec",
+    "FeetSpec",
+    "FieldsSpec",
+    "FocalSpec",
+    "GazeSpec",
+    "IntegratorSpec",
+    "ObstacleFieldSpec",
+    "ObstacleSpec",
+    "OrientationSpec",
+    "PoseSpec",
+    "RobotSpec",
+    "RomSpec",
+    "RunSpec",
+    "SegmentSpec",
+    "SelfCollisionSpec",
+    "SupportSpec",
+    "SweepSpec",
+    "TaskSpec",
+    "UserFieldSpec",
+    "VariantSpec",
+    "apply_overrides",
+    "check_length",
+    "deep_merge",
+    "from_dict",
+    "load_config",
+    "parse_override",
+    "read_yaml",
+    "variant_name_problem",
+]

@@ -161,12 +161,12 @@ def test_a_yaml_bomb_is_refused_at_once_naming_its_key(bomb_results, name, extra
     "name", ["alias_bomb_9x9", "alias_tower", "mapping_150_deep", "integer_5000_digits"]
 )
 def test_the_pure_python_parser_gives_the_same_refusals(name, monkeypatch):
-    from pmp_pin import config
+    from pmp_pin import config_yaml
 
     text = BASE_YAML + next(b[1] for b in BOMBS if b[0] == name)
     messages = []
-    for fast in (config._FastLoader, None):  # libyaml when installed, then without it
-        monkeypatch.setattr(config, "_FastLoader", fast)
+    for fast in (config_yaml._FastLoader, None):  # libyaml when installed, then without it
+        monkeypatch.setattr(config_yaml, "_FastLoader", fast)
         with pytest.raises(LimitError) as err:
             read_yaml(text, "x.yaml")
         messages.append(str(err.value))
