@@ -5,7 +5,8 @@ The layout is the architecture:
 - :mod:`pmp_pin.robot` -- a URDF or example-robot-data model prepared for PMP (its loaders in
   :mod:`pmp_pin.robot_loaders`, a model's names and joints in :mod:`pmp_pin.model`);
 - :mod:`pmp_pin.state` -- one kinematics pass per configuration, shared by all fields;
-- :mod:`pmp_pin.fields` -- focal attractor, range of motion, balance, foot anchors, gaze;
+- :mod:`pmp_pin.fields` -- focal attractor, range of motion, balance, foot anchors, gaze (their
+  config sections and builders in :mod:`pmp_pin.fields.registry`, which also names a user's fields);
 - :mod:`pmp_pin.composer` -- ``tau = sum of fields``, ``q_dot = C tau``;
 - :mod:`pmp_pin.terms` / :mod:`pmp_pin.program` / :mod:`pmp_pin.kernels` -- the built-in fields as
   compiled terms, packed into one program: one kernel call per step;
@@ -13,7 +14,9 @@ The layout is the architecture:
 - :mod:`pmp_pin.metrics` -- reach metrics;
 - :mod:`pmp_pin.dynamics` -- joint torques by inverse dynamics, Q_peak;
 - :mod:`pmp_pin.adaptation` -- compliance adaptation on the peak torque;
-- :mod:`pmp_pin.config` / :mod:`pmp_pin.scenario` / :mod:`pmp_pin.runner` -- YAML task runs;
+- :mod:`pmp_pin.config` / :mod:`pmp_pin.scenario` / :mod:`pmp_pin.runner` -- YAML task runs (the
+  schema; its loading, YAML reader and messages in ``config_loading``, ``config_yaml``,
+  ``config_messages``);
 - :mod:`pmp_pin.budget` / :mod:`pmp_pin.checks` -- the limits on a run's length, the API's argument
   checks;
 - :mod:`pmp_pin.output`, :mod:`pmp_pin.plots`, :mod:`pmp_pin.viewer` -- run folders, figures, scene;

@@ -79,12 +79,12 @@ class Scenario:
     friction: float = 0.7
     obstacles: list = field(default_factory=list)
     relax: bool = True
-    roles: dict[str, list[Field]] = field(default_factory=dict)
+    roles: dict[str, list[Any]] = field(default_factory=dict)
 
     @property
     def support(self) -> Support | None:
         """The CoM field's support region (None without one)."""
-        com: list[ComField] = self.roles.get("com", [])  # type: ignore[assignment]
+        com: list[ComField] = self.roles.get("com", [])
         return com[0].support if com else None
 
     @property
@@ -95,7 +95,7 @@ class Scenario:
     @property
     def focals(self) -> list[FocalField]:
         """Every focal field, one per effector, in the config's order."""
-        return list(self.roles["focal"])  # type: ignore[arg-type]
+        return list(self.roles["focal"])
 
     @property
     def per_effector(self) -> bool:
@@ -217,7 +217,7 @@ class BuildContext:
         self.feet = feet
         self.notes = notes
         self.fields: list[Field] = []
-        self.roles: dict[str, list[Field]] = {}
+        self.roles: dict[str, list[Any]] = {}
         self._support: Any = None
         self._surfaces: tuple | None = None
         self._obstacles: list | None = None

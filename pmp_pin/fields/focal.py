@@ -208,7 +208,7 @@ def from_spec(spec: FocalSpec, ctx: BuildContext) -> list[Field]:
     from .orientation import OrientationField
 
     robot, task = ctx.robot, ctx.config.spec.task
-    focals: list[Field] = []
+    focals: list[FocalField] = []
     orientations: list[Field] = []
     if task.effectors is None:
         segments = None
@@ -275,5 +275,5 @@ def from_spec(spec: FocalSpec, ctx: BuildContext) -> list[Field]:
                         )
                     )
     ctx.roles["focal"] = focals
-    gaze = [] if task.gaze is None else [gaze_from_task(ctx, focals)]  # type: ignore[arg-type]
+    gaze = [] if task.gaze is None else [gaze_from_task(ctx, focals)]
     return [*focals, *orientations, *gaze]
