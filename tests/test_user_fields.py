@@ -5,6 +5,7 @@ after the built-in fields in the composer, and every way of naming it wrongly is
 ``fields.<name>`` and exit 2, as the built-in fields' errors are.
 """
 
+import importlib
 from pathlib import Path
 
 import numpy as np
@@ -94,6 +95,9 @@ def test_the_registry_gives_the_fields_defaults_once():
     ):
         want = getattr(getattr(spec, key), arg)
         assert inspect.signature(cls).parameters[arg].default == want
+    for entry in BUILTIN.values():  # each builder is found where its entry says
+        module, name = entry.builder.split(":")
+        assert callable(getattr(importlib.import_module(module), name)), entry.builder
     assert [e.key for e in build_order()] == [
         "focal",
         "rom",
