@@ -15,20 +15,27 @@ The torque is then ``-dU/dq`` of the potential at the extrapolated joints.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .. import terms
 from ..checks import names, number
 from ..errors import TaskError
-from ..limits import MAX_BEYOND_WALLS, WALL_SHARPNESS, joint_ranges
+from ..limits import MAX_BEYOND_WALLS, joint_ranges
 from ..model import joint_value_text
 from ..robot import Robot
 from ..state import RobotState
+from .base import Field
 from .compiled import TermField
+from .registry import RomSpec, default
 
-DEFAULT_GAIN = 300.0
+if TYPE_CHECKING:
+    from ..scenario import BuildContext
+
+DEFAULT_GAIN: float = default(RomSpec, "gain")
 """``K_rom`` [N m] (paper)."""
-DEFAULT_SHARPNESS = WALL_SHARPNESS
+DEFAULT_SHARPNESS: float = default(RomSpec, "sharpness")
 """``k`` (paper): ``D_i`` is 1/k of the joint's range."""
 
 
@@ -134,3 +141,12 @@ class RomField(TermField):
             f"rom:{name}": -float(pull[iv] * tau[iv])
             for name, iv in zip(self.ranges.names, self.ranges.idx_v, strict=True)
         }
+
+
+def from_spec(spec: RomSpec, ctx: BuildContext) -> list[Field]:
+    """``fields.rom``: the range-of-motion walls (none when ``enabled: false``)."""
+    if not spec.enabled:
+        return []
+    lookahead = ctx.lookahead(spec.lookahead, "fields.rom.lookahead")
+    with ctx.at("robot.locked_joints"):
+        return [RomField(ctx.robot, gain=spec.gain, sharpness=spec.sharpness, lookahead=lookahead)]
