@@ -40,6 +40,8 @@ Measured:
    and the reach across the body of ``configs/humanoids/talos_self_collision.yaml``), and the
    table reach with its obstacle against the same reach without it: the ratio of their times and
    how many exact (coal) distances the broad phase leaves per step.
+10. the offline page (``scene.html``) of the planar reach and of Talos' forward and low reaches:
+   its size, gzip-compressed and not, and the time of one export (best of a few, in this process).
 """
 
 from __future__ import annotations
@@ -210,6 +212,7 @@ def bench_adaptation(repeat: int, planar_fast: dict) -> dict:
         out[label] = {
             "seconds": seconds,
             "evaluations": m["adaptation_evaluations"],
+            "steps": m["adaptation_steps"],
             "ms_per_plan": 1000 * seconds / m["adaptation_evaluations"],
             "q_peak_initial_nm": m["q_peak_initial_nm"],
             "q_peak_adapted_nm": m["q_peak_adapted_nm"],
@@ -496,6 +499,42 @@ def bench_pink(fast_case: dict, repeat: int) -> dict:
         "com_margin_mm": 1000 * ours["com_min_margin_m"],
         "rom_margin_deg": float(np.degrees(ours["rom_min_margin_rad"])),
     }
+    return out
+
+
+VIEWER_CASES = (
+    ("fig3", FIG3, ["adaptation=null"]),
+    ("talos_forward", TALOS, ["variants=null"]),
+    ("talos_low", TALOS, ["variants=null", "task.offset=[0.25,0.05,-0.55]", "task.duration=1.5"]),
+)
+"""The plans whose pages are measured: the planar Fig. 3 reach, Talos' forward and low reaches."""
+
+
+def bench_viewer(repeat: int) -> dict:
+    """The offline page of a plan: its size, compressed and not, and the time of one export.
+
+    The time is the best of ``repeat`` exports in this process (meshcat imported, meshes read
+    once before): what a re-export costs, not a fresh process's first one.
+    """
+    from pmp_pin.viewer import SceneData, export
+
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="pmp_bench_view.") as tmp:
+        for label, path, overrides in VIEWER_CASES:
+            scenario = build_scenario(load_config(path, overrides))
+            p = plan(scenario)
+            robot = scenario.robot
+            data = SceneData.from_trajectory(p.trajectory, robot.task_axes, scenario.support)
+            page = Path(tmp) / f"{label}.html"
+            seconds, report = best_time(lambda r=robot, d=data, f=page: export(r, d, f), repeat)
+            plain = export(robot, data, Path(tmp) / f"{label}_plain.html", compress=False)
+            out[label] = {
+                "motion_s": float(p.trajectory.t[-1] - p.trajectory.t[0]),
+                "frames": report.frames,
+                "page_mb": report.size_bytes / 1e6,
+                "page_uncompressed_mb": plain.size_bytes / 1e6,
+                "export_s": seconds,
+            }
     return out
 
 
@@ -1002,6 +1041,23 @@ def report(results: dict) -> str:
             )
     if "pink" in results:
         lines += pink_report(results["pink"])
+    if "viewer" in results:
+        lines += [
+            "",
+            "## The offline page",
+            "",
+            "`scene.html` of a planned motion (no ghost, 50 frames/s): its size with the commands "
+            "gzip-compressed (the default) and plain, and one export (best of a few in this "
+            "process, meshcat imported and meshes read before).",
+            "",
+            "| plan | motion [s] | frames | page [MB] | plain [MB] | export [ms] |",
+            "|---|---|---|---|---|---|",
+        ]
+        for name, v in results["viewer"].items():
+            lines.append(
+                f"| {name} | {v['motion_s']:.1f} | {v['frames']} | {v['page_mb']:.2f} | "
+                f"{v['page_uncompressed_mb']:.2f} | {1000 * v['export_s']:.0f} |"
+            )
     if "cold" in results:
         lines += cold_report(results["cold"])
     if "sweep" in results:
@@ -1211,6 +1267,8 @@ def run_all(args, repeat: int) -> dict:
         else:
             print("pink ...", flush=True)
             results["pink"] = bench_pink(fast_case, max(1, repeat // 2))
+    print("viewer pages ...", flush=True)
+    results["viewer"] = bench_viewer(max(1, repeat // 2))
     print("cold start ...", flush=True)
     results["cold"] = bench_cold_cli(3 if args.quick else 9)
     if not args.no_sweep:

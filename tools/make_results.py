@@ -34,6 +34,7 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import itertools
+import json
 import math
 import os
 import platform
@@ -1231,6 +1232,60 @@ def summary_table(done: list[FigureRun]) -> list[str]:
     return lines
 
 
+FACTS = ROOT / "docs" / "results.json"
+"""The page's headline numbers as data (``tools/make_readme.py`` fills the README from them)."""
+
+
+def facts_json(done: list[FigureRun]) -> dict:
+    """The headline numbers of every run, rounded as the page prints them or finer."""
+    figures: dict[str, dict] = {}
+    for fr in done:
+        if fr.missing:
+            continue
+        figures[fr.key] = {
+            name: {
+                "q_peak_initial_nm": round(f.default.q_peak, 1),
+                "q_peak_adapted_nm": None if f.adapted is None else round(f.adapted.q_peak, 1),
+                "reduction_pct": None if f.reduction is None else round(100 * f.reduction, 1),
+                "adaptation_steps": f.steps,
+                "final_error_mm": round(f.final.final_error_mm, 4),
+                "reached": f.final.reached,
+            }
+            for name, f in fr.runs.items()
+        }
+    before, after, steps = PAPER_FIG3
+    return {
+        "generated_by": "tools/make_results.py",
+        "paper": {
+            "fig3_q_peak_initial_nm": before,
+            "fig3_q_peak_adapted_nm": after,
+            "fig3_reduction_pct": round(100 * (1 - after / before), 1),
+            "fig3_adaptation_steps": steps,
+        },
+        "figures": figures,
+    }
+
+
+def _leaves(value, prefix: str = ""):
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _leaves(v, f"{prefix}.{k}" if prefix else k)
+    else:
+        yield prefix, value
+
+
+def compare_facts(committed: dict, fresh: dict) -> list[str]:
+    """The differences between two :func:`facts_json` (numbers with the page's tolerance)."""
+    a, b = dict(_leaves(committed)), dict(_leaves(fresh))
+    out = [f"{FACTS.name}: {k} is missing or new" for k in sorted(set(a) ^ set(b))]
+    for k in sorted(set(a) & set(b)):
+        x, y = a[k], b[k]
+        numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in (x, y))
+        if (numbers and not _close(repr(float(x)), repr(float(y)))) or (not numbers and x != y):
+            out.append(f"{FACTS.name}: {k} = {x!r}, now {y!r}")
+    return out[:10]
+
+
 DIGEST_FILES = (
     "pmp_pin/**/*.py",
     "urdf/planar7.urdf",
@@ -1515,6 +1570,11 @@ def check(args) -> int:
     finally:
         shutil.rmtree(runs, ignore_errors=True)
     problems += compare_pages(committed, page(figs, docs, 0.0, [], extra))
+    facts = docs / FACTS.name
+    if not facts.is_file():
+        problems.append(f"{facts} does not exist")
+    else:
+        problems += compare_facts(json.loads(facts.read_text()), facts_json(figs))
     if problems:
         print(f"make_results: {docs / 'results.md'} is stale:", file=sys.stderr)
         for line in problems:
@@ -1592,6 +1652,8 @@ def main(argv: list[str] | None = None) -> int:
     docs.mkdir(parents=True, exist_ok=True)
     out = docs / "results.md"
     out.write_text(page(figs, docs, total, args.set, extra))
+    if not partial:
+        (docs / FACTS.name).write_text(json.dumps(facts_json(figs), indent=2) + "\n")
     print(f"make_results: wrote {out} ({total:.0f} s)", file=sys.stderr)
     return 1 if missing and not args.allow_missing and not partial else 0
 
