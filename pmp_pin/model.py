@@ -177,6 +177,28 @@ def is_prismatic(joint) -> bool:
     return "Prismatic" in short or short in ("JointModelPX", "JointModelPY", "JointModelPZ")
 
 
+def joint_config_series(joint, qs: np.ndarray) -> tuple[str, np.ndarray] | None:
+    """A 1-dof joint's coordinate along configurations, in the unit a config gives it.
+
+    Args:
+        joint: The Pinocchio joint model.
+        qs: Configurations, shape (N, nq).
+
+    Returns:
+        ``("m", positions)`` for a prismatic joint, ``("deg", angles)`` for a revolute one (a
+        continuous joint's ``(cos, sin)`` as its angle, unwrapped along the samples), or None for a
+        joint with more than one dof.
+    """
+    if joint.nv != 1:
+        return None
+    if joint.nq == 1 and is_prismatic(joint):
+        return "m", qs[:, joint.idx_q]
+    if joint.nq == 1:
+        return "deg", np.degrees(qs[:, joint.idx_q])
+    angle = np.unwrap(np.arctan2(qs[:, joint.idx_q + 1], qs[:, joint.idx_q]))  # (cos, sin)
+    return "deg", np.degrees(angle)
+
+
 def joint_value_text(joint, value: float) -> str:
     """A 1-dof joint coordinate in the unit a config gives it: ``"-12.5 deg"`` or ``"0.1200 m"``.
 

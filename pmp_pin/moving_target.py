@@ -66,6 +66,19 @@ def go_signal(d: float | np.ndarray) -> float | np.ndarray:
         return np.where((d > 0) & (d < 1), rho_dot(d) / (1.0 - rho(d)), 0.0)
 
 
+def minimum_jerk_speed(t: np.ndarray, distance: float, duration: float) -> np.ndarray:
+    """Speed of a minimum-jerk point-to-point motion [m/s] (zero outside ``[0, T]``).
+
+    ``d / T * rho_dot(t / T)``: the bell peaks at ``T / 2`` with :data:`PEAK_SPEED_FACTOR` ``d / T``.
+
+    Args:
+        t: Time since the Go signal [s].
+        distance: Distance covered [m].
+        duration: Movement time T [s].
+    """
+    return distance / duration * np.asarray(rho_dot(np.asarray(t, dtype=float) / duration))
+
+
 @dataclass(frozen=True, config=_ARRAYS)
 class MovingTarget:
     """Minimum-jerk moving target from ``start`` to ``goal`` in ``duration`` seconds.

@@ -50,7 +50,7 @@ def write_sweep_figures(df, meta: dict, folder: Path, robot=None) -> list[Path]:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = []
-    with matplotlib.rc_context(_STYLE):  # type: ignore[arg-type]
+    with matplotlib.rc_context(_STYLE):
         fig = workspace_figure(df, meta, robot)
         if fig is not None:
             out.append(_save(fig, folder / "workspace.png"))
@@ -103,9 +103,9 @@ def _segments(robot) -> list[tuple[np.ndarray, np.ndarray]]:
     """World segments of the robot's start posture [m] (its kinematic tree)."""
     from types import SimpleNamespace
 
-    from ..plots import _Skeleton
+    from ..skeleton import Skeleton
 
-    return _Skeleton(robot, SimpleNamespace(feet=[])).segments(robot.q0)
+    return Skeleton(robot, SimpleNamespace(feet=[])).segments(robot.q0)
 
 
 def _draw_robot(ax, robot, h: int, v: int) -> None:

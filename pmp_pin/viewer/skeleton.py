@@ -42,6 +42,10 @@ def skeleton_geometry(model: pin.Model, end_effector_frame: int | None = None) -
     """
     import coal
 
+    from ..skeleton import bones
+
+    tips = () if end_effector_frame is None else (end_effector_frame,)
+    by_joint = {b.joint: b for b in bones(model, tips) if b.joint is not None}
     geom = pin.GeometryModel()
     for j in range(1, model.njoints):
         ball = pin.GeometryObject(
@@ -49,14 +53,13 @@ def skeleton_geometry(model: pin.Model, end_effector_frame: int | None = None) -
         )
         ball.meshColor = COLOR
         geom.addGeometryObject(ball)
-        parent = model.parents[j]
-        if parent > 0:
-            seg = _segment(f"{model.names[j]}_link", parent, model.jointPlacements[j].translation)
+        if j in by_joint:
+            seg = _segment(f"{model.names[j]}_link", by_joint[j].parent, by_joint[j].offset(model))
             if seg is not None:
                 geom.addGeometryObject(seg)
-    if end_effector_frame is not None:
-        frame = model.frames[end_effector_frame]
-        seg = _segment(f"{frame.name}_link", frame.parentJoint, frame.placement.translation)
+    for bone in bones(model, tips)[len(by_joint) :]:  # the end-effector's last segment
+        frame = model.frames[bone.frame]
+        seg = _segment(f"{frame.name}_link", bone.parent, bone.offset(model))
         if seg is not None:
             geom.addGeometryObject(seg)
     return geom
