@@ -23,7 +23,10 @@ minutes). ``--check`` recomputes the page without writing anything (no figures, 
 ~10 s) and exits 1 when ``docs/results.md`` differs from it: a number beyond its last digit's
 rounding, a verdict, a line. The digest of ``DIGEST_FILES`` on the page says which sources made it
 (provenance, not compared: a change of code that moves no number leaves the page current). The test
-suite runs the check, so a stale page fails CI.
+suite runs the check, so a stale page fails CI. The page's headline numbers also go to
+``docs/results.json`` (``tools/make_readme.py`` fills the README from them; ``--check`` compares
+them too). What each run measured and every verdict on the paper's claims are
+``tools/results_facts.py``'s; this script runs the configs and renders the page.
 
     python tools/make_results.py --sweeps           # everything, the sweeps included
     python tools/make_results.py --check            # is docs/results.md up to date?
@@ -33,7 +36,6 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
-import itertools
 import json
 import math
 import os
@@ -42,7 +44,6 @@ import shutil
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -52,324 +53,44 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
 import results_sweeps as rsw  # noqa: E402  (tools/results_sweeps.py)
-
-FIGURES = ("fig3", "fig4", "fig5", "fig6")
-
-PAPER = {
-    "fig3": {
-        "title": "Fig. 3: one reach, then 15 steps of compliance adaptation",
-        "setting": "duration 1 s, target distance 0.43 m, no load",
-        "claim": (
-            "Q_peak falls from 130 N m (uniform Cvec) to 43 N m after 15 gradient steps (-67 %), "
-            '"a rather small modification of the kinematics can significantly improve the '
-            'dynamics, reducing the peak torque by more than 50 %".'
-        ),
-    },
-    "fig4": {
-        "title": "Fig. 4: three target directions",
-        "setting": "duration 1 s, target distance 0.43 m, no load, three target directions",
-        "claim": (
-            "In all cases a significant Q_peak reduction; the adapted Cvec profiles share the "
-            "shoulder as the prominent DoF and keep the upper-limb DoFs above the lower-limb ones; "
-            "some direction is more challenging: the hand deviates more from the straight path."
-        ),
-    },
-    "fig5": {
-        "title": "Fig. 5: loads of 0, 20 and 40 kg",
-        "setting": "same direction, 0.43 m, 1 s; load 0 / 20 / 40 kg in the hand",
-        "claim": (
-            "In all cases a significant Q_peak reduction; as the load increases the prominent DoF "
-            "of the adapted Cvec shifts from the upper to the lower part of the body."
-        ),
-    },
-    "fig6": {
-        "title": "Fig. 6: durations of 1.4, 1.0 and 0.6 s",
-        "setting": "same direction, 0.43 m, no load; duration 1.4 / 1.0 / 0.6 s",
-        "claim": (
-            "In all cases a significant Q_peak reduction; the adapted Cvec and the torques are very "
-            "similar for the slow (1.4 s) and the 1 s movement; at 0.6 s the kinetic part of the "
-            "Lagrangian becomes preponderant over the potential part."
-        ),
-    },
-}
-PAPER_FIG3 = (130.0, 43.0, 15)
-"""Fig. 3 of the paper: Q_peak before and after [N m], gradient steps."""
-
-BODY_PART = {
-    "ankle": "lower",
-    "knee": "lower",
-    "hip": "lower",
-    "lumbar": "trunk",
-    "shoulder": "upper",
-    "elbow": "upper",
-    "wrist": "upper",
-}
-"""Body part of each DoF of the planar body (lower limb, trunk, upper limb)."""
-
-SIGNIFICANT = 0.25
-"""A Q_peak reduction of at least this share is called significant."""
-SMALL_CHANGE_DEG = 15.0
-"""[deg] a joint-angle difference between the two plans up to this is a small change of kinematics."""
-PAPER_RANGE_NM = (80.0, 250.0)
-"""[N m] Q_peak with the uniform Cvec of the paper's regime (paper: 130 N m)."""
-WALL_SHARE = 0.5
-"""The wall regime: at the joint and instant of Q_peak the CoM field's torque cancels at least this
-share of the focal field's."""
-SIMILAR_DECADES = 0.5
-"""Two Cvec profiles are very similar when no group differs by more than this many decades."""
-SIMILAR_TORQUE = 0.15
-"""Two Q_peaks are very similar when they differ by at most this share."""
-
-
-# ---------------------------------------------------------------------------------- the facts
-@dataclass
-class PlanFacts:
-    """Numbers of one plan."""
-
-    q_peak: float
-    peak_joint: str
-    peak_time: float
-    static_peak: float
-    dynamic_peak: float
-    static_final: float
-    com_range_mm: tuple[float, float] | None
-    com_margin_mm: float | None
-    final_error_mm: float
-    path_dev_mm: float
-    reached: bool
-    peak_speed: float
-    peak_speed_expected: float | None
-    q0: np.ndarray
-    q: np.ndarray
-    joint_names: tuple[str, ...]
-    rom_margin_deg: float | None = None
-    rom_joint: str | None = None
-    zmp_margin_mm: float | None = None
-    dynamically_feasible: bool | None = None
-    excursion_deg: dict[str, float] = field(default_factory=dict)
-    start_deg: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def moves_most(self) -> str | None:
-        """The joint with the largest excursion."""
-        return max(self.excursion_deg, key=self.excursion_deg.get) if self.excursion_deg else None
-
-
-@dataclass
-class RunFacts:
-    """Numbers of one run (a figure or one variant of it)."""
-
-    name: str
-    spec: object
-    default: PlanFacts
-    adapted: PlanFacts | None
-    groups: list[str] = field(default_factory=list)
-    cvec: list[float] = field(default_factory=list)
-    steps: int = 0
-    best_step: int = 0
-    stop: str = ""
-    wall_time_s: float = 0.0
-    relax_change_deg: float = 0.0
-    wall_length_mm: float | None = None
-    com_gain: float | None = None
-    peak_fields: dict[str, float] = field(default_factory=dict)
-    gradient0: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def final(self) -> PlanFacts:
-        """The final plan (adapted when adaptation ran)."""
-        return self.adapted or self.default
-
-    @property
-    def reduction(self) -> float | None:
-        """Relative Q_peak reduction by the adaptation."""
-        if self.adapted is None:
-            return None
-        return 1.0 - self.adapted.q_peak / self.default.q_peak
-
-    @property
-    def prominent(self) -> str | None:
-        """The group with the largest adapted compliance (None when Cvec stayed uniform)."""
-        if not self.cvec or max(self.cvec) <= 1.01 * min(self.cvec):
-            return None
-        return self.groups[int(np.argmax(self.cvec))]
-
-    def part_cvec(self, part: str) -> list[float]:
-        """Adapted Cvec of the groups of one body part."""
-        return [c for g, c in zip(self.groups, self.cvec, strict=True) if BODY_PART.get(g) == part]
-
-
-def plan_facts(plan, support, robot) -> PlanFacts:
-    """The numbers of one plan."""
-    tr, tq, m = plan.trajectory, plan.torques, plan.metrics
-    excursion, start = {}, {}
-    for j in robot.actuated_joint_ids:
-        joint = robot.model.joints[j]
-        if joint.nq == 1 and joint.nv == 1:
-            angle = np.degrees(tr.q[:, joint.idx_q])
-            excursion[robot.model.names[j]] = float(np.ptp(angle))
-            start[robot.model.names[j]] = float(angle[0])
-    com_range = None
-    if support is not None and support.dim == 1:
-        axis = support.axes[0]
-        com_range = (1000 * float(tr.com[:, axis].min()), 1000 * float(tr.com[:, axis].max()))
-    margin = m.get("com_min_margin_m")
-    i_t = int(np.argmax(np.abs(tq.tau).max(axis=1)))
-    return PlanFacts(
-        q_peak=tq.q_peak,
-        peak_joint=tq.peak_joint,
-        peak_time=float(tq.t[i_t] - tq.t[0]),
-        static_peak=float(np.abs(tq.tau_static).max()),
-        dynamic_peak=float(np.abs(tq.tau - tq.tau_static).max()),
-        static_final=float(np.abs(tq.tau_static[-1]).max()),
-        com_range_mm=com_range,
-        com_margin_mm=None if margin is None else 1000 * margin,
-        final_error_mm=1000 * m["final_error_m"],
-        path_dev_mm=1000 * m["path_max_deviation_m"],
-        reached=bool(m["reached"]),
-        peak_speed=m.get("peak_speed_m_s"),
-        peak_speed_expected=m.get("peak_speed_expected_m_s"),
-        q0=np.asarray(tr.q[0]),
-        q=np.asarray(tr.q),
-        joint_names=tuple(tq.names),
-        rom_margin_deg=None
-        if m.get("rom_min_margin_rad") is None
-        else math.degrees(m["rom_min_margin_rad"]),
-        rom_joint=m.get("rom_min_margin_joint"),
-        zmp_margin_mm=None if m.get("zmp_min_margin_m") is None else 1000 * m["zmp_min_margin_m"],
-        dynamically_feasible=m.get("dynamically_feasible"),
-        excursion_deg=excursion,
-        start_deg=start,
-    )
-
-
-def run_facts(name: str, result) -> RunFacts:
-    """The numbers of a single run."""
-    scenario = result.scenario
-    support = scenario.support
-    first = result.initial or result.plan
-    facts = RunFacts(
-        name=name,
-        spec=result.config.spec,
-        default=plan_facts(first, support, scenario.robot),
-        adapted=None
-        if result.initial is None
-        else plan_facts(result.plan, support, scenario.robot),
-        wall_time_s=float(result.metrics.get("wall_time_s", 0.0)),
-    )
-    relax = first.metrics.get("relaxation") or {}
-    facts.relax_change_deg = float(relax.get("max_joint_change_deg", 0.0))
-    facts.peak_fields = peak_fields(first, scenario)
-    if result.adaptation is not None:
-        ad = result.adaptation
-        facts.groups = list(ad.groups)
-        facts.cvec = [float(c) for c in ad.adapted.cvec]
-        facts.steps = len(ad.history) - 1
-        facts.best_step = ad.adapted.step
-        facts.stop = ad.stop_reason
-        if ad.gradients:
-            facts.gradient0 = dict(zip(ad.groups, ad.gradients[0], strict=True))
-    spec = result.config.spec
-    if spec.support is not None and spec.support.com_interval is not None:
-        lo, hi = spec.support.com_interval
-        facts.wall_length_mm = 1000 * (hi - lo) / spec.fields.com.sharpness
-        facts.com_gain = spec.fields.com.gain
-    return facts
-
-
-def peak_fields(plan, scenario) -> dict[str, float]:
-    """The CoM and focal fields' torques at the joint and instant of Q_peak [N m] (empty without)."""
-    from pmp_pin.fields import ComField, FocalField
-
-    fields = plan.trajectory.field_torques or {}
-    com = next((f.name for f in scenario.composer.fields if isinstance(f, ComField)), None)
-    focal = next((f.name for f in scenario.composer.fields if isinstance(f, FocalField)), None)
-    if com not in fields or focal not in fields:
-        return {}
-    tau = plan.torques.tau
-    i = int(np.argmax(np.abs(tau).max(axis=1)))
-    j = int(np.argmax(np.abs(tau[i])))
-    iv = int(scenario.robot.actuated_v_idx[j])
-    return {
-        "t": float(plan.torques.t[i] - plan.torques.t[0]),
-        "joint": plan.torques.names[j],
-        "com": float(fields[com][i, iv]),
-        "focal": float(fields[focal][i, iv]),
-    }
-
-
-# ---------------------------------------------------------------------------------- verdicts
-def regime(f: RunFacts) -> tuple[str, str]:
-    """Which regime the reach with the uniform Cvec is in: a short name and the evidence.
-
-    The fields' torques at the peak decide: when, at the joint and instant of Q_peak, the CoM
-    field's torque cancels at least :data:`WALL_SHARE` of the focal field's pull, the balance wall
-    is braking the body and sets the peak (the wall regime). Otherwise the paper regime when Q_peak
-    is in :data:`PAPER_RANGE_NM`, else the CoM field is idle but the torque is outside the paper's
-    range (a load, a fast movement). The CoM margin is evidence, not the criterion: a margin of
-    several wall lengths still leaves the wall's exponential force strong enough to cancel a small
-    pull.
-    """
-    d = f.default
-    pf = f.peak_fields
-    share = None
-    if pf and abs(pf["focal"]) > 0:
-        share = -pf["com"] / pf["focal"]
-    force = ""
-    if d.com_margin_mm is not None and f.wall_length_mm and f.com_gain:
-        wall = f.com_gain * math.exp(-d.com_margin_mm / f.wall_length_mm)
-        force = f", CoM-wall force at most {wall:.2g} N"
-    at_peak = ""
-    if pf:
-        at_peak = (
-            f"CoM field {pf['com']:+.3f} vs focal {pf['focal']:+.3f} N m at the {pf['joint']} "
-            f"at the peak, t = {pf['t']:.2f} s; "
-        )
-    evidence = (
-        f"{at_peak}CoM margin {_num(d.com_margin_mm, 1)} mm{force}, Q_peak {d.q_peak:.0f} N m"
-    )
-    if share is not None and share >= WALL_SHARE:
-        return "wall", evidence
-    if PAPER_RANGE_NM[0] <= d.q_peak <= PAPER_RANGE_NM[1]:
-        return "paper", evidence
-    if d.q_peak > PAPER_RANGE_NM[1]:
-        return "CoM field idle, Q_peak above the paper's range", evidence
-    return "CoM field idle, Q_peak below the paper's range", evidence
-
-
-def order_verdict(f: RunFacts) -> tuple[bool | None, str]:
-    """Whether every upper-limb DoF is more compliant than every lower-limb DoF."""
-    upper, lower = f.part_cvec("upper"), f.part_cvec("lower")
-    if not upper or not lower:
-        return None, "no upper/lower-limb groups"
-    ok = min(upper) > max(lower)
-    return ok, f"smallest upper-limb {min(upper):.2g} vs largest lower-limb {max(lower):.2g}"
-
-
-def largest_change(f: RunFacts) -> tuple[float, str]:
-    """Largest joint-angle difference between the default and the adapted plan [deg]."""
-    if f.adapted is None or f.default.q.shape != f.adapted.q.shape:
-        return 0.0, "-"
-    diff = np.degrees(np.abs(f.adapted.q - f.default.q)).max(axis=0)
-    j = int(np.argmax(diff))
-    names = f.default.joint_names
-    return float(diff[j]), names[j] if j < len(names) else str(j)
-
-
-def start_difference(f: RunFacts) -> float:
-    """Largest start-posture difference between the default and adapted plans [deg]."""
-    if f.adapted is None:
-        return 0.0
-    return float(np.degrees(np.abs(f.adapted.q0 - f.default.q0)).max())
+from results_facts import (  # noqa: E402  (tools/results_facts.py: the facts and verdicts)
+    BODY_PART,
+    FACTS,
+    FIGURES,
+    PAPER,
+    PAPER_FIG3,
+    PAPER_RANGE_NM,
+    SIGNIFICANT,
+    SIMILAR_DECADES,
+    SIMILAR_TORQUE,
+    SMALL_CHANGE_DEG,
+    WALL_SHARE,
+    FigureRun,
+    PlanFacts,
+    RunFacts,
+    _num,
+    at_static_floor,
+    direction_contrast,
+    direction_deg,
+    facts_json,
+    halves_q_peak,
+    kinetic_dominates,
+    largest_change,
+    order_verdict,
+    regime,
+    run_facts,
+    same_path_and_speed,
+    same_start,
+    shifts_down,
+    shoulder_prominent,
+    significant_reductions,
+    similar_adaptations,
+    small_kinematic_change,
+    upper_above_lower,
+)
 
 
 # ---------------------------------------------------------------------------------- formatting
-def _num(value, digits=1) -> str:
-    if value is None:
-        return "-"
-    return f"{value:.{digits}f}"
-
-
 def _pct(value) -> str:
     return "-" if value is None else f"{100 * value:.0f} %"
 
@@ -396,14 +117,6 @@ def scenario_line(spec) -> str:
     return f"{where}; T = {task.duration:g} s; load {task.load:g} kg"
 
 
-def direction_deg(spec) -> float | None:
-    """Direction of a planar reach [deg] from the forward axis (up positive)."""
-    off = spec.task.offset
-    if off is None or len(off) != 2:
-        return None
-    return math.degrees(math.atan2(off[1], off[0]))
-
-
 def posture_line(spec) -> str:
     """The start posture of a config [deg]."""
     posture = spec.robot.posture
@@ -418,20 +131,6 @@ def cvec_cells(f: RunFacts) -> str:
 
 
 # ---------------------------------------------------------------------------------- page
-@dataclass
-class FigureRun:
-    """One figure's run."""
-
-    key: str
-    config_path: Path
-    result: object = None
-    folder: Path | None = None
-    wall_time_s: float = 0.0
-    runs: dict[str, RunFacts] = field(default_factory=dict)
-    figures: list[Path] = field(default_factory=list)
-    missing: bool = False
-
-
 def result_table(fr: FigureRun) -> list[str]:
     """The numbers of each run of a figure."""
     lines = [
@@ -593,10 +292,8 @@ def trends(fr: FigureRun) -> list[str]:
     all_runs = list(runs.values())
 
     # --- significant reduction, reach kept
-    reductions = {n: f.reduction for n, f in runs.items() if f.reduction is not None}
+    ok, reductions, small = significant_reductions(runs)
     if reductions:
-        ok = all(r >= SIGNIFICANT for r in reductions.values())
-        small = [n for n, r in reductions.items() if r < SIGNIFICANT]
         text = ", ".join(f"{n} {_pct(r)}" for n, r in reductions.items())
         why = ""
         if small:
@@ -618,14 +315,7 @@ def trends(fr: FigureRun) -> list[str]:
         )
 
     # --- invariance of the hand path and speed (paper, section 2: same trajectory and speed)
-    worst_dev = max(max(f.default.path_dev_mm, f.final.path_dev_mm) for f in all_runs)
-    speeds = []
-    for f in all_runs:
-        for p in (f.default, f.adapted):
-            if p is not None and p.peak_speed and p.peak_speed_expected:
-                speeds.append(abs(p.peak_speed / p.peak_speed_expected - 1.0))
-    worst_speed = max(speeds, default=0.0)
-    ok = worst_dev <= 5.0 and worst_speed <= 0.03
+    ok, worst_dev, worst_speed = same_path_and_speed(runs)
     out.append(
         "- *Any Cvec gives the same hand path and bell-shaped speed* (paper, section 2): the hand "
         f"stays within {worst_dev:.2f} mm of the straight path and its peak speed within "
@@ -636,7 +326,7 @@ def trends(fr: FigureRun) -> list[str]:
         f = all_runs[0]
         before, after, steps = PAPER_FIG3
         if f.adapted is not None:
-            ok = f.reduction >= 0.5
+            ok = halves_q_peak(f)
             text = (
                 f"- *Q_peak {before:.0f} -> {after:.0f} N m (-{100 * (1 - after / before):.0f} %) "
                 f"in {steps} steps*: ours {f.default.q_peak:.0f} -> {f.adapted.q_peak:.0f} N m "
@@ -647,8 +337,7 @@ def trends(fr: FigureRun) -> list[str]:
                 f"{f.adapted.static_final:.0f} N m (mostly the ankle's M g y_com), the floor of "
                 "any Cvec that ends in that posture"
             )
-            floor = f.adapted.q_peak <= 1.2 * f.adapted.static_final
-            if floor and f.default.com_range_mm and f.adapted.com_range_mm:
+            if at_static_floor(f.adapted) and f.default.com_range_mm and f.adapted.com_range_mm:
                 text += (
                     "; the adaptation gets close to it by keeping the CoM nearer the ankle (CoM "
                     f"range {f.default.com_range_mm[0]:.0f}..{f.default.com_range_mm[1]:.0f} mm "
@@ -658,8 +347,7 @@ def trends(fr: FigureRun) -> list[str]:
                 tol = 1000 * f.spec.task.tolerance
                 text += f". Why not more: {why_limited(f, tol)}"
             out.append(text + ".")
-            change, joint = largest_change(f)
-            ok = change <= SMALL_CHANGE_DEG
+            ok, change, joint = small_kinematic_change(f)
             why = ""
             if not ok:
                 spread = math.log10(max(f.cvec) / min(f.cvec))
@@ -677,9 +365,8 @@ def trends(fr: FigureRun) -> list[str]:
 
     if fr.key in ("fig3", "fig4"):
         where = " (the paper states it for Fig. 4; checked here too)" if fr.key == "fig3" else ""
-        prominent = {n: f.prominent for n, f in runs.items() if f.prominent}
+        ok, prominent = shoulder_prominent(runs)
         if prominent:
-            ok = all(p == "shoulder" for p in prominent.values())
             text = ", ".join(
                 f"{n}: {p} (shoulder {dict(zip(runs[n].groups, runs[n].cvec, strict=True)).get('shoulder', float('nan')):.2g}; "
                 f"moves most: {runs[n].final.moves_most})"
@@ -696,8 +383,7 @@ def trends(fr: FigureRun) -> list[str]:
                     "it is prominent over other postures and directions."
                 )
             out.append(f"- *The shoulder is the prominent DoF*{where}: {text}: {_yes(ok)}.{why}")
-            verdicts = {n: order_verdict(f) for n, f in runs.items()}
-            ok_all = all(v[0] for v in verdicts.values() if v[0] is not None)
+            ok_all, verdicts = upper_above_lower(runs)
             text = "; ".join(f"{n}: {v[1]}" for n, v in verdicts.items())
             why = ""
             failing = [n for n, v in verdicts.items() if v[0] is False]
@@ -729,11 +415,10 @@ def trends(fr: FigureRun) -> list[str]:
         )
         verdicts = []
         for label, dev in (("uniform", dev0), ("adapted", devs)):
-            worst, best = max(dev, key=dev.get), min(dev, key=dev.get)
-            ratio = dev[worst] / max(dev[best], 1e-9)
+            ok, worst, best, ratio = direction_contrast(dev)
             verdicts.append(
                 f"with the {label} Cvec the worst ({worst}) deviates {ratio:.1f} times more than "
-                f"the best ({best}): {_yes(ratio >= 2.0)}"
+                f"the best ({best}): {_yes(ok)}"
             )
         out.append(
             "- *Some direction deviates more from the straight path* (uniform / adapted Cvec): "
@@ -755,11 +440,7 @@ def trends(fr: FigureRun) -> list[str]:
         )
         ordered_all = ordered
         ordered = [n for n in ordered if runs[n].prominent]
-        rank = {"upper": 2, "trunk": 1, "lower": 0}
-        seq = [rank.get(parts[n], -1) for n in ordered]
-        ok = None
-        if len(seq) >= 2 and all(x >= 0 for x in seq):
-            ok = seq[0] == 2 and seq[-1] < 2 and all(b <= a for a, b in itertools.pairwise(seq))
+        ok = shifts_down([parts[n] for n in ordered])
         shares = []
         for n in ordered_all:
             f = runs[n]
@@ -820,7 +501,7 @@ def trends(fr: FigureRun) -> list[str]:
             + ("" if runs[n].adapted is None else f" (adapted {parts(runs[n].adapted)})")
             for n in ordered
         )
-        ok = f.default.dynamic_peak > f.default.static_peak
+        ok = kinetic_dominates(f.default)
         out.append(
             "- *At the shortest duration the kinetic part dominates*: peak |Q - g(q)| / peak "
             f"|g(q)| [N m], uniform Cvec: {rows}: {_yes(ok)}."
@@ -828,9 +509,7 @@ def trends(fr: FigureRun) -> list[str]:
         slow = [n for n in ordered if durations[n] >= 1.0 - 1e-9]
         if len(slow) >= 2 and all(runs[n].cvec for n in slow):
             a, b = runs[slow[-1]], runs[slow[-2]]
-            decades = float(np.max(np.abs(np.log10(a.cvec) - np.log10(b.cvec))))
-            torque = abs(a.final.q_peak / b.final.q_peak - 1.0)
-            ok = decades <= SIMILAR_DECADES and torque <= SIMILAR_TORQUE
+            ok, decades, torque = similar_adaptations(a, b)
             why = ""
             if not ok:
                 why = (
@@ -849,10 +528,8 @@ def trends(fr: FigureRun) -> list[str]:
             )
 
     # --- same start posture for both plans (paper: "the same initial posture")
-    moved = {n: start_difference(f) for n, f in runs.items() if f.adapted is not None}
+    ok, worst, moved = same_start(runs)
     if moved:
-        worst = max(moved, key=moved.get)
-        ok = moved[worst] <= 1.0
         why = ""
         if not ok:
             why = (
@@ -1232,40 +909,6 @@ def summary_table(done: list[FigureRun]) -> list[str]:
     return lines
 
 
-FACTS = ROOT / "docs" / "results.json"
-"""The page's headline numbers as data (``tools/make_readme.py`` fills the README from them)."""
-
-
-def facts_json(done: list[FigureRun]) -> dict:
-    """The headline numbers of every run, rounded as the page prints them or finer."""
-    figures: dict[str, dict] = {}
-    for fr in done:
-        if fr.missing:
-            continue
-        figures[fr.key] = {
-            name: {
-                "q_peak_initial_nm": round(f.default.q_peak, 1),
-                "q_peak_adapted_nm": None if f.adapted is None else round(f.adapted.q_peak, 1),
-                "reduction_pct": None if f.reduction is None else round(100 * f.reduction, 1),
-                "adaptation_steps": f.steps,
-                "final_error_mm": round(f.final.final_error_mm, 4),
-                "reached": f.final.reached,
-            }
-            for name, f in fr.runs.items()
-        }
-    before, after, steps = PAPER_FIG3
-    return {
-        "generated_by": "tools/make_results.py",
-        "paper": {
-            "fig3_q_peak_initial_nm": before,
-            "fig3_q_peak_adapted_nm": after,
-            "fig3_reduction_pct": round(100 * (1 - after / before), 1),
-            "fig3_adaptation_steps": steps,
-        },
-        "figures": figures,
-    }
-
-
 def _leaves(value, prefix: str = ""):
     if isinstance(value, dict):
         for k, v in value.items():
@@ -1293,6 +936,7 @@ DIGEST_FILES = (
     "configs/sweeps/*.yaml",
     "docs/data/*.parquet",
     "tools/make_results.py",
+    "tools/results_facts.py",
     "tools/results_sweeps.py",
 )
 """What the page is computed from: its digest is on the page, and ``--check`` recomputes it."""
