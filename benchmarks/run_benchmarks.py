@@ -12,7 +12,8 @@ Measured:
    integrator against the reference (explicit Euler at 0.1 ms, the paper's method) and against the
    Pinocchio kernel floor (the same number of steps of the kinematics calls alone), with the
    accuracy against the reference (hand path, Q_peak, final error);
-2. the full Fig. 3 adaptation (15 steps), on all cores and on one;
+2. the full Fig. 3 adaptation (at most 15 steps: the descent may stop earlier), on all cores and
+   on one;
 3. a 1 s Talos reach (right hand +0.3 m forward, both soles held): implicit against the reference
    (explicit Euler needs soft foot anchors to be stable at 0.1 ms, so both are also run with the
    reference's 2e3 N/m anchors), and the default (stiff anchors) for the feet drift;
@@ -933,7 +934,10 @@ def report(results: dict) -> str:
         f"{p['q_peak_nm']:.2f} vs {p['q_peak_reference_nm']:.2f} N m "
         f"({p['q_peak_vs_reference_pct']:+.2f} %).",
         "",
-        "## Fig. 3 adaptation (15 steps, finite-difference gradient)",
+        "## Fig. 3 adaptation (finite-difference gradient)",
+        "",
+        f"The descent took {a['all_cores'].get('steps', 'n/a')} steps "
+        "(`adaptation.steps: 15` is its most).",
         "",
         "The floor: the Pinocchio calls of the descent's plans (each at 2 x dt, the relaxation",
         "reused) and of the two full plans (the first and the adapted one), on one core.",
@@ -1186,7 +1190,7 @@ def sweep_report(sw: dict) -> list[str]:
         f"{sw['map_dask_s']:.1f} |",
         f"| one task, `pmp_pin.sweep` (the pool's start-up and warm-up) | local pool, 1 worker | "
         f"{sw['start_up_1_s']:.2f} |",
-        f"| {sw['adapted_tasks']} adapted tasks (`configs/sweeps/adapted.yaml`, 15 steps each), "
+        f"| {sw['adapted_tasks']} adapted tasks (`configs/sweeps/adapted.yaml`, at most 15 steps each), "
         f"`pmp-pin sweep` in a new process | local pool, {sw['cores']} workers | "
         f"{sw['adapted_cli_s']:.1f} |",
         f"| the same, `pmp_pin.sweep` | local pool, 2 workers | {sw['adapted_local_s']:.1f} |",
