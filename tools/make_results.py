@@ -287,10 +287,25 @@ def gradient_reason(name: str, f: RunFacts) -> str:
 
 def trends(fr: FigureRun) -> list[str]:
     """The paper's trends for this figure: reproduced or not, and why."""
-    out: list[str] = []
     runs = fr.runs
-    all_runs = list(runs.values())
+    out = _reduction_trends(runs) + _invariance_trends(runs)
+    if fr.key == "fig3":
+        out += _fig3_trends(runs)
+    if fr.key in ("fig3", "fig4"):
+        out += _shoulder_trends(runs, fr.key)
+    if fr.key == "fig4":
+        out += _fig4_trends(runs)
+    if fr.key == "fig5":
+        out += _fig5_trends(runs)
+    if fr.key == "fig6":
+        out += _fig6_trends(runs)
+    return out + _start_trends(runs) + _regime_trends(runs)
 
+
+def _reduction_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """A significant Q_peak reduction in every case, and the adapted plans still reach."""
+    out: list[str] = []
+    all_runs = list(runs.values())
     # --- significant reduction, reach kept
     ok, reductions, small = significant_reductions(runs)
     if reductions:
@@ -313,7 +328,12 @@ def trends(fr: FigureRun) -> list[str]:
         out.append(
             f"- *The adapted plan still reaches* (final error within the tolerance): {text}."
         )
+    return out
 
+
+def _invariance_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Any Cvec gives the same hand path and bell-shaped speed (paper, section 2)."""
+    out: list[str] = []
     # --- invariance of the hand path and speed (paper, section 2: same trajectory and speed)
     ok, worst_dev, worst_speed = same_path_and_speed(runs)
     out.append(
@@ -321,212 +341,238 @@ def trends(fr: FigureRun) -> list[str]:
         f"stays within {worst_dev:.2f} mm of the straight path and its peak speed within "
         f"{100 * worst_speed:.1f} % of 1.875 d/T in every plan: {_yes(ok)}."
     )
+    return out
 
-    if fr.key == "fig3":
-        f = all_runs[0]
-        before, after, steps = PAPER_FIG3
-        if f.adapted is not None:
-            ok = halves_q_peak(f)
-            text = (
-                f"- *Q_peak {before:.0f} -> {after:.0f} N m (-{100 * (1 - after / before):.0f} %) "
-                f"in {steps} steps*: ours {f.default.q_peak:.0f} -> {f.adapted.q_peak:.0f} N m "
-                f"({_pct(-f.reduction)}) in {f.steps} steps (best at step {f.best_step}); the "
-                f"relative reduction of more than 50 % is {_yes(ok)}. The absolute values differ: "
-                "the start posture and the direction are ours (the paper gives neither). The "
-                "static torque of the adapted final posture is "
-                f"{f.adapted.static_final:.0f} N m (mostly the ankle's M g y_com), the floor of "
-                "any Cvec that ends in that posture"
-            )
-            if at_static_floor(f.adapted) and f.default.com_range_mm and f.adapted.com_range_mm:
-                text += (
-                    "; the adaptation gets close to it by keeping the CoM nearer the ankle (CoM "
-                    f"range {f.default.com_range_mm[0]:.0f}..{f.default.com_range_mm[1]:.0f} mm "
-                    f"-> {f.adapted.com_range_mm[0]:.0f}..{f.adapted.com_range_mm[1]:.0f} mm)"
-                )
-            if not ok:
-                tol = 1000 * f.spec.task.tolerance
-                text += f". Why not more: {why_limited(f, tol)}"
-            out.append(text + ".")
-            ok, change, joint = small_kinematic_change(f)
-            why = ""
-            if not ok:
-                spread = math.log10(max(f.cvec) / min(f.cvec))
-                why = (
-                    f" The adapted Cvec spans {spread:.1f} decades (the descent is free in log "
-                    f"Cvec); joint excursions with the uniform Cvec: {_excursions(f.default)}; "
-                    f"adapted: {_excursions(f.adapted)} [deg]. The paper's panel with its adapted "
-                    "Cvec is missing from the text, so its spread is unknown."
-                )
-            out.append(
-                "- *A rather small modification of the kinematics*: the largest joint-angle "
-                f"difference between the two plans is {change:.0f} deg ({joint}): {_yes(ok)} "
-                f"(small = at most {SMALL_CHANGE_DEG:.0f} deg).{why}"
-            )
 
-    if fr.key in ("fig3", "fig4"):
-        where = " (the paper states it for Fig. 4; checked here too)" if fr.key == "fig3" else ""
-        ok, prominent = shoulder_prominent(runs)
-        if prominent:
-            text = ", ".join(
-                f"{n}: {p} (shoulder {dict(zip(runs[n].groups, runs[n].cvec, strict=True)).get('shoulder', float('nan')):.2g}; "
-                f"moves most: {runs[n].final.moves_most})"
-                for n, p in prominent.items()
-            )
-            why = ""
-            if not ok:
-                why = " Why, from the descent's own gradient: " + "; ".join(
-                    gradient_reason(n, runs[n]) for n, p in prominent.items() if p != "shoulder"
-                )
-                why += (
-                    ". What made the shoulder prominent in the paper (its start posture, its "
-                    "directions) is not in the text; the sensitivity study below counts how often "
-                    "it is prominent over other postures and directions."
-                )
-            out.append(f"- *The shoulder is the prominent DoF*{where}: {text}: {_yes(ok)}.{why}")
-            ok_all, verdicts = upper_above_lower(runs)
-            text = "; ".join(f"{n}: {v[1]}" for n, v in verdicts.items())
-            why = ""
-            failing = [n for n, v in verdicts.items() if v[0] is False]
-            if failing:
-                parts = []
-                for n in failing:
-                    f = runs[n]
-                    cv = dict(zip(f.groups, f.cvec, strict=True))
-                    stiff = min((g for g in f.groups if BODY_PART.get(g) == "upper"), key=cv.get)
-                    a = f.adapted
-                    parts.append(
-                        f"{n}: the {stiff} is made stiffer ({cv[stiff]:.2g}) than the legs; the "
-                        f"adapted peak stays at the {a.peak_joint} and is mostly dynamic "
-                        f"({a.dynamic_peak:.0f} of {a.q_peak:.0f} N m): the descent stopped in "
-                        f"another basin ({_pct(f.reduction)} reduction)"
-                    )
-                why = " Why: " + "; ".join(parts) + "."
-            out.append(
-                f"- *Upper-limb DoFs above lower-limb DoFs*{where} (shoulder, elbow, wrist vs "
-                f"ankle, knee, hip): {text}: {_yes(ok_all)}.{why}"
-            )
-
-    if fr.key == "fig4":
-        dev0 = {n: f.default.path_dev_mm for n, f in runs.items()}
-        devs = {n: f.final.path_dev_mm for n, f in runs.items()}
-        dirs = ", ".join(
-            f"{n} ({_num(direction_deg(f.spec), 0)} deg): {dev0[n]:.2f} / {devs[n]:.2f} mm"
-            for n, f in runs.items()
+def _fig3_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Fig. 3: Q_peak more than halved, by a rather small change of the kinematics."""
+    out: list[str] = []
+    all_runs = list(runs.values())
+    f = all_runs[0]
+    before, after, steps = PAPER_FIG3
+    if f.adapted is not None:
+        ok = halves_q_peak(f)
+        text = (
+            f"- *Q_peak {before:.0f} -> {after:.0f} N m (-{100 * (1 - after / before):.0f} %) "
+            f"in {steps} steps*: ours {f.default.q_peak:.0f} -> {f.adapted.q_peak:.0f} N m "
+            f"({_pct(-f.reduction)}) in {f.steps} steps (best at step {f.best_step}); the "
+            f"relative reduction of more than 50 % is {_yes(ok)}. The absolute values differ: "
+            "the start posture and the direction are ours (the paper gives neither). The "
+            "static torque of the adapted final posture is "
+            f"{f.adapted.static_final:.0f} N m (mostly the ankle's M g y_com), the floor of "
+            "any Cvec that ends in that posture"
         )
-        verdicts = []
-        for label, dev in (("uniform", dev0), ("adapted", devs)):
-            ok, worst, best, ratio = direction_contrast(dev)
-            verdicts.append(
-                f"with the {label} Cvec the worst ({worst}) deviates {ratio:.1f} times more than "
-                f"the best ({best}): {_yes(ok)}"
+        if at_static_floor(f.adapted) and f.default.com_range_mm and f.adapted.com_range_mm:
+            text += (
+                "; the adaptation gets close to it by keeping the CoM nearer the ankle (CoM "
+                f"range {f.default.com_range_mm[0]:.0f}..{f.default.com_range_mm[1]:.0f} mm "
+                f"-> {f.adapted.com_range_mm[0]:.0f}..{f.adapted.com_range_mm[1]:.0f} mm)"
             )
-        out.append(
-            "- *Some direction deviates more from the straight path* (uniform / adapted Cvec): "
-            f"{dirs}; {'; '.join(verdicts)} (at least 2 times). Every deviation stays below "
-            f"{max(max(devs.values()), max(dev0.values())):.1f} mm: the focal field keeps each "
-            "direction close to straight."
-        )
-
-    if fr.key == "fig5":
-        loads = {n: f.spec.task.load for n, f in runs.items()}
-        ordered = sorted(runs, key=loads.get)
-        parts = {n: BODY_PART.get(runs[n].prominent or "", "?") for n in ordered}
-        text = ", ".join(
-            f"{loads[n]:g} kg: {runs[n].prominent} ({parts[n]})"
-            if runs[n].prominent
-            else f"{loads[n]:g} kg: none (Cvec not changed by the adaptation)"
-            for n in ordered
-            if runs[n].cvec
-        )
-        ordered_all = ordered
-        ordered = [n for n in ordered if runs[n].prominent]
-        ok = shifts_down([parts[n] for n in ordered])
-        shares = []
-        for n in ordered_all:
-            f = runs[n]
-            if f.cvec:
-                lower = sum(f.part_cvec("lower")) + sum(f.part_cvec("trunk"))
-                shares.append(f"{loads[n]:g} kg: {100 * lower / sum(f.cvec):.0f} %")
+        if not ok:
+            tol = 1000 * f.spec.task.tolerance
+            text += f". Why not more: {why_limited(f, tol)}"
+        out.append(text + ".")
+        ok, change, joint = small_kinematic_change(f)
         why = ""
-        loaded = [n for n in ordered if loads[n] > 0 and runs[n].adapted is not None]
-        unchanged = [n for n in ordered_all if runs[n].cvec and not runs[n].prominent]
-        if ok is False and loaded:
+        if not ok:
+            spread = math.log10(max(f.cvec) / min(f.cvec))
             why = (
-                " Likely why: with a load the peak stays at the "
-                + "/".join(sorted({runs[n].adapted.peak_joint for n in loaded}))
-                + " and the adapted plans keep a large static part (the load held in front: "
-                + ", ".join(
-                    f"{loads[n]:g} kg: {runs[n].adapted.static_peak:.0f} of "
-                    f"{runs[n].adapted.q_peak:.0f} N m"
-                    for n in loaded
-                )
-                + "). Lowering it further needs the legs and trunk to shift the body backwards "
-                "to counterbalance the load, i.e. compliance in the lower body; but with the "
-                "uniform Cvec most of the peak is dynamic ("
-                + ", ".join(
-                    f"{loads[n]:g} kg: {runs[n].default.dynamic_peak:.0f} of "
-                    f"{runs[n].default.q_peak:.0f} N m"
-                    for n in loaded
-                )
-                + ", the whole body sways), so the steepest way down is to stiffen the legs, and "
-                "the descent stays in that basin."
+                f" The adapted Cvec spans {spread:.1f} decades (the descent is free in log "
+                f"Cvec); joint excursions with the uniform Cvec: {_excursions(f.default)}; "
+                f"adapted: {_excursions(f.adapted)} [deg]. The paper's panel with its adapted "
+                "Cvec is missing from the text, so its spread is unknown."
             )
-        if unchanged:
-            tol = 1000 * all_runs[0].spec.task.tolerance
+        out.append(
+            "- *A rather small modification of the kinematics*: the largest joint-angle "
+            f"difference between the two plans is {change:.0f} deg ({joint}): {_yes(ok)} "
+            f"(small = at most {SMALL_CHANGE_DEG:.0f} deg).{why}"
+        )
+    return out
+
+
+def _shoulder_trends(runs: dict[str, RunFacts], key: str) -> list[str]:
+    """Figs. 3-4: the shoulder prominent, the upper-limb DoFs above the lower-limb ones."""
+    out: list[str] = []
+    where = " (the paper states it for Fig. 4; checked here too)" if key == "fig3" else ""
+    ok, prominent = shoulder_prominent(runs)
+    if prominent:
+        text = ", ".join(
+            f"{n}: {p} (shoulder {dict(zip(runs[n].groups, runs[n].cvec, strict=True)).get('shoulder', float('nan')):.2g}; "
+            f"moves most: {runs[n].final.moves_most})"
+            for n, p in prominent.items()
+        )
+        why = ""
+        if not ok:
+            why = " Why, from the descent's own gradient: " + "; ".join(
+                gradient_reason(n, runs[n]) for n, p in prominent.items() if p != "shoulder"
+            )
             why += (
-                " "
-                + "; ".join(
-                    f"{loads[n]:g} kg cannot be judged: {why_limited(runs[n], tol)}"
-                    for n in unchanged
+                ". What made the shoulder prominent in the paper (its start posture, its "
+                "directions) is not in the text; the sensitivity study below counts how often "
+                "it is prominent over other postures and directions."
+            )
+        out.append(f"- *The shoulder is the prominent DoF*{where}: {text}: {_yes(ok)}.{why}")
+        ok_all, verdicts = upper_above_lower(runs)
+        text = "; ".join(f"{n}: {v[1]}" for n, v in verdicts.items())
+        why = ""
+        failing = [n for n, v in verdicts.items() if v[0] is False]
+        if failing:
+            parts = []
+            for n in failing:
+                f = runs[n]
+                cv = dict(zip(f.groups, f.cvec, strict=True))
+                stiff = min((g for g in f.groups if BODY_PART.get(g) == "upper"), key=cv.get)
+                a = f.adapted
+                parts.append(
+                    f"{n}: the {stiff} is made stiffer ({cv[stiff]:.2g}) than the legs; the "
+                    f"adapted peak stays at the {a.peak_joint} and is mostly dynamic "
+                    f"({a.dynamic_peak:.0f} of {a.q_peak:.0f} N m): the descent stopped in "
+                    f"another basin ({_pct(f.reduction)} reduction)"
                 )
-                + "."
+            why = " Why: " + "; ".join(parts) + "."
+        out.append(
+            f"- *Upper-limb DoFs above lower-limb DoFs*{where} (shoulder, elbow, wrist vs "
+            f"ankle, knee, hip): {text}: {_yes(ok_all)}.{why}"
+        )
+    return out
+
+
+def _fig4_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Fig. 4: some direction deviates more from the straight path."""
+    out: list[str] = []
+    dev0 = {n: f.default.path_dev_mm for n, f in runs.items()}
+    devs = {n: f.final.path_dev_mm for n, f in runs.items()}
+    dirs = ", ".join(
+        f"{n} ({_num(direction_deg(f.spec), 0)} deg): {dev0[n]:.2f} / {devs[n]:.2f} mm"
+        for n, f in runs.items()
+    )
+    verdicts = []
+    for label, dev in (("uniform", dev0), ("adapted", devs)):
+        ok, worst, best, ratio = direction_contrast(dev)
+        verdicts.append(
+            f"with the {label} Cvec the worst ({worst}) deviates {ratio:.1f} times more than "
+            f"the best ({best}): {_yes(ok)}"
+        )
+    out.append(
+        "- *Some direction deviates more from the straight path* (uniform / adapted Cvec): "
+        f"{dirs}; {'; '.join(verdicts)} (at least 2 times). Every deviation stays below "
+        f"{max(max(devs.values()), max(dev0.values())):.1f} mm: the focal field keeps each "
+        "direction close to straight."
+    )
+    return out
+
+
+def _fig5_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Fig. 5: the prominent DoF moves from the upper to the lower body as the load grows."""
+    out: list[str] = []
+    all_runs = list(runs.values())
+    loads = {n: f.spec.task.load for n, f in runs.items()}
+    ordered = sorted(runs, key=loads.get)
+    parts = {n: BODY_PART.get(runs[n].prominent or "", "?") for n in ordered}
+    text = ", ".join(
+        f"{loads[n]:g} kg: {runs[n].prominent} ({parts[n]})"
+        if runs[n].prominent
+        else f"{loads[n]:g} kg: none (Cvec not changed by the adaptation)"
+        for n in ordered
+        if runs[n].cvec
+    )
+    ordered_all = ordered
+    ordered = [n for n in ordered if runs[n].prominent]
+    ok = shifts_down([parts[n] for n in ordered])
+    shares = []
+    for n in ordered_all:
+        f = runs[n]
+        if f.cvec:
+            lower = sum(f.part_cvec("lower")) + sum(f.part_cvec("trunk"))
+            shares.append(f"{loads[n]:g} kg: {100 * lower / sum(f.cvec):.0f} %")
+    why = ""
+    loaded = [n for n in ordered if loads[n] > 0 and runs[n].adapted is not None]
+    unchanged = [n for n in ordered_all if runs[n].cvec and not runs[n].prominent]
+    if ok is False and loaded:
+        why = (
+            " Likely why: with a load the peak stays at the "
+            + "/".join(sorted({runs[n].adapted.peak_joint for n in loaded}))
+            + " and the adapted plans keep a large static part (the load held in front: "
+            + ", ".join(
+                f"{loads[n]:g} kg: {runs[n].adapted.static_peak:.0f} of "
+                f"{runs[n].adapted.q_peak:.0f} N m"
+                for n in loaded
+            )
+            + "). Lowering it further needs the legs and trunk to shift the body backwards "
+            "to counterbalance the load, i.e. compliance in the lower body; but with the "
+            "uniform Cvec most of the peak is dynamic ("
+            + ", ".join(
+                f"{loads[n]:g} kg: {runs[n].default.dynamic_peak:.0f} of "
+                f"{runs[n].default.q_peak:.0f} N m"
+                for n in loaded
+            )
+            + ", the whole body sways), so the steepest way down is to stiffen the legs, and "
+            "the descent stays in that basin."
+        )
+    if unchanged:
+        tol = 1000 * all_runs[0].spec.task.tolerance
+        why += (
+            " "
+            + "; ".join(
+                f"{loads[n]:g} kg cannot be judged: {why_limited(runs[n], tol)}" for n in unchanged
+            )
+            + "."
+        )
+    out.append(
+        "- *The prominent DoF moves from the upper to the lower body as the load grows*: "
+        f"{text} (share of the lower body and trunk in the adapted Cvec: "
+        f"{', '.join(shares)}): {_yes(ok)}.{why}"
+    )
+    return out
+
+
+def _fig6_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Fig. 6: the kinetic part dominates when fast; 1.4 s and 1 s alike."""
+    out: list[str] = []
+    durations = {n: f.spec.task.duration for n, f in runs.items()}
+    ordered = sorted(runs, key=durations.get)
+    fast = ordered[0]
+    f = runs[fast]
+
+    def parts(p):
+        return f"{p.dynamic_peak:.0f} / {p.static_peak:.0f}"
+
+    rows = ", ".join(
+        f"{durations[n]:g} s: {parts(runs[n].default)}"
+        + ("" if runs[n].adapted is None else f" (adapted {parts(runs[n].adapted)})")
+        for n in ordered
+    )
+    ok = kinetic_dominates(f.default)
+    out.append(
+        "- *At the shortest duration the kinetic part dominates*: peak |Q - g(q)| / peak "
+        f"|g(q)| [N m], uniform Cvec: {rows}: {_yes(ok)}."
+    )
+    slow = [n for n in ordered if durations[n] >= 1.0 - 1e-9]
+    if len(slow) >= 2 and all(runs[n].cvec for n in slow):
+        a, b = runs[slow[-1]], runs[slow[-2]]
+        ok, decades, torque = similar_adaptations(a, b)
+        why = ""
+        if not ok:
+            why = (
+                f" Why: the two descents ended differently ({durations[slow[-1]]:g} s: "
+                f"{a.steps} steps, {a.stop}; {durations[slow[-2]]:g} s: {b.steps} steps, "
+                f"{b.stop}); the dynamic part of the peak with the uniform Cvec is "
+                f"{a.default.dynamic_peak:.0f} vs {b.default.dynamic_peak:.0f} N m, so the "
+                "two objectives are not alike either."
             )
         out.append(
-            "- *The prominent DoF moves from the upper to the lower body as the load grows*: "
-            f"{text} (share of the lower body and trunk in the adapted Cvec: "
-            f"{', '.join(shares)}): {_yes(ok)}.{why}"
+            f"- *Cvec and torques very similar for {durations[slow[-1]]:g} s and "
+            f"{durations[slow[-2]]:g} s*: the adapted Cvec differ by at most {decades:.2f} "
+            f"decades, the adapted Q_peak by {100 * torque:.0f} % ({a.final.q_peak:.0f} vs "
+            f"{b.final.q_peak:.0f} N m): {_yes(ok)} (similar = at most {SIMILAR_DECADES} "
+            f"decade and {100 * SIMILAR_TORQUE:.0f} %).{why}"
         )
+    return out
 
-    if fr.key == "fig6":
-        durations = {n: f.spec.task.duration for n, f in runs.items()}
-        ordered = sorted(runs, key=durations.get)
-        fast = ordered[0]
-        f = runs[fast]
 
-        def parts(p):
-            return f"{p.dynamic_peak:.0f} / {p.static_peak:.0f}"
-
-        rows = ", ".join(
-            f"{durations[n]:g} s: {parts(runs[n].default)}"
-            + ("" if runs[n].adapted is None else f" (adapted {parts(runs[n].adapted)})")
-            for n in ordered
-        )
-        ok = kinetic_dominates(f.default)
-        out.append(
-            "- *At the shortest duration the kinetic part dominates*: peak |Q - g(q)| / peak "
-            f"|g(q)| [N m], uniform Cvec: {rows}: {_yes(ok)}."
-        )
-        slow = [n for n in ordered if durations[n] >= 1.0 - 1e-9]
-        if len(slow) >= 2 and all(runs[n].cvec for n in slow):
-            a, b = runs[slow[-1]], runs[slow[-2]]
-            ok, decades, torque = similar_adaptations(a, b)
-            why = ""
-            if not ok:
-                why = (
-                    f" Why: the two descents ended differently ({durations[slow[-1]]:g} s: "
-                    f"{a.steps} steps, {a.stop}; {durations[slow[-2]]:g} s: {b.steps} steps, "
-                    f"{b.stop}); the dynamic part of the peak with the uniform Cvec is "
-                    f"{a.default.dynamic_peak:.0f} vs {b.default.dynamic_peak:.0f} N m, so the "
-                    "two objectives are not alike either."
-                )
-            out.append(
-                f"- *Cvec and torques very similar for {durations[slow[-1]]:g} s and "
-                f"{durations[slow[-2]]:g} s*: the adapted Cvec differ by at most {decades:.2f} "
-                f"decades, the adapted Q_peak by {100 * torque:.0f} % ({a.final.q_peak:.0f} vs "
-                f"{b.final.q_peak:.0f} N m): {_yes(ok)} (similar = at most {SIMILAR_DECADES} "
-                f"decade and {100 * SIMILAR_TORQUE:.0f} %).{why}"
-            )
-
+def _start_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Both plans start from the same posture (paper: "the same initial posture")."""
+    out: list[str] = []
     # --- same start posture for both plans (paper: "the same initial posture")
     ok, worst, moved = same_start(runs)
     if moved:
@@ -543,7 +589,12 @@ def trends(fr: FigureRun) -> list[str]:
             f"the adapted plan starts up to {moved[worst]:.1f} deg away from the uniform one "
             f"({worst}): {_yes(ok)} (same = within 1 deg).{why}"
         )
+    return out
 
+
+def _regime_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Which runs are in the wall regime, or above the paper's torque range, and why."""
+    out: list[str] = []
     # --- regimes
     regimes = {n: regime(f)[0] for n, f in runs.items()}
     walls = [n for n, r in regimes.items() if r == "wall"]
