@@ -180,10 +180,12 @@ def viewer(s: Sources) -> str:
     ]
     for key, label in VIEWER_ROWS:
         v = f"viewer.{key}"
-        motion = s.b(f"{v}.motion_s")
+        motion, frames = s.b(f"{v}.motion_s"), s.b(f"{v}.frames")
+        shown = (
+            NA if motion is None or frames is None else f"{motion:.1f} s, {count(frames)} frames"
+        )
         lines.append(
-            f"| {label} | {NA if motion is None else f'{motion:.1f} s'}, "
-            f"{count(s.b(f'{v}.frames'))} frames | {megabytes(s.b(f'{v}.page_mb'))} / "
+            f"| {label} | {shown} | {megabytes(s.b(f'{v}.page_mb'))} / "
             f"{megabytes(s.b(f'{v}.page_uncompressed_mb'))} | {duration(s.b(f'{v}.export_s'))} |"
         )
     return "\n".join(lines)
