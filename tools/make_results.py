@@ -23,7 +23,10 @@ minutes). ``--check`` recomputes the page without writing anything (no figures, 
 ~10 s) and exits 1 when ``docs/results.md`` differs from it: a number beyond its last digit's
 rounding, a verdict, a line. The digest of ``DIGEST_FILES`` on the page says which sources made it
 (provenance, not compared: a change of code that moves no number leaves the page current). The test
-suite runs the check, so a stale page fails CI.
+suite runs the check, so a stale page fails CI. The page's headline numbers also go to
+``docs/results.json`` (``tools/make_readme.py`` fills the README from them; ``--check`` compares
+them too). What each run measured and every verdict on the paper's claims are
+``tools/results_facts.py``'s; this script runs the configs and renders the page.
 
     python tools/make_results.py --sweeps           # everything, the sweeps included
     python tools/make_results.py --check            # is docs/results.md up to date?
@@ -33,7 +36,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
-import itertools
+import json
 import math
 import os
 import platform
@@ -41,7 +44,6 @@ import shutil
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -51,324 +53,44 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
 import results_sweeps as rsw  # noqa: E402  (tools/results_sweeps.py)
-
-FIGURES = ("fig3", "fig4", "fig5", "fig6")
-
-PAPER = {
-    "fig3": {
-        "title": "Fig. 3: one reach, then 15 steps of compliance adaptation",
-        "setting": "duration 1 s, target distance 0.43 m, no load",
-        "claim": (
-            "Q_peak falls from 130 N m (uniform Cvec) to 43 N m after 15 gradient steps (-67 %), "
-            '"a rather small modification of the kinematics can significantly improve the '
-            'dynamics, reducing the peak torque by more than 50 %".'
-        ),
-    },
-    "fig4": {
-        "title": "Fig. 4: three target directions",
-        "setting": "duration 1 s, target distance 0.43 m, no load, three target directions",
-        "claim": (
-            "In all cases a significant Q_peak reduction; the adapted Cvec profiles share the "
-            "shoulder as the prominent DoF and keep the upper-limb DoFs above the lower-limb ones; "
-            "some direction is more challenging: the hand deviates more from the straight path."
-        ),
-    },
-    "fig5": {
-        "title": "Fig. 5: loads of 0, 20 and 40 kg",
-        "setting": "same direction, 0.43 m, 1 s; load 0 / 20 / 40 kg in the hand",
-        "claim": (
-            "In all cases a significant Q_peak reduction; as the load increases the prominent DoF "
-            "of the adapted Cvec shifts from the upper to the lower part of the body."
-        ),
-    },
-    "fig6": {
-        "title": "Fig. 6: durations of 1.4, 1.0 and 0.6 s",
-        "setting": "same direction, 0.43 m, no load; duration 1.4 / 1.0 / 0.6 s",
-        "claim": (
-            "In all cases a significant Q_peak reduction; the adapted Cvec and the torques are very "
-            "similar for the slow (1.4 s) and the 1 s movement; at 0.6 s the kinetic part of the "
-            "Lagrangian becomes preponderant over the potential part."
-        ),
-    },
-}
-PAPER_FIG3 = (130.0, 43.0, 15)
-"""Fig. 3 of the paper: Q_peak before and after [N m], gradient steps."""
-
-BODY_PART = {
-    "ankle": "lower",
-    "knee": "lower",
-    "hip": "lower",
-    "lumbar": "trunk",
-    "shoulder": "upper",
-    "elbow": "upper",
-    "wrist": "upper",
-}
-"""Body part of each DoF of the planar body (lower limb, trunk, upper limb)."""
-
-SIGNIFICANT = 0.25
-"""A Q_peak reduction of at least this share is called significant."""
-SMALL_CHANGE_DEG = 15.0
-"""[deg] a joint-angle difference between the two plans up to this is a small change of kinematics."""
-PAPER_RANGE_NM = (80.0, 250.0)
-"""[N m] Q_peak with the uniform Cvec of the paper's regime (paper: 130 N m)."""
-WALL_SHARE = 0.5
-"""The wall regime: at the joint and instant of Q_peak the CoM field's torque cancels at least this
-share of the focal field's."""
-SIMILAR_DECADES = 0.5
-"""Two Cvec profiles are very similar when no group differs by more than this many decades."""
-SIMILAR_TORQUE = 0.15
-"""Two Q_peaks are very similar when they differ by at most this share."""
-
-
-# ---------------------------------------------------------------------------------- the facts
-@dataclass
-class PlanFacts:
-    """Numbers of one plan."""
-
-    q_peak: float
-    peak_joint: str
-    peak_time: float
-    static_peak: float
-    dynamic_peak: float
-    static_final: float
-    com_range_mm: tuple[float, float] | None
-    com_margin_mm: float | None
-    final_error_mm: float
-    path_dev_mm: float
-    reached: bool
-    peak_speed: float
-    peak_speed_expected: float | None
-    q0: np.ndarray
-    q: np.ndarray
-    joint_names: tuple[str, ...]
-    rom_margin_deg: float | None = None
-    rom_joint: str | None = None
-    zmp_margin_mm: float | None = None
-    dynamically_feasible: bool | None = None
-    excursion_deg: dict[str, float] = field(default_factory=dict)
-    start_deg: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def moves_most(self) -> str | None:
-        """The joint with the largest excursion."""
-        return max(self.excursion_deg, key=self.excursion_deg.get) if self.excursion_deg else None
-
-
-@dataclass
-class RunFacts:
-    """Numbers of one run (a figure or one variant of it)."""
-
-    name: str
-    spec: object
-    default: PlanFacts
-    adapted: PlanFacts | None
-    groups: list[str] = field(default_factory=list)
-    cvec: list[float] = field(default_factory=list)
-    steps: int = 0
-    best_step: int = 0
-    stop: str = ""
-    wall_time_s: float = 0.0
-    relax_change_deg: float = 0.0
-    wall_length_mm: float | None = None
-    com_gain: float | None = None
-    peak_fields: dict[str, float] = field(default_factory=dict)
-    gradient0: dict[str, float] = field(default_factory=dict)
-
-    @property
-    def final(self) -> PlanFacts:
-        """The final plan (adapted when adaptation ran)."""
-        return self.adapted or self.default
-
-    @property
-    def reduction(self) -> float | None:
-        """Relative Q_peak reduction by the adaptation."""
-        if self.adapted is None:
-            return None
-        return 1.0 - self.adapted.q_peak / self.default.q_peak
-
-    @property
-    def prominent(self) -> str | None:
-        """The group with the largest adapted compliance (None when Cvec stayed uniform)."""
-        if not self.cvec or max(self.cvec) <= 1.01 * min(self.cvec):
-            return None
-        return self.groups[int(np.argmax(self.cvec))]
-
-    def part_cvec(self, part: str) -> list[float]:
-        """Adapted Cvec of the groups of one body part."""
-        return [c for g, c in zip(self.groups, self.cvec, strict=True) if BODY_PART.get(g) == part]
-
-
-def plan_facts(plan, support, robot) -> PlanFacts:
-    """The numbers of one plan."""
-    tr, tq, m = plan.trajectory, plan.torques, plan.metrics
-    excursion, start = {}, {}
-    for j in robot.actuated_joint_ids:
-        joint = robot.model.joints[j]
-        if joint.nq == 1 and joint.nv == 1:
-            angle = np.degrees(tr.q[:, joint.idx_q])
-            excursion[robot.model.names[j]] = float(np.ptp(angle))
-            start[robot.model.names[j]] = float(angle[0])
-    com_range = None
-    if support is not None and support.dim == 1:
-        axis = support.axes[0]
-        com_range = (1000 * float(tr.com[:, axis].min()), 1000 * float(tr.com[:, axis].max()))
-    margin = m.get("com_min_margin_m")
-    i_t = int(np.argmax(np.abs(tq.tau).max(axis=1)))
-    return PlanFacts(
-        q_peak=tq.q_peak,
-        peak_joint=tq.peak_joint,
-        peak_time=float(tq.t[i_t] - tq.t[0]),
-        static_peak=float(np.abs(tq.tau_static).max()),
-        dynamic_peak=float(np.abs(tq.tau - tq.tau_static).max()),
-        static_final=float(np.abs(tq.tau_static[-1]).max()),
-        com_range_mm=com_range,
-        com_margin_mm=None if margin is None else 1000 * margin,
-        final_error_mm=1000 * m["final_error_m"],
-        path_dev_mm=1000 * m["path_max_deviation_m"],
-        reached=bool(m["reached"]),
-        peak_speed=m.get("peak_speed_m_s"),
-        peak_speed_expected=m.get("peak_speed_expected_m_s"),
-        q0=np.asarray(tr.q[0]),
-        q=np.asarray(tr.q),
-        joint_names=tuple(tq.names),
-        rom_margin_deg=None
-        if m.get("rom_min_margin_rad") is None
-        else math.degrees(m["rom_min_margin_rad"]),
-        rom_joint=m.get("rom_min_margin_joint"),
-        zmp_margin_mm=None if m.get("zmp_min_margin_m") is None else 1000 * m["zmp_min_margin_m"],
-        dynamically_feasible=m.get("dynamically_feasible"),
-        excursion_deg=excursion,
-        start_deg=start,
-    )
-
-
-def run_facts(name: str, result) -> RunFacts:
-    """The numbers of a single run."""
-    scenario = result.scenario
-    support = scenario.support
-    first = result.initial or result.plan
-    facts = RunFacts(
-        name=name,
-        spec=result.config.spec,
-        default=plan_facts(first, support, scenario.robot),
-        adapted=None
-        if result.initial is None
-        else plan_facts(result.plan, support, scenario.robot),
-        wall_time_s=float(result.metrics.get("wall_time_s", 0.0)),
-    )
-    relax = first.metrics.get("relaxation") or {}
-    facts.relax_change_deg = float(relax.get("max_joint_change_deg", 0.0))
-    facts.peak_fields = peak_fields(first, scenario)
-    if result.adaptation is not None:
-        ad = result.adaptation
-        facts.groups = list(ad.groups)
-        facts.cvec = [float(c) for c in ad.adapted.cvec]
-        facts.steps = len(ad.history) - 1
-        facts.best_step = ad.adapted.step
-        facts.stop = ad.stop_reason
-        if ad.gradients:
-            facts.gradient0 = dict(zip(ad.groups, ad.gradients[0], strict=True))
-    spec = result.config.spec
-    if spec.support is not None and spec.support.com_interval is not None:
-        lo, hi = spec.support.com_interval
-        facts.wall_length_mm = 1000 * (hi - lo) / spec.fields.com.sharpness
-        facts.com_gain = spec.fields.com.gain
-    return facts
-
-
-def peak_fields(plan, scenario) -> dict[str, float]:
-    """The CoM and focal fields' torques at the joint and instant of Q_peak [N m] (empty without)."""
-    from pmp_pin.fields import ComField, FocalField
-
-    fields = plan.trajectory.field_torques or {}
-    com = next((f.name for f in scenario.composer.fields if isinstance(f, ComField)), None)
-    focal = next((f.name for f in scenario.composer.fields if isinstance(f, FocalField)), None)
-    if com not in fields or focal not in fields:
-        return {}
-    tau = plan.torques.tau
-    i = int(np.argmax(np.abs(tau).max(axis=1)))
-    j = int(np.argmax(np.abs(tau[i])))
-    iv = int(scenario.robot.actuated_v_idx[j])
-    return {
-        "t": float(plan.torques.t[i] - plan.torques.t[0]),
-        "joint": plan.torques.names[j],
-        "com": float(fields[com][i, iv]),
-        "focal": float(fields[focal][i, iv]),
-    }
-
-
-# ---------------------------------------------------------------------------------- verdicts
-def regime(f: RunFacts) -> tuple[str, str]:
-    """Which regime the reach with the uniform Cvec is in: a short name and the evidence.
-
-    The fields' torques at the peak decide: when, at the joint and instant of Q_peak, the CoM
-    field's torque cancels at least :data:`WALL_SHARE` of the focal field's pull, the balance wall
-    is braking the body and sets the peak (the wall regime). Otherwise the paper regime when Q_peak
-    is in :data:`PAPER_RANGE_NM`, else the CoM field is idle but the torque is outside the paper's
-    range (a load, a fast movement). The CoM margin is evidence, not the criterion: a margin of
-    several wall lengths still leaves the wall's exponential force strong enough to cancel a small
-    pull.
-    """
-    d = f.default
-    pf = f.peak_fields
-    share = None
-    if pf and abs(pf["focal"]) > 0:
-        share = -pf["com"] / pf["focal"]
-    force = ""
-    if d.com_margin_mm is not None and f.wall_length_mm and f.com_gain:
-        wall = f.com_gain * math.exp(-d.com_margin_mm / f.wall_length_mm)
-        force = f", CoM-wall force at most {wall:.2g} N"
-    at_peak = ""
-    if pf:
-        at_peak = (
-            f"CoM field {pf['com']:+.3f} vs focal {pf['focal']:+.3f} N m at the {pf['joint']} "
-            f"at the peak, t = {pf['t']:.2f} s; "
-        )
-    evidence = (
-        f"{at_peak}CoM margin {_num(d.com_margin_mm, 1)} mm{force}, Q_peak {d.q_peak:.0f} N m"
-    )
-    if share is not None and share >= WALL_SHARE:
-        return "wall", evidence
-    if PAPER_RANGE_NM[0] <= d.q_peak <= PAPER_RANGE_NM[1]:
-        return "paper", evidence
-    if d.q_peak > PAPER_RANGE_NM[1]:
-        return "CoM field idle, Q_peak above the paper's range", evidence
-    return "CoM field idle, Q_peak below the paper's range", evidence
-
-
-def order_verdict(f: RunFacts) -> tuple[bool | None, str]:
-    """Whether every upper-limb DoF is more compliant than every lower-limb DoF."""
-    upper, lower = f.part_cvec("upper"), f.part_cvec("lower")
-    if not upper or not lower:
-        return None, "no upper/lower-limb groups"
-    ok = min(upper) > max(lower)
-    return ok, f"smallest upper-limb {min(upper):.2g} vs largest lower-limb {max(lower):.2g}"
-
-
-def largest_change(f: RunFacts) -> tuple[float, str]:
-    """Largest joint-angle difference between the default and the adapted plan [deg]."""
-    if f.adapted is None or f.default.q.shape != f.adapted.q.shape:
-        return 0.0, "-"
-    diff = np.degrees(np.abs(f.adapted.q - f.default.q)).max(axis=0)
-    j = int(np.argmax(diff))
-    names = f.default.joint_names
-    return float(diff[j]), names[j] if j < len(names) else str(j)
-
-
-def start_difference(f: RunFacts) -> float:
-    """Largest start-posture difference between the default and adapted plans [deg]."""
-    if f.adapted is None:
-        return 0.0
-    return float(np.degrees(np.abs(f.adapted.q0 - f.default.q0)).max())
+from results_facts import (  # noqa: E402  (tools/results_facts.py: the facts and verdicts)
+    BODY_PART,
+    FACTS,
+    FIGURES,
+    PAPER,
+    PAPER_FIG3,
+    PAPER_RANGE_NM,
+    SIGNIFICANT,
+    SIMILAR_DECADES,
+    SIMILAR_TORQUE,
+    SMALL_CHANGE_DEG,
+    WALL_SHARE,
+    FigureRun,
+    PlanFacts,
+    RunFacts,
+    _num,
+    at_static_floor,
+    direction_contrast,
+    direction_deg,
+    facts_json,
+    halves_q_peak,
+    kinetic_dominates,
+    largest_change,
+    order_verdict,
+    regime,
+    run_facts,
+    same_path_and_speed,
+    same_start,
+    shifts_down,
+    shoulder_prominent,
+    significant_reductions,
+    similar_adaptations,
+    small_kinematic_change,
+    upper_above_lower,
+)
 
 
 # ---------------------------------------------------------------------------------- formatting
-def _num(value, digits=1) -> str:
-    if value is None:
-        return "-"
-    return f"{value:.{digits}f}"
-
-
 def _pct(value) -> str:
     return "-" if value is None else f"{100 * value:.0f} %"
 
@@ -395,14 +117,6 @@ def scenario_line(spec) -> str:
     return f"{where}; T = {task.duration:g} s; load {task.load:g} kg"
 
 
-def direction_deg(spec) -> float | None:
-    """Direction of a planar reach [deg] from the forward axis (up positive)."""
-    off = spec.task.offset
-    if off is None or len(off) != 2:
-        return None
-    return math.degrees(math.atan2(off[1], off[0]))
-
-
 def posture_line(spec) -> str:
     """The start posture of a config [deg]."""
     posture = spec.robot.posture
@@ -417,20 +131,6 @@ def cvec_cells(f: RunFacts) -> str:
 
 
 # ---------------------------------------------------------------------------------- page
-@dataclass
-class FigureRun:
-    """One figure's run."""
-
-    key: str
-    config_path: Path
-    result: object = None
-    folder: Path | None = None
-    wall_time_s: float = 0.0
-    runs: dict[str, RunFacts] = field(default_factory=dict)
-    figures: list[Path] = field(default_factory=list)
-    missing: bool = False
-
-
 def result_table(fr: FigureRun) -> list[str]:
     """The numbers of each run of a figure."""
     lines = [
@@ -587,15 +287,28 @@ def gradient_reason(name: str, f: RunFacts) -> str:
 
 def trends(fr: FigureRun) -> list[str]:
     """The paper's trends for this figure: reproduced or not, and why."""
-    out: list[str] = []
     runs = fr.runs
-    all_runs = list(runs.values())
+    out = _reduction_trends(runs) + _invariance_trends(runs)
+    if fr.key == "fig3":
+        out += _fig3_trends(runs)
+    if fr.key in ("fig3", "fig4"):
+        out += _shoulder_trends(runs, fr.key)
+    if fr.key == "fig4":
+        out += _fig4_trends(runs)
+    if fr.key == "fig5":
+        out += _fig5_trends(runs)
+    if fr.key == "fig6":
+        out += _fig6_trends(runs)
+    return out + _start_trends(runs) + _regime_trends(runs)
 
+
+def _reduction_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """A significant Q_peak reduction in every case, and the adapted plans still reach."""
+    out: list[str] = []
+    all_runs = list(runs.values())
     # --- significant reduction, reach kept
-    reductions = {n: f.reduction for n, f in runs.items() if f.reduction is not None}
+    ok, reductions, small = significant_reductions(runs)
     if reductions:
-        ok = all(r >= SIGNIFICANT for r in reductions.values())
-        small = [n for n, r in reductions.items() if r < SIGNIFICANT]
         text = ", ".join(f"{n} {_pct(r)}" for n, r in reductions.items())
         why = ""
         if small:
@@ -615,243 +328,254 @@ def trends(fr: FigureRun) -> list[str]:
         out.append(
             f"- *The adapted plan still reaches* (final error within the tolerance): {text}."
         )
+    return out
 
+
+def _invariance_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Any Cvec gives the same hand path and bell-shaped speed (paper, section 2)."""
+    out: list[str] = []
     # --- invariance of the hand path and speed (paper, section 2: same trajectory and speed)
-    worst_dev = max(max(f.default.path_dev_mm, f.final.path_dev_mm) for f in all_runs)
-    speeds = []
-    for f in all_runs:
-        for p in (f.default, f.adapted):
-            if p is not None and p.peak_speed and p.peak_speed_expected:
-                speeds.append(abs(p.peak_speed / p.peak_speed_expected - 1.0))
-    worst_speed = max(speeds, default=0.0)
-    ok = worst_dev <= 5.0 and worst_speed <= 0.03
+    ok, worst_dev, worst_speed = same_path_and_speed(runs)
     out.append(
         "- *Any Cvec gives the same hand path and bell-shaped speed* (paper, section 2): the hand "
         f"stays within {worst_dev:.2f} mm of the straight path and its peak speed within "
         f"{100 * worst_speed:.1f} % of 1.875 d/T in every plan: {_yes(ok)}."
     )
+    return out
 
-    if fr.key == "fig3":
-        f = all_runs[0]
-        before, after, steps = PAPER_FIG3
-        if f.adapted is not None:
-            ok = f.reduction >= 0.5
-            text = (
-                f"- *Q_peak {before:.0f} -> {after:.0f} N m (-{100 * (1 - after / before):.0f} %) "
-                f"in {steps} steps*: ours {f.default.q_peak:.0f} -> {f.adapted.q_peak:.0f} N m "
-                f"({_pct(-f.reduction)}) in {f.steps} steps (best at step {f.best_step}); the "
-                f"relative reduction of more than 50 % is {_yes(ok)}. The absolute values differ: "
-                "the start posture and the direction are ours (the paper gives neither). The "
-                "static torque of the adapted final posture is "
-                f"{f.adapted.static_final:.0f} N m (mostly the ankle's M g y_com), the floor of "
-                "any Cvec that ends in that posture"
-            )
-            floor = f.adapted.q_peak <= 1.2 * f.adapted.static_final
-            if floor and f.default.com_range_mm and f.adapted.com_range_mm:
-                text += (
-                    "; the adaptation gets close to it by keeping the CoM nearer the ankle (CoM "
-                    f"range {f.default.com_range_mm[0]:.0f}..{f.default.com_range_mm[1]:.0f} mm "
-                    f"-> {f.adapted.com_range_mm[0]:.0f}..{f.adapted.com_range_mm[1]:.0f} mm)"
-                )
-            if not ok:
-                tol = 1000 * f.spec.task.tolerance
-                text += f". Why not more: {why_limited(f, tol)}"
-            out.append(text + ".")
-            change, joint = largest_change(f)
-            ok = change <= SMALL_CHANGE_DEG
-            why = ""
-            if not ok:
-                spread = math.log10(max(f.cvec) / min(f.cvec))
-                why = (
-                    f" The adapted Cvec spans {spread:.1f} decades (the descent is free in log "
-                    f"Cvec); joint excursions with the uniform Cvec: {_excursions(f.default)}; "
-                    f"adapted: {_excursions(f.adapted)} [deg]. The paper's panel with its adapted "
-                    "Cvec is missing from the text, so its spread is unknown."
-                )
-            out.append(
-                "- *A rather small modification of the kinematics*: the largest joint-angle "
-                f"difference between the two plans is {change:.0f} deg ({joint}): {_yes(ok)} "
-                f"(small = at most {SMALL_CHANGE_DEG:.0f} deg).{why}"
-            )
 
-    if fr.key in ("fig3", "fig4"):
-        where = " (the paper states it for Fig. 4; checked here too)" if fr.key == "fig3" else ""
-        prominent = {n: f.prominent for n, f in runs.items() if f.prominent}
-        if prominent:
-            ok = all(p == "shoulder" for p in prominent.values())
-            text = ", ".join(
-                f"{n}: {p} (shoulder {dict(zip(runs[n].groups, runs[n].cvec, strict=True)).get('shoulder', float('nan')):.2g}; "
-                f"moves most: {runs[n].final.moves_most})"
-                for n, p in prominent.items()
-            )
-            why = ""
-            if not ok:
-                why = " Why, from the descent's own gradient: " + "; ".join(
-                    gradient_reason(n, runs[n]) for n, p in prominent.items() if p != "shoulder"
-                )
-                why += (
-                    ". What made the shoulder prominent in the paper (its start posture, its "
-                    "directions) is not in the text; the sensitivity study below counts how often "
-                    "it is prominent over other postures and directions."
-                )
-            out.append(f"- *The shoulder is the prominent DoF*{where}: {text}: {_yes(ok)}.{why}")
-            verdicts = {n: order_verdict(f) for n, f in runs.items()}
-            ok_all = all(v[0] for v in verdicts.values() if v[0] is not None)
-            text = "; ".join(f"{n}: {v[1]}" for n, v in verdicts.items())
-            why = ""
-            failing = [n for n, v in verdicts.items() if v[0] is False]
-            if failing:
-                parts = []
-                for n in failing:
-                    f = runs[n]
-                    cv = dict(zip(f.groups, f.cvec, strict=True))
-                    stiff = min((g for g in f.groups if BODY_PART.get(g) == "upper"), key=cv.get)
-                    a = f.adapted
-                    parts.append(
-                        f"{n}: the {stiff} is made stiffer ({cv[stiff]:.2g}) than the legs; the "
-                        f"adapted peak stays at the {a.peak_joint} and is mostly dynamic "
-                        f"({a.dynamic_peak:.0f} of {a.q_peak:.0f} N m): the descent stopped in "
-                        f"another basin ({_pct(f.reduction)} reduction)"
-                    )
-                why = " Why: " + "; ".join(parts) + "."
-            out.append(
-                f"- *Upper-limb DoFs above lower-limb DoFs*{where} (shoulder, elbow, wrist vs "
-                f"ankle, knee, hip): {text}: {_yes(ok_all)}.{why}"
-            )
-
-    if fr.key == "fig4":
-        dev0 = {n: f.default.path_dev_mm for n, f in runs.items()}
-        devs = {n: f.final.path_dev_mm for n, f in runs.items()}
-        dirs = ", ".join(
-            f"{n} ({_num(direction_deg(f.spec), 0)} deg): {dev0[n]:.2f} / {devs[n]:.2f} mm"
-            for n, f in runs.items()
+def _fig3_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Fig. 3: Q_peak more than halved, by a rather small change of the kinematics."""
+    out: list[str] = []
+    all_runs = list(runs.values())
+    f = all_runs[0]
+    before, after, steps = PAPER_FIG3
+    if f.adapted is not None:
+        ok = halves_q_peak(f)
+        text = (
+            f"- *Q_peak {before:.0f} -> {after:.0f} N m (-{100 * (1 - after / before):.0f} %) "
+            f"in {steps} steps*: ours {f.default.q_peak:.0f} -> {f.adapted.q_peak:.0f} N m "
+            f"({_pct(-f.reduction)}) in {f.steps} steps (best at step {f.best_step}); the "
+            f"relative reduction of more than 50 % is {_yes(ok)}. The absolute values differ: "
+            "the start posture and the direction are ours (the paper gives neither). The "
+            "static torque of the adapted final posture is "
+            f"{f.adapted.static_final:.0f} N m (mostly the ankle's M g y_com), the floor of "
+            "any Cvec that ends in that posture"
         )
-        verdicts = []
-        for label, dev in (("uniform", dev0), ("adapted", devs)):
-            worst, best = max(dev, key=dev.get), min(dev, key=dev.get)
-            ratio = dev[worst] / max(dev[best], 1e-9)
-            verdicts.append(
-                f"with the {label} Cvec the worst ({worst}) deviates {ratio:.1f} times more than "
-                f"the best ({best}): {_yes(ratio >= 2.0)}"
+        if at_static_floor(f.adapted) and f.default.com_range_mm and f.adapted.com_range_mm:
+            text += (
+                "; the adaptation gets close to it by keeping the CoM nearer the ankle (CoM "
+                f"range {f.default.com_range_mm[0]:.0f}..{f.default.com_range_mm[1]:.0f} mm "
+                f"-> {f.adapted.com_range_mm[0]:.0f}..{f.adapted.com_range_mm[1]:.0f} mm)"
             )
-        out.append(
-            "- *Some direction deviates more from the straight path* (uniform / adapted Cvec): "
-            f"{dirs}; {'; '.join(verdicts)} (at least 2 times). Every deviation stays below "
-            f"{max(max(devs.values()), max(dev0.values())):.1f} mm: the focal field keeps each "
-            "direction close to straight."
-        )
-
-    if fr.key == "fig5":
-        loads = {n: f.spec.task.load for n, f in runs.items()}
-        ordered = sorted(runs, key=loads.get)
-        parts = {n: BODY_PART.get(runs[n].prominent or "", "?") for n in ordered}
-        text = ", ".join(
-            f"{loads[n]:g} kg: {runs[n].prominent} ({parts[n]})"
-            if runs[n].prominent
-            else f"{loads[n]:g} kg: none (Cvec not changed by the adaptation)"
-            for n in ordered
-            if runs[n].cvec
-        )
-        ordered_all = ordered
-        ordered = [n for n in ordered if runs[n].prominent]
-        rank = {"upper": 2, "trunk": 1, "lower": 0}
-        seq = [rank.get(parts[n], -1) for n in ordered]
-        ok = None
-        if len(seq) >= 2 and all(x >= 0 for x in seq):
-            ok = seq[0] == 2 and seq[-1] < 2 and all(b <= a for a, b in itertools.pairwise(seq))
-        shares = []
-        for n in ordered_all:
-            f = runs[n]
-            if f.cvec:
-                lower = sum(f.part_cvec("lower")) + sum(f.part_cvec("trunk"))
-                shares.append(f"{loads[n]:g} kg: {100 * lower / sum(f.cvec):.0f} %")
+        if not ok:
+            tol = 1000 * f.spec.task.tolerance
+            text += f". Why not more: {why_limited(f, tol)}"
+        out.append(text + ".")
+        ok, change, joint = small_kinematic_change(f)
         why = ""
-        loaded = [n for n in ordered if loads[n] > 0 and runs[n].adapted is not None]
-        unchanged = [n for n in ordered_all if runs[n].cvec and not runs[n].prominent]
-        if ok is False and loaded:
+        if not ok:
+            spread = math.log10(max(f.cvec) / min(f.cvec))
             why = (
-                " Likely why: with a load the peak stays at the "
-                + "/".join(sorted({runs[n].adapted.peak_joint for n in loaded}))
-                + " and the adapted plans keep a large static part (the load held in front: "
-                + ", ".join(
-                    f"{loads[n]:g} kg: {runs[n].adapted.static_peak:.0f} of "
-                    f"{runs[n].adapted.q_peak:.0f} N m"
-                    for n in loaded
-                )
-                + "). Lowering it further needs the legs and trunk to shift the body backwards "
-                "to counterbalance the load, i.e. compliance in the lower body; but with the "
-                "uniform Cvec most of the peak is dynamic ("
-                + ", ".join(
-                    f"{loads[n]:g} kg: {runs[n].default.dynamic_peak:.0f} of "
-                    f"{runs[n].default.q_peak:.0f} N m"
-                    for n in loaded
-                )
-                + ", the whole body sways), so the steepest way down is to stiffen the legs, and "
-                "the descent stays in that basin."
+                f" The adapted Cvec spans {spread:.1f} decades (the descent is free in log "
+                f"Cvec); joint excursions with the uniform Cvec: {_excursions(f.default)}; "
+                f"adapted: {_excursions(f.adapted)} [deg]. The paper's panel with its adapted "
+                "Cvec is missing from the text, so its spread is unknown."
             )
-        if unchanged:
-            tol = 1000 * all_runs[0].spec.task.tolerance
+        out.append(
+            "- *A rather small modification of the kinematics*: the largest joint-angle "
+            f"difference between the two plans is {change:.0f} deg ({joint}): {_yes(ok)} "
+            f"(small = at most {SMALL_CHANGE_DEG:.0f} deg).{why}"
+        )
+    return out
+
+
+def _shoulder_trends(runs: dict[str, RunFacts], key: str) -> list[str]:
+    """Figs. 3-4: the shoulder prominent, the upper-limb DoFs above the lower-limb ones."""
+    out: list[str] = []
+    where = " (the paper states it for Fig. 4; checked here too)" if key == "fig3" else ""
+    ok, prominent = shoulder_prominent(runs)
+    if prominent:
+        text = ", ".join(
+            f"{n}: {p} (shoulder {dict(zip(runs[n].groups, runs[n].cvec, strict=True)).get('shoulder', float('nan')):.2g}; "
+            f"moves most: {runs[n].final.moves_most})"
+            for n, p in prominent.items()
+        )
+        why = ""
+        if not ok:
+            why = " Why, from the descent's own gradient: " + "; ".join(
+                gradient_reason(n, runs[n]) for n, p in prominent.items() if p != "shoulder"
+            )
             why += (
-                " "
-                + "; ".join(
-                    f"{loads[n]:g} kg cannot be judged: {why_limited(runs[n], tol)}"
-                    for n in unchanged
+                ". What made the shoulder prominent in the paper (its start posture, its "
+                "directions) is not in the text; the sensitivity study below counts how often "
+                "it is prominent over other postures and directions."
+            )
+        out.append(f"- *The shoulder is the prominent DoF*{where}: {text}: {_yes(ok)}.{why}")
+        ok_all, verdicts = upper_above_lower(runs)
+        text = "; ".join(f"{n}: {v[1]}" for n, v in verdicts.items())
+        why = ""
+        failing = [n for n, v in verdicts.items() if v[0] is False]
+        if failing:
+            parts = []
+            for n in failing:
+                f = runs[n]
+                cv = dict(zip(f.groups, f.cvec, strict=True))
+                stiff = min((g for g in f.groups if BODY_PART.get(g) == "upper"), key=cv.get)
+                a = f.adapted
+                parts.append(
+                    f"{n}: the {stiff} is made stiffer ({cv[stiff]:.2g}) than the legs; the "
+                    f"adapted peak stays at the {a.peak_joint} and is mostly dynamic "
+                    f"({a.dynamic_peak:.0f} of {a.q_peak:.0f} N m): the descent stopped in "
+                    f"another basin ({_pct(f.reduction)} reduction)"
                 )
-                + "."
+            why = " Why: " + "; ".join(parts) + "."
+        out.append(
+            f"- *Upper-limb DoFs above lower-limb DoFs*{where} (shoulder, elbow, wrist vs "
+            f"ankle, knee, hip): {text}: {_yes(ok_all)}.{why}"
+        )
+    return out
+
+
+def _fig4_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Fig. 4: some direction deviates more from the straight path."""
+    out: list[str] = []
+    dev0 = {n: f.default.path_dev_mm for n, f in runs.items()}
+    devs = {n: f.final.path_dev_mm for n, f in runs.items()}
+    dirs = ", ".join(
+        f"{n} ({_num(direction_deg(f.spec), 0)} deg): {dev0[n]:.2f} / {devs[n]:.2f} mm"
+        for n, f in runs.items()
+    )
+    verdicts = []
+    for label, dev in (("uniform", dev0), ("adapted", devs)):
+        ok, worst, best, ratio = direction_contrast(dev)
+        verdicts.append(
+            f"with the {label} Cvec the worst ({worst}) deviates {ratio:.1f} times more than "
+            f"the best ({best}): {_yes(ok)}"
+        )
+    out.append(
+        "- *Some direction deviates more from the straight path* (uniform / adapted Cvec): "
+        f"{dirs}; {'; '.join(verdicts)} (at least 2 times). Every deviation stays below "
+        f"{max(max(devs.values()), max(dev0.values())):.1f} mm: the focal field keeps each "
+        "direction close to straight."
+    )
+    return out
+
+
+def _fig5_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Fig. 5: the prominent DoF moves from the upper to the lower body as the load grows."""
+    out: list[str] = []
+    all_runs = list(runs.values())
+    loads = {n: f.spec.task.load for n, f in runs.items()}
+    ordered = sorted(runs, key=loads.get)
+    parts = {n: BODY_PART.get(runs[n].prominent or "", "?") for n in ordered}
+    text = ", ".join(
+        f"{loads[n]:g} kg: {runs[n].prominent} ({parts[n]})"
+        if runs[n].prominent
+        else f"{loads[n]:g} kg: none (Cvec not changed by the adaptation)"
+        for n in ordered
+        if runs[n].cvec
+    )
+    ordered_all = ordered
+    ordered = [n for n in ordered if runs[n].prominent]
+    ok = shifts_down([parts[n] for n in ordered])
+    shares = []
+    for n in ordered_all:
+        f = runs[n]
+        if f.cvec:
+            lower = sum(f.part_cvec("lower")) + sum(f.part_cvec("trunk"))
+            shares.append(f"{loads[n]:g} kg: {100 * lower / sum(f.cvec):.0f} %")
+    why = ""
+    loaded = [n for n in ordered if loads[n] > 0 and runs[n].adapted is not None]
+    unchanged = [n for n in ordered_all if runs[n].cvec and not runs[n].prominent]
+    if ok is False and loaded:
+        why = (
+            " Likely why: with a load the peak stays at the "
+            + "/".join(sorted({runs[n].adapted.peak_joint for n in loaded}))
+            + " and the adapted plans keep a large static part (the load held in front: "
+            + ", ".join(
+                f"{loads[n]:g} kg: {runs[n].adapted.static_peak:.0f} of "
+                f"{runs[n].adapted.q_peak:.0f} N m"
+                for n in loaded
+            )
+            + "). Lowering it further needs the legs and trunk to shift the body backwards "
+            "to counterbalance the load, i.e. compliance in the lower body; but with the "
+            "uniform Cvec most of the peak is dynamic ("
+            + ", ".join(
+                f"{loads[n]:g} kg: {runs[n].default.dynamic_peak:.0f} of "
+                f"{runs[n].default.q_peak:.0f} N m"
+                for n in loaded
+            )
+            + ", the whole body sways), so the steepest way down is to stiffen the legs, and "
+            "the descent stays in that basin."
+        )
+    if unchanged:
+        tol = 1000 * all_runs[0].spec.task.tolerance
+        why += (
+            " "
+            + "; ".join(
+                f"{loads[n]:g} kg cannot be judged: {why_limited(runs[n], tol)}" for n in unchanged
+            )
+            + "."
+        )
+    out.append(
+        "- *The prominent DoF moves from the upper to the lower body as the load grows*: "
+        f"{text} (share of the lower body and trunk in the adapted Cvec: "
+        f"{', '.join(shares)}): {_yes(ok)}.{why}"
+    )
+    return out
+
+
+def _fig6_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Fig. 6: the kinetic part dominates when fast; 1.4 s and 1 s alike."""
+    out: list[str] = []
+    durations = {n: f.spec.task.duration for n, f in runs.items()}
+    ordered = sorted(runs, key=durations.get)
+    fast = ordered[0]
+    f = runs[fast]
+
+    def parts(p):
+        return f"{p.dynamic_peak:.0f} / {p.static_peak:.0f}"
+
+    rows = ", ".join(
+        f"{durations[n]:g} s: {parts(runs[n].default)}"
+        + ("" if runs[n].adapted is None else f" (adapted {parts(runs[n].adapted)})")
+        for n in ordered
+    )
+    ok = kinetic_dominates(f.default)
+    out.append(
+        "- *At the shortest duration the kinetic part dominates*: peak |Q - g(q)| / peak "
+        f"|g(q)| [N m], uniform Cvec: {rows}: {_yes(ok)}."
+    )
+    slow = [n for n in ordered if durations[n] >= 1.0 - 1e-9]
+    if len(slow) >= 2 and all(runs[n].cvec for n in slow):
+        a, b = runs[slow[-1]], runs[slow[-2]]
+        ok, decades, torque = similar_adaptations(a, b)
+        why = ""
+        if not ok:
+            why = (
+                f" Why: the two descents ended differently ({durations[slow[-1]]:g} s: "
+                f"{a.steps} steps, {a.stop}; {durations[slow[-2]]:g} s: {b.steps} steps, "
+                f"{b.stop}); the dynamic part of the peak with the uniform Cvec is "
+                f"{a.default.dynamic_peak:.0f} vs {b.default.dynamic_peak:.0f} N m, so the "
+                "two objectives are not alike either."
             )
         out.append(
-            "- *The prominent DoF moves from the upper to the lower body as the load grows*: "
-            f"{text} (share of the lower body and trunk in the adapted Cvec: "
-            f"{', '.join(shares)}): {_yes(ok)}.{why}"
+            f"- *Cvec and torques very similar for {durations[slow[-1]]:g} s and "
+            f"{durations[slow[-2]]:g} s*: the adapted Cvec differ by at most {decades:.2f} "
+            f"decades, the adapted Q_peak by {100 * torque:.0f} % ({a.final.q_peak:.0f} vs "
+            f"{b.final.q_peak:.0f} N m): {_yes(ok)} (similar = at most {SIMILAR_DECADES} "
+            f"decade and {100 * SIMILAR_TORQUE:.0f} %).{why}"
         )
+    return out
 
-    if fr.key == "fig6":
-        durations = {n: f.spec.task.duration for n, f in runs.items()}
-        ordered = sorted(runs, key=durations.get)
-        fast = ordered[0]
-        f = runs[fast]
 
-        def parts(p):
-            return f"{p.dynamic_peak:.0f} / {p.static_peak:.0f}"
-
-        rows = ", ".join(
-            f"{durations[n]:g} s: {parts(runs[n].default)}"
-            + ("" if runs[n].adapted is None else f" (adapted {parts(runs[n].adapted)})")
-            for n in ordered
-        )
-        ok = f.default.dynamic_peak > f.default.static_peak
-        out.append(
-            "- *At the shortest duration the kinetic part dominates*: peak |Q - g(q)| / peak "
-            f"|g(q)| [N m], uniform Cvec: {rows}: {_yes(ok)}."
-        )
-        slow = [n for n in ordered if durations[n] >= 1.0 - 1e-9]
-        if len(slow) >= 2 and all(runs[n].cvec for n in slow):
-            a, b = runs[slow[-1]], runs[slow[-2]]
-            decades = float(np.max(np.abs(np.log10(a.cvec) - np.log10(b.cvec))))
-            torque = abs(a.final.q_peak / b.final.q_peak - 1.0)
-            ok = decades <= SIMILAR_DECADES and torque <= SIMILAR_TORQUE
-            why = ""
-            if not ok:
-                why = (
-                    f" Why: the two descents ended differently ({durations[slow[-1]]:g} s: "
-                    f"{a.steps} steps, {a.stop}; {durations[slow[-2]]:g} s: {b.steps} steps, "
-                    f"{b.stop}); the dynamic part of the peak with the uniform Cvec is "
-                    f"{a.default.dynamic_peak:.0f} vs {b.default.dynamic_peak:.0f} N m, so the "
-                    "two objectives are not alike either."
-                )
-            out.append(
-                f"- *Cvec and torques very similar for {durations[slow[-1]]:g} s and "
-                f"{durations[slow[-2]]:g} s*: the adapted Cvec differ by at most {decades:.2f} "
-                f"decades, the adapted Q_peak by {100 * torque:.0f} % ({a.final.q_peak:.0f} vs "
-                f"{b.final.q_peak:.0f} N m): {_yes(ok)} (similar = at most {SIMILAR_DECADES} "
-                f"decade and {100 * SIMILAR_TORQUE:.0f} %).{why}"
-            )
-
+def _start_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Both plans start from the same posture (paper: "the same initial posture")."""
+    out: list[str] = []
     # --- same start posture for both plans (paper: "the same initial posture")
-    moved = {n: start_difference(f) for n, f in runs.items() if f.adapted is not None}
+    ok, worst, moved = same_start(runs)
     if moved:
-        worst = max(moved, key=moved.get)
-        ok = moved[worst] <= 1.0
         why = ""
         if not ok:
             why = (
@@ -865,7 +589,12 @@ def trends(fr: FigureRun) -> list[str]:
             f"the adapted plan starts up to {moved[worst]:.1f} deg away from the uniform one "
             f"({worst}): {_yes(ok)} (same = within 1 deg).{why}"
         )
+    return out
 
+
+def _regime_trends(runs: dict[str, RunFacts]) -> list[str]:
+    """Which runs are in the wall regime, or above the paper's torque range, and why."""
+    out: list[str] = []
     # --- regimes
     regimes = {n: regime(f)[0] for n, f in runs.items()}
     walls = [n for n, r in regimes.items() if r == "wall"]
@@ -1231,6 +960,26 @@ def summary_table(done: list[FigureRun]) -> list[str]:
     return lines
 
 
+def _leaves(value, prefix: str = ""):
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _leaves(v, f"{prefix}.{k}" if prefix else k)
+    else:
+        yield prefix, value
+
+
+def compare_facts(committed: dict, fresh: dict) -> list[str]:
+    """The differences between two :func:`facts_json` (numbers with the page's tolerance)."""
+    a, b = dict(_leaves(committed)), dict(_leaves(fresh))
+    out = [f"{FACTS.name}: {k} is missing or new" for k in sorted(set(a) ^ set(b))]
+    for k in sorted(set(a) & set(b)):
+        x, y = a[k], b[k]
+        numbers = all(isinstance(v, int | float) and not isinstance(v, bool) for v in (x, y))
+        if (numbers and not _close(repr(float(x)), repr(float(y)))) or (not numbers and x != y):
+            out.append(f"{FACTS.name}: {k} = {x!r}, now {y!r}")
+    return out[:10]
+
+
 DIGEST_FILES = (
     "pmp_pin/**/*.py",
     "urdf/planar7.urdf",
@@ -1238,6 +987,7 @@ DIGEST_FILES = (
     "configs/sweeps/*.yaml",
     "docs/data/*.parquet",
     "tools/make_results.py",
+    "tools/results_facts.py",
     "tools/results_sweeps.py",
 )
 """What the page is computed from: its digest is on the page, and ``--check`` recomputes it."""
@@ -1515,6 +1265,11 @@ def check(args) -> int:
     finally:
         shutil.rmtree(runs, ignore_errors=True)
     problems += compare_pages(committed, page(figs, docs, 0.0, [], extra))
+    facts = docs / FACTS.name
+    if not facts.is_file():
+        problems.append(f"{facts} does not exist")
+    else:
+        problems += compare_facts(json.loads(facts.read_text()), facts_json(figs))
     if problems:
         print(f"make_results: {docs / 'results.md'} is stale:", file=sys.stderr)
         for line in problems:
@@ -1592,6 +1347,8 @@ def main(argv: list[str] | None = None) -> int:
     docs.mkdir(parents=True, exist_ok=True)
     out = docs / "results.md"
     out.write_text(page(figs, docs, total, args.set, extra))
+    if not partial:
+        (docs / FACTS.name).write_text(json.dumps(facts_json(figs), indent=2) + "\n")
     print(f"make_results: wrote {out} ({total:.0f} s)", file=sys.stderr)
     return 1 if missing and not args.allow_missing and not partial else 0
 
