@@ -53,6 +53,8 @@ HIDDEN_STEM_MAX = 64
 """Characters of the run's name kept in the names of its hidden sibling folders."""
 
 _MARKER_MAX_BYTES = 16 * 2**20
+_UNLOCKED_RETRIES = 50
+"""How often the unlocked check looks again at a folder another run is swapping."""
 _PAGE_HEAD_BYTES = 4096
 _LEGACY_PAGE = ('<div id="pmp-panel">', " — pmp_pin</title>")
 _NOT_A_RUN = "is not a run folder (use another --out, or --force to replace it)"
@@ -110,11 +112,30 @@ def check_out(
             key="--out",
         )
     if st is not None:
-        problem = replace_problem(target, st, force=force)
+        problem = _replace_problem_unlocked(target, st, force=force)
         if problem:
             raise OutputError(f"{out} {problem}", key="--out")
     _check_parent(target, out)
     return target
+
+
+def _replace_problem_unlocked(target: Path, st: os.stat_result, *, force: bool) -> str | None:
+    """:func:`replace_problem` without the parent's lock: another run may swap ``target`` meanwhile.
+
+    A file that vanishes under the walk means another pmp-pin process is putting its run in
+    place (or removing what it replaced): look again at what is there now. The check that
+    decides is made again under the lock, just before the swap.
+    """
+    for _ in range(_UNLOCKED_RETRIES):
+        try:
+            return replace_problem(target, st, force=force)
+        except FileNotFoundError:
+            time.sleep(0.005)
+            try:
+                st = os.lstat(target)
+            except FileNotFoundError:
+                return None  # gone: nothing there to replace (the parent's check follows)
+    return "kept changing while it was checked (another run is writing it; try again)"
 
 
 def protected(target: Path, protect: Iterable[str | os.PathLike] = ()) -> str | None:

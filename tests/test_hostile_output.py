@@ -419,6 +419,47 @@ def test_concurrent_writers_leave_exactly_one_complete_run(
     assert {"metrics.json", "trajectory.npz", "config.yaml", MARKER} == set(entries(out))
 
 
+def test_the_check_before_planning_looks_again_at_a_folder_another_run_is_swapping(
+    tmp_path, result, monkeypatch
+):
+    """A file vanishing under the unlocked walk (another writer's swap) is not an error."""
+    out = write_run(result, tmp_path / "run", html=False, plots=False)
+    real = run_folder.replace_problem
+    calls = []
+
+    def swapping(target, st, *, force):
+        calls.append(target)
+        if len(calls) == 1:  # the other writer renamed the old run away under our walk
+            raise FileNotFoundError(2, "No such file or directory", str(target / MARKER))
+        return real(target, st, force=force)
+
+    monkeypatch.setattr(run_folder, "replace_problem", swapping)
+    assert run_folder.check_out(out) == out
+    assert len(calls) == 2
+
+    def vanished(target, st, *, force):  # the folder is gone for good: nothing to replace
+        shutil.rmtree(target, ignore_errors=True)
+        raise FileNotFoundError(2, "No such file or directory", str(target / MARKER))
+
+    monkeypatch.setattr(run_folder, "replace_problem", vanished)
+    assert run_folder.check_out(out) == out
+    assert not out.exists()
+
+
+def test_a_folder_that_never_stops_changing_is_refused_naming_out(tmp_path, result, monkeypatch):
+    out = write_run(result, tmp_path / "run", html=False, plots=False)
+
+    def always(target, st, *, force):
+        raise FileNotFoundError(2, "No such file or directory", str(target / MARKER))
+
+    monkeypatch.setattr(run_folder, "replace_problem", always)
+    monkeypatch.setattr(run_folder.time, "sleep", lambda s: None)
+    with pytest.raises(OutputError, match="kept changing while it was checked") as err:
+        run_folder.check_out(out)
+    assert err.value.key == "--out"
+    assert (out / MARKER).is_file()  # nothing touched
+
+
 # ---------------------------------------------------------------------- modes, pages
 @pytest.mark.parametrize("umask", [0o022, 0o027, 0o077])
 def test_run_folders_follow_the_umask(umask, tmp_path, suite):
