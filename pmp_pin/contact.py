@@ -30,6 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import ModelError
+from .hulls import HullError, convex_hull
 
 FRICTION_FACES = 8
 """Faces of the friction pyramid inscribed in each Coulomb cone (``mu cos(pi/8) = 0.92 mu``)."""
@@ -95,15 +96,13 @@ def cone_faces(corners: np.ndarray, edges: np.ndarray) -> np.ndarray:
     Raises:
         ModelError: when the sole has no area (the cone is not 6-dimensional).
     """
-    from scipy.spatial import ConvexHull, QhullError
-
     p = np.column_stack([np.asarray(corners, dtype=float), np.zeros(len(corners))])
     g = np.broadcast_to(edges, (len(p), *edges.shape))
     rays = np.concatenate([g, np.cross(p[:, None, :], g)], axis=2).reshape(-1, 6)
     rays /= np.linalg.norm(rays, axis=1)[:, None]
     try:
-        hull = ConvexHull(np.vstack([np.zeros(6), rays]))
-    except (QhullError, ValueError) as exc:
+        hull = convex_hull(np.vstack([np.zeros(6), rays]))
+    except HullError as exc:
         raise ModelError("a sole polygon without area has no 6D contact wrench cone") from exc
     normals, offsets = hull.equations[:, :6], hull.equations[:, 6]
     through_apex = np.abs(offsets) < 1e-9
@@ -177,8 +176,6 @@ def contact_surface(
     Raises:
         ModelError: for a friction coefficient <= 0 or a sole without area.
     """
-    from scipy.spatial import ConvexHull, QhullError
-
     fid = robot.frame_id(frame)
     pts = np.asarray(outline, dtype=float)
     if pts.shape[1] == 2:
@@ -199,8 +196,8 @@ def contact_surface(
     local = pts @ rotation  # sole points in contact axes
     height = float(local[:, 2].mean())
     try:
-        hull = ConvexHull(local[:, :2])
-    except (QhullError, ValueError) as exc:
+        hull = convex_hull(local[:, :2])
+    except HullError as exc:
         raise ModelError(f"foot {frame!r}: its sole has no area") from exc
     ring = local[hull.vertices, :2]
     center = ring.mean(axis=0)
@@ -282,9 +279,7 @@ def _hull_equations(points: bytes) -> np.ndarray:
 
     Cached: the held feet give the same corners in every plan of a scenario.
     """
-    from scipy.spatial import ConvexHull
-
-    return ConvexHull(np.frombuffer(points).reshape(-1, 2)).equations
+    return convex_hull(np.frombuffer(points).reshape(-1, 2)).equations
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

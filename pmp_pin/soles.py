@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import ModelError
+from .hulls import HullError, convex_hull
 from .robot import Robot
 from .support import Support
 
@@ -70,8 +71,6 @@ def sole_outline(
     Raises:
         ModelError: when the foot has no collision geometry or its sole has no area.
     """
-    from scipy.spatial import ConvexHull, QhullError
-
     fid = robot.frame_id(frame)
     fr = robot.model.frames[fid]
     geom = robot.geometry("collision")
@@ -101,8 +100,8 @@ def sole_outline(
     sole = pts[height <= height.min() + slab]
     ground = sole @ rotation[:2].T
     try:
-        hull = ConvexHull(ground)
-    except (QhullError, ValueError) as exc:
+        hull = convex_hull(ground)
+    except HullError as exc:
         raise ModelError(
             f"foot {frame!r}: its sole has no area; give support.foot_polygon"
         ) from exc

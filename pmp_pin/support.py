@@ -14,6 +14,7 @@ import numpy as np
 
 from .checks import number
 from .errors import ModelError
+from .hulls import HullError, convex_hull
 
 
 @dataclass(frozen=True)
@@ -56,8 +57,6 @@ class Support:
         Raises:
             ModelError: when the points do not span an area.
         """
-        from scipy.spatial import ConvexHull, QhullError
-
         given = tuple(axes) if isinstance(axes, tuple | list) else axes
         if (
             not isinstance(given, tuple)
@@ -77,8 +76,8 @@ class Support:
                 f"a support polygon needs >= 3 finite 2D points, got shape {pts.shape}"
             )
         try:
-            hull = ConvexHull(pts)
-        except QhullError as exc:
+            hull = convex_hull(pts)
+        except HullError as exc:
             raise ModelError("support points are degenerate (no area)") from exc
         verts = pts[hull.vertices]  # counter-clockwise for 2D hulls
         normals, offsets = [], []

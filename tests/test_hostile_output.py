@@ -808,6 +808,7 @@ ALLOWED = {
     ("run_folder.py", "_remove_parents"): {"rmdir"},  # empty parents this call created
     ("page.py", "write_text_atomic"): {"replace", "unlink"},  # its own temporary page
     ("table.py", "write_table"): {"replace", "unlink"},  # its own temporary results table
+    ("hulls.py", "_write"): {"replace", "unlink"},  # its own temporary file in its cache
 }
 
 
