@@ -107,11 +107,12 @@ def cone_faces(corners: np.ndarray, edges: np.ndarray) -> np.ndarray:
     normals, offsets = hull.equations[:, :6], hull.equations[:, 6]
     through_apex = np.abs(offsets) < 1e-9
     faces = normals[through_apex] / np.linalg.norm(normals[through_apex], axis=1)[:, None]
-    keep: list[np.ndarray] = []  # Qhull may split a face in coplanar facets: keep one of each
-    for n in faces:
-        if not any(float(n @ k) > 1 - 1e-9 for k in keep):
-            keep.append(n)
-    return np.array(keep)
+    same = faces @ faces.T > 1 - 1e-9  # Qhull may split a face in coplanar facets: keep one
+    keep: list[int] = []
+    for i in range(len(faces)):
+        if not same[i, keep].any():
+            keep.append(i)
+    return faces[keep]
 
 
 @dataclass(frozen=True)
