@@ -102,3 +102,12 @@ def metrics_files_are_strict_json(tmp_path_factory):
             if problems:
                 bad[str(path.relative_to(base))] = problems[:5]
     assert not bad, f"metrics files with NaN or infinity: {bad}"
+
+
+def one_error_line(capsys) -> str:
+    """The single stderr line of a failed command (and check there is no traceback)."""
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    return lines[0]

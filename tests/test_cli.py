@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import PLANAR_URDF, ROOT, STANDING
+from conftest import PLANAR_URDF, ROOT, STANDING, one_error_line
 
 import pmp_pin
 from pmp_pin import runner
@@ -79,15 +79,6 @@ def read_case(path: Path) -> dict:
         elif not line.startswith("#"):
             break
     return case
-
-
-def one_error_line(capsys) -> str:
-    """The single stderr line of a failed command (and check there is no traceback)."""
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 def test_the_corpus_is_large_and_well_formed():

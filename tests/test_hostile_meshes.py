@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import one_error_line as error_line
 from test_viewer import page_commands
 
 import pmp_pin as pp
@@ -79,14 +80,6 @@ def write_case(tree: Path, filename: str, kind: str = "visual", **robot) -> Path
     path = tree / "hostile.yaml"
     path.write_text(yaml.safe_dump(config, sort_keys=False))
     return path
-
-
-def error_line(capsys) -> str:
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 def files_holding(folder: Path, text: str) -> list[Path]:

@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import ROOT
+from conftest import one_error_line as error_line
 
 from pmp_pin import output, run_folder
 from pmp_pin.cli import main
@@ -61,14 +62,6 @@ def write_config(folder: Path, name: str = "fast", **sections) -> Path:
     path = folder / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
-
-
-def error_line(capsys) -> str:
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    return lines[0]
 
 
 def entries(folder: Path) -> list[str]:

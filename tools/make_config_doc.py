@@ -17,7 +17,6 @@ the code (:func:`constants`).
 from __future__ import annotations
 
 import argparse
-import difflib
 import re
 import sys
 import typing
@@ -26,7 +25,9 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
 
+from generated_page import write_or_check  # noqa: E402  (tools/generated_page.py)
 from pydantic import BaseModel  # noqa: E402
 from pydantic.fields import FieldInfo  # noqa: E402
 
@@ -241,25 +242,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="exit 1 if the page is stale")
     args = parser.parse_args(argv)
-    new = render()
-    text = PAGE.read_text() if PAGE.exists() else ""
-    if args.check:
-        if new != text:
-            diff = difflib.unified_diff(
-                text.splitlines(), new.splitlines(), "docs/config.md", "generated", lineterm=""
-            )
-            print("\n".join(list(diff)[:60]))
-            print("docs/config.md is stale: run python tools/make_config_doc.py")
-            return 1
-        print("docs/config.md is up to date")
-        return 0
-    shown = PAGE.relative_to(ROOT) if PAGE.is_relative_to(ROOT) else PAGE
-    if new != text:
-        PAGE.write_text(new)
-        print(f"wrote {shown}")
-    else:
-        print(f"{shown} unchanged")
-    return 0
+    return write_or_check(
+        PAGE, render(), label="docs/config.md", script="tools/make_config_doc.py", check=args.check
+    )
 
 
 if __name__ == "__main__":

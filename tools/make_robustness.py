@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import difflib
 import importlib
 import io
 import os
@@ -41,6 +40,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+from generated_page import write_or_check  # noqa: E402  (tools/generated_page.py)
 
 PAGE = ROOT / "docs" / "robustness.md"
 CORPUS = ROOT / "tests" / "bad_configs"
@@ -272,24 +274,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="exit 1 if the page is stale")
     args = parser.parse_args(argv)
-    text = PAGE.read_text()
-    new = render(text)
-    if args.check:
-        if new != text:
-            diff = difflib.unified_diff(
-                text.splitlines(), new.splitlines(), "docs/robustness.md", "generated", lineterm=""
-            )
-            print("\n".join(list(diff)[:60]))
-            print("docs/robustness.md is stale: run python tools/make_robustness.py")
-            return 1
-        print("docs/robustness.md is up to date")
-        return 0
-    if new != text:
-        PAGE.write_text(new)
-        print(f"wrote {PAGE.relative_to(ROOT)}")
-    else:
-        print(f"{PAGE.relative_to(ROOT)} unchanged")
-    return 0
+    new = render(PAGE.read_text())
+    return write_or_check(
+        PAGE, new, label="docs/robustness.md", script="tools/make_robustness.py", check=args.check
+    )
 
 
 if __name__ == "__main__":
