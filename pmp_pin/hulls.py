@@ -18,7 +18,6 @@ import functools
 import hashlib
 import os
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -100,10 +99,9 @@ def _enabled() -> bool:
 
 @functools.cache
 def _scipy_version() -> str:
-    try:
-        return metadata.version("scipy")
-    except metadata.PackageNotFoundError:  # pragma: no cover - scipy is a dependency
-        return "unknown"
+    import scipy  # its top level only (numba imports it too): not scipy.spatial
+
+    return str(scipy.__version__)
 
 
 def _path(dim: int, data: bytes) -> Path:
