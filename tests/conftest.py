@@ -111,3 +111,17 @@ def one_error_line(capsys) -> str:
     lines = err.splitlines()
     assert len(lines) == 1, err
     return lines[0]
+
+
+def numeric_gradient(robot, field, state, q, t=0.0, h=1e-6):
+    """dU/dq of ``field``'s potential at time ``t`` [s], by central differences along each tangent
+    direction through ``pin.integrate`` (``state`` is left at ``q``)."""
+    grad = np.zeros(robot.nv)
+    for k in range(robot.nv):
+        dq = np.zeros(robot.nv)
+        dq[k] = h
+        up = field.potential(state.update(pin.integrate(robot.model, q, dq)), t)
+        down = field.potential(state.update(pin.integrate(robot.model, q, -dq)), t)
+        grad[k] = (up - down) / (2 * h)
+    state.update(q)
+    return grad

@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from conftest import ROOT, STANDING, non_finite_values
+from conftest import ROOT, STANDING, non_finite_values, numeric_gradient
 
 import pmp_pin as pp
 from pmp_pin import collision as col
@@ -21,19 +21,6 @@ from pmp_pin.runner import run
 PLANAR_OBSTACLE = ROOT / "configs" / "paper" / "planar_obstacle.yaml"
 TALOS_TABLE = ROOT / "configs" / "humanoids" / "talos_table.yaml"
 TALOS_SELF = ROOT / "configs" / "humanoids" / "talos_self_collision.yaml"
-
-
-def numeric_gradient(robot, field, state, q, h=1e-6):
-    """dU/dq along each tangent direction, through pin.integrate."""
-    grad = np.zeros(robot.nv)
-    for k in range(robot.nv):
-        dq = np.zeros(robot.nv)
-        dq[k] = h
-        up = field.potential(state.update(pin.integrate(robot.model, q, dq)), 0.0)
-        down = field.potential(state.update(pin.integrate(robot.model, q, -dq)), 0.0)
-        grad[k] = (up - down) / (2 * h)
-    state.update(q)
-    return grad
 
 
 def near_pairs(field, state):

@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from conftest import PLANAR_URDF, ROOT, STANDING, random_q
+from conftest import PLANAR_URDF, ROOT, STANDING, numeric_gradient, random_q
 
 import pmp_pin as pp
 from pmp_pin.cli import main
@@ -297,18 +297,6 @@ def test_the_adaptation_lowers_the_peak_over_the_whole_sequence():
 
 
 # ---------------------------------------------------------------------- gaze
-def gradient(robot, field, state, q, t, h=1e-6):
-    grad = np.zeros(robot.nv)
-    for k in range(robot.nv):
-        dq = np.zeros(robot.nv)
-        dq[k] = h
-        up = field.potential(state.update(pin.integrate(robot.model, q, dq)), t)
-        down = field.potential(state.update(pin.integrate(robot.model, q, -dq)), t)
-        grad[k] = (up - down) / (2 * h)
-    state.update(q)
-    return grad
-
-
 def test_gaze_torque_is_minus_the_gradient_of_its_potential_on_talos(talos_head):
     robot = talos_head
     state = pp.RobotState(robot)
@@ -330,7 +318,7 @@ def test_gaze_torque_is_minus_the_gradient_of_its_potential_on_talos(talos_head)
             t = rng.uniform(0.0, 1.2)
             state.update(q)
             tau = field.torque(state, t)
-            grad = gradient(robot, field, state, q, t)
+            grad = numeric_gradient(robot, field, state, q, t)
             np.testing.assert_allclose(tau[cols], -grad[cols], rtol=0, atol=1e-7)
             rest = np.setdiff1d(np.arange(robot.nv), cols)
             if field.joints is None:  # on every joint: the whole gradient

@@ -3,23 +3,10 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import SUPPORT, random_q
+from conftest import SUPPORT, numeric_gradient, random_q
 
 import pmp_pin as pp
 from pmp_pin.fields.orientation import OrientationField
-
-
-def numeric_gradient(robot, field, state, q, t, h=1e-6):
-    """dU/dq along each tangent direction, through pin.integrate."""
-    grad = np.zeros(robot.nv)
-    for k in range(robot.nv):
-        dq = np.zeros(robot.nv)
-        dq[k] = h
-        up = field.potential(state.update(pin.integrate(robot.model, q, dq)), t)
-        down = field.potential(state.update(pin.integrate(robot.model, q, -dq)), t)
-        grad[k] = (up - down) / (2 * h)
-    state.update(q)
-    return grad
 
 
 def fields_for(robot):
