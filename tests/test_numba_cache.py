@@ -23,19 +23,24 @@ print(json.dumps({"refreshed": "numba.np.arraymath" in sys.modules}))
 """
 
 
-def _plan(tmp_path, name, fast):
-    env = {**os.environ, ENV_SWITCH: "1" if fast else "0"}
-    out = tmp_path / f"{name}.npz"
+def _last_line(code, *args, timeout=300, **kwargs) -> str:
+    """The last line a fresh ``python -c code args...`` prints (it must exit 0)."""
     done = subprocess.run(
-        [sys.executable, "-c", PLAN, str(out)],
-        cwd=ROOT,
-        env=env,
+        [sys.executable, "-c", code, *map(str, args)],
         check=True,
         capture_output=True,
         text=True,
-        timeout=600,
+        timeout=timeout,
+        **kwargs,
     )
-    return np.load(out), json.loads(done.stdout.splitlines()[-1])
+    return done.stdout.splitlines()[-1]
+
+
+def _plan(tmp_path, name, fast):
+    env = {**os.environ, ENV_SWITCH: "1" if fast else "0"}
+    out = tmp_path / f"{name}.npz"
+    last = _last_line(PLAN, out, cwd=ROOT, env=env, timeout=600)
+    return np.load(out), json.loads(last)
 
 
 def test_a_cached_plan_skips_the_refresh_and_gives_the_same_bits(tmp_path):
@@ -71,14 +76,7 @@ def test_a_miss_compiles_and_the_next_process_loads_it_without_the_refresh(tmp_p
     (tmp_path / "kernel.py").write_text(KERNEL)
 
     def call(arg):
-        done = subprocess.run(
-            [sys.executable, "-c", CALL, str(tmp_path), json.dumps(arg)],
-            check=True,
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        return json.loads(done.stdout.splitlines()[-1])
+        return json.loads(_last_line(CALL, tmp_path, json.dumps(arg)))
 
     assert call(1) == {"value": 2, "refreshed": True}  # a new cache: numba compiles
     assert call(1) == {"value": 2, "refreshed": False}  # cached: loaded without the refresh
@@ -118,14 +116,7 @@ def test_a_kernel_is_compiled_again_when_a_module_it_calls_changes(tmp_path):
 
     def call_with(value):
         (tmp_path / "callee.py").write_text(CALLEE.format(value=value))
-        done = subprocess.run(
-            [sys.executable, "-c", RUN_CALLER, str(tmp_path)],
-            check=True,
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        return int(done.stdout.split()[-1])
+        return int(_last_line(RUN_CALLER, tmp_path).split()[-1])
 
     assert call_with(1) == 1
     assert any(tmp_path.glob("__pycache__/caller.call-*.nbi"))  # cached
@@ -152,14 +143,7 @@ def test_the_compile_notice_is_told_once_and_only_when_numba_compiles(tmp_path):
     (tmp_path / "kernel.py").write_text(KERNEL)
 
     def told(arg):
-        done = subprocess.run(
-            [sys.executable, "-c", NOTICE, str(tmp_path), json.dumps(arg)],
-            check=True,
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-        return json.loads(done.stdout.splitlines()[-1])
+        return json.loads(_last_line(NOTICE, tmp_path, json.dumps(arg)))
 
     assert told(1) == [COMPILE_NOTICE]  # a cold cache: compiled, told once
     assert told(1) == []  # loaded from the cache: nothing to say
