@@ -136,22 +136,7 @@ class Composer:
         velocity ``v`` (see :func:`~pmp_pin.kernels.dispatch.program_step`). Returns a new array;
         afterwards :attr:`tau` holds the torque. ``euler_step(t, 1.0)[0]`` is the velocity.
         """
-        dq = np.empty(self._nv)
-        program = self._current()
-        if not self._python_fields:  # every field compiled: evaluated in one kernel call
-            largest = program.step(
-                t,
-                dt,
-                False,
-                self.compliance,
-                self.symmetric,
-                dq,
-                self._tau,
-                self._stiffness,
-                self.work,
-            )
-            return dq, largest
-        return dq, self._python_step(program, t, dt, False, dq)
+        return self._step(t, dt, implicit=False)
 
     def implicit_step(self, t: float, dt: float) -> tuple[np.ndarray, float]:
         """Solve ``(I + dt C K) dq = dt C tau`` with torque and stiffness at the current state.
@@ -163,13 +148,17 @@ class Composer:
         (a new array, shape (nv,)) and ``max |dq|`` (NaN when not finite); afterwards
         :attr:`tau` holds the torque it used.
         """
+        return self._step(t, dt, implicit=True)
+
+    def _step(self, t: float, dt: float, *, implicit: bool) -> tuple[np.ndarray, float]:
+        """One step of either kind: in one kernel call when every field is compiled."""
         dq = np.empty(self._nv)
         program = self._current()
-        if not self._python_fields:  # every field compiled: evaluated and solved in one call
+        if not self._python_fields:
             largest = program.step(
                 t,
                 dt,
-                True,
+                implicit,
                 self.compliance,
                 self.symmetric,
                 dq,
@@ -178,7 +167,7 @@ class Composer:
                 self.work,
             )
             return dq, largest
-        return dq, self._python_step(program, t, dt, True, dq)
+        return dq, self._python_step(program, t, dt, implicit, dq)
 
     def _python_step(
         self, program: Program, t: float, dt: float, implicit: bool, dq: np.ndarray
