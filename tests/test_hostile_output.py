@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, STANDING
 from conftest import one_error_line as error_line
 
 from pmp_pin import output, run_folder
@@ -37,15 +37,7 @@ PLANAR = {
     "urdf": str(ROOT / "urdf" / "planar7.urdf"),
     "end_effector": "hand_tip",
     "task_axes": ["y", "z"],
-    "posture": {
-        "ankle": 86,
-        "knee": 15,
-        "hip": -5,
-        "lumbar": -5,
-        "shoulder": -130,
-        "elbow": 110,
-        "wrist": 0,
-    },
+    "posture": dict(STANDING),
 }
 
 
