@@ -21,7 +21,6 @@ smallest balancing wrenches (cones ignored), so the torques stay those the plann
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -274,15 +273,6 @@ class ContactGeometry:
     hull_widen: float
 
 
-@functools.lru_cache(maxsize=64)
-def _hull_equations(points: bytes) -> np.ndarray:
-    """Qhull equations of the convex hull of 2D points given as float64 bytes.
-
-    Cached: the held feet give the same corners in every plan of a scenario.
-    """
-    return convex_hull(np.frombuffer(points).reshape(-1, 2)).equations
-
-
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a x b`` over the last axis (3), broadcast (``np.cross`` costs ~0.1 ms a call)."""
     a, b = np.broadcast_arrays(a, b)
@@ -387,7 +377,8 @@ class WrenchDistributor:
             c3 = np.column_stack([s.corners, np.zeros(len(s.corners))])
             corners.append((c3 @ rotation[0, i].T + origin[0, i] - ground_p) @ ground_r)
         pts = np.vstack(corners)
-        hull = _hull_equations(np.ascontiguousarray(pts[:, :2].round(9)).tobytes())
+        # rounded: the held feet give the same corners, and so the same (cached) hull, in every plan
+        hull = convex_hull(pts[:, :2].round(9)).equations
         drift = float(np.linalg.norm(origin - origin[:1], axis=2).max())
         return ContactGeometry(
             foot_position=foot_position,
