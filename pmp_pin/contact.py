@@ -13,8 +13,10 @@ bounded yaw torque; it is computed once per foot with Qhull (the facets of the h
 edges and its apex) and only rotated to the world per sample.
 
 :class:`WrenchDistributor` shares a total ground wrench between the feet (a small QP per sample,
-DAQP): the base's Newton-Euler equation holds exactly, each foot's wrench lies in its cone, and the
-wrenches are as small as possible (``sum_i |f_i|^2 + |tau_i|^2 / r_i^2``, ``r_i`` the sole's size).
+DAQP, warm-started along the motion; a sample on the last sample's active set is one linear solve
+certified by the KKT conditions): the base's Newton-Euler equation holds exactly, each foot's
+wrench lies in its cone, and the wrenches are as small as possible (``sum_i |f_i|^2 +
+|tau_i|^2 / r_i^2``, ``r_i`` the sole's size).
 When no wrench in the cones balances the base, the sample is marked infeasible and keeps the
 smallest balancing wrenches (cones ignored), so the torques stay those the planned motion needs.
 """
@@ -303,13 +305,17 @@ class WrenchDistributor:
         s.t. sum_i X_i w_i = W            X_i = [R_i, 0; [c_i - p]x R_i, R_i]
              A_i w_i <= 0                 (each foot's cone)
 
-    The closed-form solution without the cones is tried first (all samples at once); the QP
-    (DAQP) runs only where that leaves a cone. The cones are constant in the contact frames; the
-    equality's matrix ``X`` changes only as much as the held feet drift, so the QP keeps the ``X``
-    of a reference sample and solves ``X_ref w = W - (X - X_ref) w_prev`` until ``w`` stops
-    changing: the workspace (factorisation, active set) carries over from sample to sample and
-    only the bounds change. The result balances ``W`` exactly; its regularisation is optimal up to
-    the drift since the reference (a new reference is taken when the iteration stalls).
+    The closed-form solution without the cones is tried first (all samples at once). Where it
+    leaves a cone, the active set of the last solved sample is tried next: the optimum on that
+    set is one small linear solve, accepted only when it meets the QP's KKT conditions (every face
+    satisfied, every active face's multiplier >= 0, the balance exact), which certifies it as the
+    QP's exact optimum (:mod:`pmp_pin.kernels.contact`). DAQP runs only where the active set
+    changes. The cones are constant in the contact frames and ``X`` changes only as much as the
+    held feet drift, so DAQP keeps the ``X`` of a reference sample (its workspace carries over
+    and only the bounds change); its active set, certified again with the sample's own ``X``,
+    gives that sample's exact optimum too. Where even that fails (a degenerate vertex), DAQP
+    iterates ``X_ref w = W - (X - X_ref) w_prev`` until ``w`` stops changing: the balance is then
+    exact and the regularisation optimal up to the drift since the reference.
 
     When the QP is infeasible (or the total wrench already fails the necessary conditions of
     :meth:`may_balance`), the sample is marked infeasible and keeps the closed-form split: the
@@ -337,6 +343,7 @@ class WrenchDistributor:
         for s in self.surfaces:
             weights += [1.0] * 3 + [1.0 / s.radius**2] * 3
         self.weights = np.array(weights)
+        self.inv_weights = 1.0 / self.weights
         m = sum(len(s.faces) for s in self.surfaces)
         cones = np.zeros((m, self.n_vars))
         row = 0
@@ -346,9 +353,13 @@ class WrenchDistributor:
         self.cones = cones
         self.cones_stacked = np.ascontiguousarray(np.vstack([s.faces for s in self.surfaces]))
         self.cone_start = np.cumsum([0] + [len(s.faces) for s in self.surfaces]).astype(np.int64)
+        self.face_foot = np.repeat(
+            np.arange(n, dtype=np.int64), [len(s.faces) for s in self.surfaces]
+        )
         self.friction = min(s.friction for s in self.surfaces)
         self._qp: Any = None  # daqp.Model, set up by _model
         self._reference: np.ndarray | None = None
+        self._active: np.ndarray | None = None  # the last certified active set (face rows)
 
     # -------------------------------------------------------------- frames along a motion
     def geometry(self, foot_rotation: np.ndarray, foot_position: np.ndarray) -> ContactGeometry:
@@ -411,16 +422,22 @@ class WrenchDistributor:
         # closed form without the cones: w = D^-1 X^T (X D^-1 X^T)^-1 W
         dual = np.linalg.solve(g.gram, rhs[..., None])[..., 0]
         solution = np.einsum("krv,kr->kv", g.scaled, dual)
-        scale = np.linalg.norm(solution, axis=1)
-        violation = self._violation(solution.reshape(count, n, 6))
         feasible = np.ones(count, dtype=bool)
-        leaves = violation > self.TOLERANCE * scale
+        leaves = self._outside(solution.reshape(count, n, 6))
         if np.any(leaves):
             hopeless = ~self.may_balance(wrench, g)
-            for k in np.flatnonzero(leaves):
-                if hopeless[k]:
-                    feasible[k] = False
-                    continue
+            feasible[leaves & hopeless] = False
+            samples = np.flatnonzero(leaves & ~hopeless).astype(np.int64)
+            j = 0
+            while j < len(samples):
+                if self._active is not None:  # the last active set, certified sample by sample
+                    done = self._sweep(g.mapping, rhs, samples, j, self._active, solution)
+                    if done > j:
+                        self._last = solution[samples[done - 1]].copy()
+                    j = done
+                    if j == len(samples):
+                        break
+                k = samples[j]
                 if self._reference is None:
                     self._model(g.mapping[k])
                 w = self._solve(g.mapping[k], rhs[k])
@@ -428,6 +445,7 @@ class WrenchDistributor:
                     feasible[k] = False
                 else:
                     solution[k] = w
+                j += 1
         w_contact = solution.reshape(count, n, 6)
         f_world = np.einsum("kiab,kib->kia", g.rotation, w_contact[..., :3])
         t_world = np.einsum("kiab,kib->kia", g.rotation, w_contact[..., 3:])
@@ -440,12 +458,15 @@ class WrenchDistributor:
             feasible=feasible,
         )
 
-    def _violation(self, wrench_contact: np.ndarray) -> np.ndarray:
-        """Largest ``A_i w_i`` over the feet's faces, per sample, shape (N,)."""
-        from .kernels.samples import cone_violation
+    def _outside(self, wrench_contact: np.ndarray) -> np.ndarray:
+        """Whether contact-frame wrenches (N, n_feet, 6) leave a cone (by ``TOLERANCE`` x |w|)."""
+        from .kernels.samples import outside_cones
 
-        return cone_violation(
-            np.ascontiguousarray(wrench_contact), self.cones_stacked, self.cone_start
+        return outside_cones(
+            np.ascontiguousarray(wrench_contact),
+            self.cones_stacked,
+            self.cone_start,
+            self.TOLERANCE,
         )
 
     def may_balance(
@@ -495,23 +516,70 @@ class WrenchDistributor:
         self._qp.setup(np.diag(self.weights), np.zeros(nv), a, self._upper, self._lower, sense)
         self._last = np.zeros(nv)
 
+    def _sweep(
+        self,
+        mapping: np.ndarray,
+        rhs: np.ndarray,
+        samples: np.ndarray,
+        first: int,
+        active: np.ndarray,
+        out: np.ndarray,
+    ) -> int:
+        """Samples ``samples[first:]`` solved on ``active`` until one fails its KKT conditions.
+
+        Returns the index in ``samples`` of that sample (``len(samples)`` if none fails); the
+        solved samples' wrenches are written in ``out`` (:func:`~pmp_pin.kernels.contact.
+        active_set_sweep`).
+        """
+        from .kernels.contact import active_set_sweep
+
+        return int(
+            active_set_sweep(
+                mapping,
+                rhs,
+                samples,
+                first,
+                self.cones_stacked,
+                self.face_foot,
+                self.cone_start,
+                self.inv_weights,
+                active,
+                self.TOLERANCE,
+                self.BALANCE,
+                out,
+            )
+        )
+
     def _solve(self, mapping: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
-        """The QP of one sample: the wrenches, or None when no wrench in the cones balances."""
+        """The QP of one sample: the wrenches, or None when no wrench in the cones balances.
+
+        DAQP solves it with the reference ``X`` (only the bounds change); its active set, solved
+        again with the sample's own ``X`` and certified by the KKT conditions, gives the exact
+        optimum in one solve. Where that fails (the drift changed the active set, or a degenerate
+        vertex), the fixed-point iteration of the class docstring converges instead.
+        """
         m = len(self.cones)
         upper, lower = self._upper, self._lower
         tol = self.BALANCE * (1.0 + float(np.abs(rhs).max()))
         w = self._last  # the previous sample's answer: the closest start of the iteration
         for attempt in range(2):
             delta = mapping - self._reference
-            for _ in range(self.REFINEMENTS):
+            for step in range(self.REFINEMENTS):
                 b = rhs - delta @ w
                 upper[m:] = b
                 lower[m:] = b
                 self._qp.update(bupper=upper, blower=lower)
-                x, _, flag, _ = self._qp.solve()
+                x, _, flag, info = self._qp.solve()
                 if flag != 1:
                     return None
                 x = np.asarray(x)
+                if attempt == 0 and step == 0:
+                    active = np.flatnonzero(np.asarray(info["lam"])[:m]).astype(np.int64)
+                    out = np.empty((1, self.n_vars))
+                    if self._sweep(mapping[None], rhs[None], np.zeros(1, np.int64), 0, active, out):
+                        self._active = active
+                        self._last = out[0]
+                        return out[0]
                 gap = float(np.abs(delta @ (x - w)).max())  # = |W - X x|: the balance error
                 w = x
                 if gap <= tol:

@@ -6,6 +6,7 @@ moving the load, infeasible wrenches, yaw).
 """
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from test_feasibility import MU, balance, split, two_feet, weight_at
 
@@ -109,3 +110,115 @@ def test_the_quick_necessary_test_never_rejects_a_feasible_wrench():
     wrenches = np.vstack([w for w, _ in cases])
     expected = np.array([ok for _, ok in cases])
     np.testing.assert_array_equal(distributor.may_balance(wrenches, geometry), expected)
+
+
+def _exact_qp(distributor, mapping, rhs):
+    """The split's QP for one sample with its own balance matrix, solved by DAQP from scratch."""
+    import daqp
+
+    m = len(distributor.cones)
+    a = np.vstack([distributor.cones, mapping])
+    upper = np.concatenate([np.zeros(m), rhs])
+    lower = np.concatenate([np.full(m, -1e30), rhs])
+    sense = np.concatenate([np.zeros(m, dtype=np.int32), np.full(6, 5, dtype=np.int32)])
+    x, _, flag, info = daqp.solve(
+        np.diag(distributor.weights), np.zeros(distributor.n_vars), a, upper, lower, sense
+    )
+    assert flag == 1, flag
+    return np.asarray(x), np.flatnonzero(np.asarray(info["lam"])[:m])
+
+
+def _drifting_motion(count=60, seed=3):
+    """Feet drifting by up to ~10 um and 1e-4 rad while the CoP sweeps to the left sole's edge and
+    a growing forward push loads the friction pyramids: the closed form leaves the cones."""
+    rng = np.random.default_rng(seed)
+    surfaces, rot, pos = two_feet()
+    rot = np.repeat(rot, count, axis=0)
+    pos = np.repeat(pos, count, axis=0) + rng.normal(scale=5e-6, size=(count, 2, 3))
+    for k in range(count):
+        for i in range(2):
+            rot[k, i] = pin.exp3(rng.normal(scale=5e-5, size=3))
+    s = np.linspace(0.0, 1.0, count)
+    wrenches = np.vstack(
+        [
+            weight_at(np.array([0.04 * t, 0.12 * t, 0.1]), horizontal=(0.4 * MU * WEIGHT * t, 0))
+            for t in s
+        ]
+    )
+    return surfaces, rot, pos, wrenches
+
+
+def test_a_motions_split_is_each_samples_exact_optimum_with_few_qp_solves(monkeypatch):
+    # Along a motion the distributor certifies the last active set by the KKT conditions and calls
+    # DAQP only where the active set changes; every sample must still be the exact optimum of its
+    # own QP (its own drifted feet), as a fresh DAQP solve gives it.
+    surfaces, rot, pos, wrenches = _drifting_motion()
+    distributor = WrenchDistributor(surfaces)
+    geometry = distributor.geometry(rot, pos)
+    calls = []
+    solve = distributor._solve
+    monkeypatch.setattr(distributor, "_solve", lambda *a: calls.append(1) or solve(*a))
+    sol = distributor.distribute(wrenches, geometry)
+    rhs = wrenches.copy()
+    rhs[:, 3:] -= np.cross(geometry.center, wrenches[:, :3])
+    leaving = 0
+    for k in range(len(wrenches)):
+        exact, active = _exact_qp(distributor, geometry.mapping[k], rhs[k])
+        leaving += len(active) > 0
+        got = sol.wrench_contact[k].ravel()
+        np.testing.assert_allclose(got, exact, rtol=0, atol=1e-9 * np.abs(exact).max())
+    assert sol.feasible.all()
+    assert leaving >= 20, leaving  # the case tests the QP path, not only the closed form
+    assert len(calls) <= leaving // 3, (len(calls), leaving)
+
+
+def test_the_kkt_certificate_accepts_only_the_optimum():
+    # active_set_sweep accepts a guessed active set only when the KKT conditions hold, which for a
+    # strictly convex QP certifies the unique optimum. Guesses: every sample's true active set
+    # tried on every other sample (along a motion the guess is a neighbour's set: a set with a
+    # face too many is primal feasible and only the multipliers' signs reject it), one face
+    # removed from the true set, and random sets. Each accepted guess must give the optimum.
+    from pmp_pin.kernels.contact import active_set_sweep
+
+    surfaces, rot, pos, wrenches = _drifting_motion()
+    distributor = WrenchDistributor(surfaces)
+    geometry = distributor.geometry(rot, pos)
+    rhs = wrenches.copy()
+    rhs[:, 3:] -= np.cross(geometry.center, wrenches[:, :3])
+    exact = [_exact_qp(distributor, geometry.mapping[k], rhs[k]) for k in range(len(rhs))]
+
+    def certify(k, active):
+        out = np.full((1, distributor.n_vars), np.nan)
+        done = active_set_sweep(
+            geometry.mapping[k : k + 1],
+            rhs[k][None],
+            np.zeros(1, np.int64),
+            0,
+            distributor.cones_stacked,
+            distributor.face_foot,
+            distributor.cone_start,
+            distributor.inv_weights,
+            np.asarray(active, dtype=np.int64),
+            distributor.TOLERANCE,
+            distributor.BALANCE,
+            out,
+        )
+        return out[0] if done == 1 else None
+
+    rng = np.random.default_rng(0)
+    m = len(distributor.cones)
+    accepted = rejected_supersets = 0
+    for k in range(0, len(rhs), 3):
+        optimum, true_set = exact[k]
+        guesses = [a for _, a in exact] + [np.delete(true_set, i) for i in range(len(true_set))]
+        guesses += [rng.choice(m, size=rng.integers(1, 6), replace=False) for _ in range(10)]
+        for active in guesses:
+            got = certify(k, active)
+            if got is None:
+                rejected_supersets += set(true_set) < set(active)
+                continue
+            accepted += 1
+            scale = np.abs(optimum).max()
+            np.testing.assert_allclose(got, optimum, rtol=0, atol=1e-9 * scale, err_msg=str(k))
+        assert certify(k, true_set) is not None, k
+    assert accepted >= 20 and rejected_supersets >= 10, (accepted, rejected_supersets)

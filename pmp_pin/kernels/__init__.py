@@ -13,17 +13,17 @@ The kernels other modules call are importable from here.
 
 from .fields import attractor, frame_jacobian, frame_jacobian_into, log3, rho_at
 from .linalg import implicit_solve, largest_abs, largest_speed
-from .samples import cone_violation, record_sample
+from .samples import outside_cones, record_sample
 
 __all__ = [
     "attractor",
-    "cone_violation",
     "frame_jacobian",
     "frame_jacobian_into",
     "implicit_solve",
     "largest_abs",
     "largest_speed",
     "log3",
+    "outside_cones",
     "record_sample",
     "rho_at",
 ]

@@ -1,4 +1,4 @@
-"""Per-sample kernels of a plan's record and checks: copying a sample, the feet's cone violations."""
+"""Per-sample kernels of a plan's record and checks: copying a sample, leaving the feet's cones."""
 
 from __future__ import annotations
 
@@ -8,18 +8,23 @@ from .jit import jit, jit_reassoc
 
 
 @jit_reassoc
-def cone_violation(wrench, faces, start):
-    """Largest ``A_i @ wrench[k, i]`` over the feet ``i`` and their faces, per sample ``k``.
+def outside_cones(wrench, faces, start, tolerance):
+    """Whether each sample's wrenches leave a foot's cone, shape (N,).
 
+    A sample leaves when some ``A_i @ wrench[k, i]`` exceeds ``tolerance * |wrench[k]|``.
     ``wrench`` (N, n_feet, 6) are contact-frame wrenches; ``faces`` (M, 6) the feet's face normals
-    stacked, foot ``i`` in rows ``start[i]:start[i + 1]``. Returns (N,) (> 0: outside a cone). A
-    kernel rather than a (N, 6) x (6, M) product, which a threaded BLAS would spread over threads
-    that cost more than they save.
+    stacked, foot ``i`` in rows ``start[i]:start[i + 1]``. A kernel rather
+    than a (N, 6) x (6, M) product (which a threaded BLAS would spread over threads that cost more
+    than they save), and it stops at a sample's first face outside.
     """
     n, feet = wrench.shape[0], wrench.shape[1]
-    out = np.empty(n)
+    out = np.zeros(n, dtype=np.bool_)
     for k in range(n):
-        top = -np.inf
+        norm2 = 0.0
+        for i in range(feet):
+            for a in range(6):
+                norm2 += wrench[k, i, a] * wrench[k, i, a]
+        limit = tolerance * np.sqrt(norm2)
         for i in range(feet):
             w0, w1, w2 = wrench[k, i, 0], wrench[k, i, 1], wrench[k, i, 2]
             w3, w4, w5 = wrench[k, i, 3], wrench[k, i, 4], wrench[k, i, 5]
@@ -32,9 +37,11 @@ def cone_violation(wrench, faces, start):
                     + faces[r, 4] * w4
                     + faces[r, 5] * w5
                 )
-                if acc > top:
-                    top = acc
-        out[k] = top
+                if acc > limit:
+                    out[k] = True
+                    break
+            if out[k]:
+                break
     return out
 
 
