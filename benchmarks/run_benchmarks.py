@@ -314,8 +314,9 @@ def bench_feasibility(repeat: int) -> dict:
             geometry = distributor.geometry(rot, pos)
             distributor.distribute(torques.ground_wrench, geometry)
             distributor.distribute(static, geometry)
+            return distributor.counts
 
-        split_s, _ = best_time(split, repeat)
+        split_s, counts = best_time(split, repeat)
         metrics_s, _ = best_time(
             lambda s=scenario, t=torques: dynamics_profile(s, t).metrics(), repeat
         )
@@ -327,6 +328,7 @@ def bench_feasibility(repeat: int) -> dict:
             "metrics_s": metrics_s,
             "added_ratio": added / (seconds - added),
             "samples": n,
+            "split_counts": counts,
             "contact_infeasible_samples": m["contact_infeasible_samples"],
             "dynamically_feasible": m["dynamically_feasible"],
         }
@@ -837,12 +839,13 @@ def targets(results: dict) -> list[str]:
             ),
         ]
     if "feasibility" in results:
-        f = results["feasibility"]["forward"]
+        fe = results["feasibility"]
+        worst = max(f["added_ratio"] for f in fe.values())
         rows.append(
             (
                 "feasibility metrics and QP contact split add <= 30 % to a Talos plan",
-                f"+{100 * f['added_ratio']:.0f} % (forward reach)",
-                f["added_ratio"] <= 0.30,
+                ", ".join(f"+{100 * f['added_ratio']:.0f} % ({name})" for name, f in fe.items()),
+                worst <= 0.30,
             )
         )
     sw = results.get("sweep")
@@ -1005,9 +1008,9 @@ def report(results: dict) -> str:
             "",
             "## Dynamic feasibility on Talos (contact split in the wrench cones, metrics)",
             "",
-            "`plan` shares each sample's ground wrench between the soles with a small QP (DAQP)",
-            "where the closed-form split leaves a cone, twice (the torques and their static part),",
-            "and computes the feasibility metrics. Each part timed alone on the plan's data:",
+            "`plan` shares each sample's ground wrench between the soles twice (the torques and",
+            "their static part) and computes the feasibility metrics. Each part timed alone on",
+            "the plan's data:",
             "",
             "| reach | plan [ms] | contact split [ms] | metrics [ms] | added to the rest | "
             "samples | infeasible samples |",
@@ -1021,9 +1024,18 @@ def report(results: dict) -> str:
             )
         lines += [
             "",
-            "The split costs most where the plan leaves the feet's cones (a QP per sample that",
-            "fails, or is on a cone's boundary); a feasible plan mostly takes the closed form.",
+            "How the split solved its samples (both passes; `WrenchDistributor.counts`): in the",
+            "cones by the closed form, on the last sample's active set (one linear solve certified",
+            "by the QP's KKT conditions), or by DAQP where the active set changes:",
+            "",
+            "| reach | split samples | closed form | certified active set | DAQP solves |",
+            "|---|---|---|---|---|",
         ]
+        for name, f in results["feasibility"].items():
+            c = f["split_counts"]
+            lines.append(
+                f"| {name} | {c['samples']} | {c['closed_form']} | {c['active_set']} | {c['qp']} |"
+            )
     if "collision" in results:
         lines += [
             "",

@@ -360,6 +360,12 @@ class WrenchDistributor:
         self._qp: Any = None  # daqp.Model, set up by _model
         self._reference: np.ndarray | None = None
         self._active: np.ndarray | None = None  # the last certified active set (face rows)
+        self.counts = dict.fromkeys(
+            ("samples", "closed_form", "screened_out", "active_set", "qp"), 0
+        )
+        """How :meth:`distribute` solved its samples so far: ``samples`` in all; ``closed_form`` in
+        the cones without them; ``screened_out`` infeasible by :meth:`may_balance`; ``active_set``
+        certified on the last sample's active set; ``qp`` solved by DAQP."""
 
     # -------------------------------------------------------------- frames along a motion
     def geometry(self, foot_rotation: np.ndarray, foot_position: np.ndarray) -> ContactGeometry:
@@ -424,14 +430,19 @@ class WrenchDistributor:
         solution = np.einsum("krv,kr->kv", g.scaled, dual)
         feasible = np.ones(count, dtype=bool)
         leaves = self._outside(solution.reshape(count, n, 6))
+        tally = self.counts
+        tally["samples"] += count
+        tally["closed_form"] += count - int(leaves.sum())
         if np.any(leaves):
             hopeless = ~self.may_balance(wrench, g)
             feasible[leaves & hopeless] = False
+            tally["screened_out"] += int((leaves & hopeless).sum())
             samples = np.flatnonzero(leaves & ~hopeless).astype(np.int64)
             j = 0
             while j < len(samples):
                 if self._active is not None:  # the last active set, certified sample by sample
                     done = self._sweep(g.mapping, rhs, samples, j, self._active, solution)
+                    tally["active_set"] += done - j
                     if done > j:
                         self._last = solution[samples[done - 1]].copy()
                     j = done
@@ -441,6 +452,7 @@ class WrenchDistributor:
                 if self._reference is None:
                     self._model(g.mapping[k])
                 w = self._solve(g.mapping[k], rhs[k])
+                tally["qp"] += 1
                 if w is None:
                     feasible[k] = False
                 else:

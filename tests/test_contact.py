@@ -170,6 +170,9 @@ def test_a_motions_split_is_each_samples_exact_optimum_with_few_qp_solves(monkey
     assert sol.feasible.all()
     assert leaving >= 20, leaving  # the case tests the QP path, not only the closed form
     assert len(calls) <= leaving // 3, (len(calls), leaving)
+    c = distributor.counts
+    assert c["qp"] == len(calls) and c["closed_form"] == len(wrenches) - leaving, c
+    assert c["samples"] == c["closed_form"] + c["screened_out"] + c["active_set"] + c["qp"], c
 
 
 def test_the_kkt_certificate_accepts_only_the_optimum():
