@@ -550,11 +550,11 @@ def _cli() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "pmp_pin.cli"]
 
 
-def _timed(cmd: list[str]) -> tuple[float, float, str]:
+def _timed(cmd: list[str], env: dict[str, str] | None = None) -> tuple[float, float, str]:
     """Wall and CPU time [s] of a fresh process (its own and its children's CPU), and its output."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    done = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True)
+    done = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -564,22 +564,32 @@ def _timed(cmd: list[str]) -> tuple[float, float, str]:
 def bench_cold_cli(repeat: int) -> dict:
     """Fresh processes, interleaved: the plain script, ``pmp-pin run``, ``pmp-pin --help``.
 
-    One untimed round first (numba's disk cache and the OS's file cache warm, as for a user's
-    second run); then ``repeat`` rounds; medians.
+    One untimed round first (numba's disk cache, Python's bytecode cache and the OS's file cache
+    warm, as for a user's second run); then ``repeat`` rounds; medians. Python writes and reads
+    its bytecode cache (``__pycache__/*.pyc``) as it does by default: ``PYTHONDONTWRITEBYTECODE``
+    is removed from the processes' environment, and ``pmp_pin_run_no_bytecode`` times the same run
+    with it set (every pmp_pin module compiled from source on each start; the packages installed
+    by pip are compiled at install and are not affected).
     """
     out_root = Path(tempfile.mkdtemp(prefix="pmp_pin_cold_"))
     run_args = [*_cli(), "run", str(FIG3), "--no-html", "--no-plots", "--set", "adaptation=null"]
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    no_bytecode = {**env, "PYTHONDONTWRITEBYTECODE": "1"}
     cases = {
-        "plain_script": lambda i: [sys.executable, str(PLAIN_REACH)],
-        "pmp_pin_run": lambda i: [*run_args, "--out", str(out_root / f"run{i}")],
-        "pmp_pin_help": lambda i: [*_cli(), "--help"],
-        "python_startup": lambda i: [sys.executable, "-c", "pass"],
+        "plain_script": (lambda i: [sys.executable, str(PLAIN_REACH)], env),
+        "pmp_pin_run": (lambda i: [*run_args, "--out", str(out_root / f"run{i}")], env),
+        "pmp_pin_help": (lambda i: [*_cli(), "--help"], env),
+        "python_startup": (lambda i: [sys.executable, "-c", "pass"], env),
+        "pmp_pin_run_no_bytecode": (
+            lambda i: [*run_args, "--out", str(out_root / f"nobytecode{i}")],
+            no_bytecode,
+        ),
     }
     samples: dict[str, dict[str, list[float]]] = {k: {"wall": [], "cpu": []} for k in cases}
     outputs = {}
     for i in range(-1, repeat):
-        for name, cmd in cases.items():
-            wall, cpu, stdout = _timed(cmd(i))
+        for name, (cmd, case_env) in cases.items():
+            wall, cpu, stdout = _timed(cmd(i), case_env)
             outputs[name] = stdout
             if i >= 0:
                 samples[name]["wall"].append(wall)
@@ -1137,6 +1147,7 @@ def cold_report(c: dict) -> list[str]:
         ),
         ("`pmp-pin --help`", "pmp_pin_help"),
         ("`python -c pass` (the interpreter alone)", "python_startup"),
+        ("the same `pmp-pin run` with `PYTHONDONTWRITEBYTECODE=1`", "pmp_pin_run_no_bytecode"),
     ]
     lines = [
         "",
@@ -1147,13 +1158,16 @@ def cold_report(c: dict) -> list[str]:
         "constants, a relaxation of the start posture, explicit Euler at 0.1 ms, RNEA torques).",
         f"Fresh processes, interleaved, after one untimed round; medians of {c['repeat']} rounds.",
         "CPU time is the process's own (user + system): the machine is shared, so the wall time",
-        "includes waiting for a core.",
+        "includes waiting for a core. Python keeps its bytecode cache as it does by default (this",
+        "VM sets `PYTHONDONTWRITEBYTECODE=1`, which the benchmark removes; the last row keeps it",
+        "set: each of pmp_pin's modules is then compiled from source on every start).",
         "",
         "| command | wall [s] | CPU [s] |",
         "|---|---|---|",
     ]
     for title, key in rows:
-        lines.append(f"| {title} | {c[key]['wall_s']:.2f} | {c[key]['cpu_s']:.2f} |")
+        if key in c:
+            lines.append(f"| {title} | {c[key]['wall_s']:.2f} | {c[key]['cpu_s']:.2f} |")
     lines += [
         "",
         f"`pmp-pin run` takes **{c['run_vs_plain_wall']:.2f}x** the plain script's wall time and "

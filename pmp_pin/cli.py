@@ -12,6 +12,7 @@ arrives once the run folder is in place is too late to cancel it: the command co
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import signal
 import sys
@@ -78,6 +79,41 @@ class _Signals:
 
 
 _signals = _Signals()
+
+
+class _StartupGC:
+    """The cyclic garbage collector paused while a command starts (imports, config, model).
+
+    Importing numba, pydantic and pmp_pin and validating a config allocate ~10^5 long-lived
+    objects and no garbage cycles worth collecting, yet they trigger ~200 collections, ~0.07 s of
+    a planar reach's cold start (measured with ``gc.callbacks``). The collector is paused from the
+    command's start to :meth:`started` (called once the command is set up, before its work) and
+    restored as it was; the command line (``exiting``) also freezes what the start-up allocated,
+    so that later collections skip it (``gc.freeze``). A command in-process (``main``, tests)
+    only pauses and restores.
+    """
+
+    def __init__(self):
+        self.was_enabled = False
+        self.exiting = False
+        self.paused = False
+
+    def pause(self, exiting: bool) -> None:
+        self.was_enabled, self.exiting, self.paused = gc.isenabled(), exiting, True
+        gc.disable()
+
+    def started(self) -> None:
+        """The command is set up: the collector runs again (as it did before the command)."""
+        if not self.paused:
+            return
+        self.paused = False
+        if self.exiting:
+            gc.freeze()
+        if self.was_enabled:
+            gc.enable()
+
+
+_startup_gc = _StartupGC()
 
 
 class _Parser(argparse.ArgumentParser):
@@ -226,6 +262,7 @@ def cmd_run(args) -> int:
     out = args.out or Path("runs") / config.name
     protect = [config.path] if config.path is not None else []
     check_out(out, force=args.force, protect=protect)  # before minutes of planning
+    _startup_gc.started()
     report = None if args.quiet else _RunReport()
     if report is not None:
         from .numba_cache import set_compile_notice
@@ -380,6 +417,7 @@ def cmd_sweep(args) -> int:
                 file=label,
             )
     out = args.out or Path("runs") / config.name
+    _startup_gc.started()
     try:
         run = run_sweep(
             config,
@@ -465,6 +503,7 @@ def _main(argv: list[str] | None, exiting: bool) -> int:
         parser.print_help(sys.stderr)
         return 2
     _signals = state = _Signals()
+    _startup_gc.pause(exiting)
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     for s in previous:
         signal.signal(s, state.handler)
@@ -498,6 +537,7 @@ def _main(argv: list[str] | None, exiting: bool) -> int:
             raise
         return 1
     finally:
+        _startup_gc.started()  # a command that ended (or failed) before it was set up
         state.raised = True  # from here on signals are only counted
         quiet = exiting or bool(state.received)  # a signal arrived: the process is ending
         for s, handler in previous.items():
@@ -520,8 +560,6 @@ def _before_exit() -> None:
     a planar run's cold start. The process ends right after, so nothing is lost: atexit handlers
     and finalizers still run, memory goes back with the process.
     """
-    import gc
-
     gc.freeze()
 
 

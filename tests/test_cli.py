@@ -447,3 +447,36 @@ def test_run_says_once_that_it_compiles_when_numba_compiles(tmp_path, capsys, mo
     assert numba_cache._notice[0] is None  # the command removed its callback
     assert main(["run", str(path), "--out", str(tmp_path / "q"), *QUIET]) == 0
     assert capsys.readouterr().err == ""  # --quiet says nothing
+
+
+def test_commands_pause_the_garbage_collector_only_while_they_start(tmp_path, capsys):
+    # cli._StartupGC pauses the cyclic collector for a command's start-up (imports, config) and
+    # restores it as it was; in-process it never freezes (gc.freeze would keep the caller's
+    # garbage cycles forever). A command that fails before it is set up restores it too.
+    import gc
+
+    from pmp_pin import cli
+
+    frozen = gc.get_freeze_count()
+    seen = []
+    started = cli._StartupGC.started
+
+    def spy(self):
+        seen.append(gc.isenabled())
+        started(self)
+
+    cfg = planar_config(tmp_path)
+    try:
+        cli._StartupGC.started = spy
+        for enabled in (True, False):
+            (gc.enable if enabled else gc.disable)()
+            seen.clear()
+            assert main(["run", str(cfg), "--out", str(tmp_path / f"out{enabled}"), *QUIET]) == 0
+            assert seen[0] is False and gc.isenabled() is enabled  # paused while starting
+            assert main(["run", str(tmp_path / "missing.yaml")]) == 2
+            assert gc.isenabled() is enabled
+    finally:
+        cli._StartupGC.started = started
+        gc.enable()
+    assert gc.get_freeze_count() == frozen
+    capsys.readouterr()
