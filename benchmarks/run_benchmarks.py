@@ -1180,9 +1180,11 @@ def cold_report(c: dict) -> list[str]:
         "Where a cold run's time goes: importing numba, pydantic and pmp_pin, and loading the",
         "cached kernels. numba's first-dispatch setup of its whole CPU target (its numpy, random",
         "and linear-algebra implementations, SciPy with them) is skipped for kernels found in the",
-        "cache (`pmp_pin/numba_cache.py`: the same machine code, plans bit-identical), and the",
-        "command exits without a final garbage collection (`gc.freeze()`). `--help` and `inspect`",
-        "import no kernels (`pmp_pin/__init__.py` imports its public names on first use).",
+        "cache (`pmp_pin/numba_cache.py`: the same machine code, plans bit-identical). The cyclic",
+        "garbage collector is paused while the command starts and what the start-up allocated is",
+        "frozen (`cli._StartupGC`: ~200 collections, ~0.07 s, avoided), and the command exits",
+        "without a final collection (`gc.freeze()`). `--help` and `inspect` import no kernels",
+        "(`pmp_pin/__init__.py` imports its public names on first use).",
     ]
     return lines
 
