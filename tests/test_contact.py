@@ -8,6 +8,8 @@ moving the load, infeasible wrenches, yaw).
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from test_feasibility import MU, balance, split, two_feet, weight_at
 
 from pmp_pin.contact import FRICTION_FACES, WrenchDistributor
@@ -112,8 +114,9 @@ def test_the_quick_necessary_test_never_rejects_a_feasible_wrench():
     np.testing.assert_array_equal(distributor.may_balance(wrenches, geometry), expected)
 
 
-def _exact_qp(distributor, mapping, rhs):
-    """The split's QP for one sample with its own balance matrix, solved by DAQP from scratch."""
+def _exact_qp(distributor, mapping, rhs, must_solve=True):
+    """The split's QP for one sample with its own balance matrix, solved by DAQP from scratch:
+    the optimum and its active faces (None when infeasible and not ``must_solve``)."""
     import daqp
 
     m = len(distributor.cones)
@@ -124,6 +127,8 @@ def _exact_qp(distributor, mapping, rhs):
     x, _, flag, info = daqp.solve(
         np.diag(distributor.weights), np.zeros(distributor.n_vars), a, upper, lower, sense
     )
+    if not must_solve and flag == -1:  # DAQP_EXIT_INFEASIBLE
+        return None
     assert flag == 1, flag
     return np.asarray(x), np.flatnonzero(np.asarray(info["lam"])[:m])
 
@@ -225,3 +230,51 @@ def test_the_kkt_certificate_accepts_only_the_optimum():
             np.testing.assert_allclose(got, optimum, rtol=0, atol=1e-9 * scale, err_msg=str(k))
         assert certify(k, true_set) is not None, k
     assert accepted >= 20 and rejected_supersets >= 10, (accepted, rejected_supersets)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    half_width=st.floats(0.08, 0.25),
+    yaw=st.floats(-0.5, 0.5),
+    cop_end=st.tuples(st.floats(-0.14, 0.14), st.floats(-0.4, 0.4)),
+    push_end=st.tuples(st.floats(-0.8, 0.8), st.floats(-0.8, 0.8)),
+)
+def test_the_split_is_a_fresh_qps_optimum_on_random_motions(
+    seed, half_width, yaw, cop_end, push_end
+):
+    # Random stances (feet apart by 2 x half_width, toed in or out by +-yaw, drifting by ~10 um)
+    # and random ground-wrench paths, from standing still to a CoP and a horizontal push (x mu W)
+    # that may leave the support: each sample is feasible exactly when a fresh DAQP solve of its
+    # own QP is, and then its split is that solve's optimum.
+    rng = np.random.default_rng(seed)
+    surfaces, _, _ = two_feet()
+    count = 25
+    rot = np.empty((count, 2, 3, 3))
+    pos = np.empty((count, 2, 3))
+    for k in range(count):
+        for i, (side, turn) in enumerate(((1, yaw), (-1, -yaw))):
+            rot[k, i] = pin.exp3(np.array([0, 0, turn]) + rng.normal(scale=5e-5, size=3))
+            pos[k, i] = np.array([0.0, side * half_width, 0.0]) + rng.normal(scale=5e-6, size=3)
+    s = np.linspace(0.0, 1.0, count) ** 2
+    wrenches = np.vstack(
+        [
+            weight_at(
+                np.array([cop_end[0] * t, cop_end[1] * t, 0.1]),
+                horizontal=(push_end[0] * MU * WEIGHT * t, push_end[1] * MU * WEIGHT * t),
+            )
+            for t in s
+        ]
+    )
+    distributor = WrenchDistributor(surfaces)
+    geometry = distributor.geometry(rot, pos)
+    sol = distributor.distribute(wrenches, geometry)
+    rhs = wrenches.copy()
+    rhs[:, 3:] -= np.cross(geometry.center, wrenches[:, :3])
+    for k in range(count):
+        exact = _exact_qp(distributor, geometry.mapping[k], rhs[k], must_solve=False)
+        assert sol.feasible[k] == (exact is not None), k
+        if exact is not None:
+            scale = np.abs(exact[0]).max()
+            got = sol.wrench_contact[k].ravel()
+            np.testing.assert_allclose(got, exact[0], rtol=0, atol=1e-9 * scale, err_msg=str(k))
