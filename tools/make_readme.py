@@ -218,6 +218,13 @@ def tolerance(s: Sources) -> str:
     return NA if s.tolerance is None else f"{s.tolerance:g}"
 
 
+def cold(s: Sources) -> str:
+    """The cold run against the plain script (``benchmarks/results.json``, ``cold``)."""
+    run, plain = s.b("cold.pmp_pin_run.wall_s"), s.b("cold.plain_script.wall_s")
+    ratio = s.b("cold.run_vs_plain_wall")
+    return f"{duration(run)} against {duration(plain)}, {times(ratio, 2)} its wall time"
+
+
 BLOCKS: dict[str, Callable[[Sources], str]] = {
     "fig3": fig3,
     "variants": variants,
@@ -225,6 +232,7 @@ BLOCKS: dict[str, Callable[[Sources], str]] = {
     "browser-tolerance": tolerance,
     "speed-machine": machine,
     "speed": speed,
+    "cold": cold,
 }
 """Every block of README.md by name, and what renders it."""
 

@@ -6,6 +6,8 @@
 - :mod:`~pmp_pin.kernels.layout` / :mod:`~pmp_pin.kernels.dispatch` -- the compiled program: the
   tables' schema, and the fields' terms evaluated (and the step solved) in one call;
 - :mod:`~pmp_pin.kernels.samples` -- per-sample kernels of a plan's record and checks;
+- :mod:`~pmp_pin.kernels.contact` -- the contact split's optimum on a guessed active set, with its
+  KKT certificate;
 - :mod:`~pmp_pin.kernels.jit` -- how they are compiled and cached.
 
 The kernels other modules call are importable from here.
