@@ -1254,9 +1254,29 @@ def main(argv=None) -> int:
         help="run only this part; the others are kept from benchmarks/results.json",
     )
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "performance.md")
+    parser.add_argument(
+        "--render",
+        action="store_true",
+        help="no runs: render the page again from benchmarks/results.json",
+    )
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="no runs: exit 1 when the page is not the rendering of benchmarks/results.json",
+    )
     args = parser.parse_args(argv)
     repeat = 2 if args.quick else 5
     saved = ROOT / "benchmarks" / "results.json"
+    if args.render or args.check:
+        from tools.generated_page import write_or_check
+
+        return write_or_check(
+            args.out,
+            report(json.loads(saved.read_text())),
+            label="docs/performance.md",
+            script="benchmarks/run_benchmarks.py --render",
+            check=args.check,
+        )
     if args.only == "sweep":
         results = json.loads(saved.read_text())
         print("sweeps ...", flush=True)

@@ -68,3 +68,14 @@ def test_blocks_render_the_benchmark_keys_and_na_for_missing_ones():
     empty = tool.Sources(None, None, None)
     for block in tool.BLOCKS.values():
         assert "n/a" in block(empty)
+
+
+def test_the_performance_page_is_the_rendering_of_the_benchmark_results(capsys):
+    # docs/performance.md is rendered from benchmarks/results.json; a hand edit of the page, or a
+    # change of its rendering committed without `run_benchmarks.py --render`, fails here.
+    spec = importlib.util.spec_from_file_location(
+        "run_benchmarks", ROOT / "benchmarks/run_benchmarks.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["--check"]) == 0, capsys.readouterr().out
