@@ -181,13 +181,11 @@ def test_a_motions_split_is_each_samples_exact_optimum_with_few_qp_solves(monkey
 
 
 def test_the_kkt_certificate_accepts_only_the_optimum():
-    # active_set_sweep accepts a guessed active set only when the KKT conditions hold, which for a
-    # strictly convex QP certifies the unique optimum. Guesses: every sample's true active set
+    # The distributor's _sweep (kernels.contact.active_set_sweep) accepts a guessed active set only
+    # when the KKT conditions hold, which for a strictly convex QP certifies the unique optimum. Guesses: every sample's true active set
     # tried on every other sample (along a motion the guess is a neighbour's set: a set with a
     # face too many is primal feasible and only the multipliers' signs reject it), one face
     # removed from the true set, and random sets. Each accepted guess must give the optimum.
-    from pmp_pin.kernels.contact import active_set_sweep
-
     surfaces, rot, pos, wrenches = _drifting_motion()
     distributor = WrenchDistributor(surfaces)
     geometry = distributor.geometry(rot, pos)
@@ -197,19 +195,9 @@ def test_the_kkt_certificate_accepts_only_the_optimum():
 
     def certify(k, active):
         out = np.full((1, distributor.n_vars), np.nan)
-        done = active_set_sweep(
-            geometry.mapping[k : k + 1],
-            rhs[k][None],
-            np.zeros(1, np.int64),
-            0,
-            distributor.cones_stacked,
-            distributor.face_foot,
-            distributor.cone_start,
-            distributor.inv_weights,
-            np.asarray(active, dtype=np.int64),
-            distributor.TOLERANCE,
-            distributor.BALANCE,
-            out,
+        active = np.asarray(active, dtype=np.int64)
+        done = distributor._sweep(
+            geometry.mapping[k : k + 1], rhs[k][None], np.zeros(1, np.int64), 0, active, out
         )
         return out[0] if done == 1 else None
 

@@ -16,11 +16,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import linalg
+from . import linalg, samples
 from .jit import compiled
 from .linalg import _cholesky_solve
+from .samples import leaves_cones
 
-jit_kkt = compiled(depends_on=(linalg,), fastmath={"reassoc", "contract"})
+jit_kkt = compiled(depends_on=(linalg, samples), fastmath={"reassoc", "contract"})
 """Compiled with the kernels it calls (their sources key its cache); reassociated dot products."""
 
 
@@ -100,13 +101,11 @@ def active_set_sweep(
                 dual_ok = False
         if not dual_ok:
             return idx
-        norm2 = 0.0
         for v in range(nv):
             acc = 0.0
             for a in range(rows):
                 acc += m[a, v] * nu[a]
             w[v] = inv_weight[v] * acc
-            norm2 += w[v] * w[v]
         b_max = 0.0
         for a in range(6):
             b_max = max(b_max, abs(rhs[k, a]))
@@ -116,15 +115,8 @@ def active_set_sweep(
                 acc += m[a, v] * w[v]
             if abs(acc) > balance * (1.0 + b_max):
                 return idx
-        limit = tolerance * np.sqrt(norm2)
-        for i in range(n_feet):
-            base = 6 * i
-            for r in range(start[i], start[i + 1]):
-                acc = 0.0
-                for a in range(6):
-                    acc += faces[r, a] * w[base + a]
-                if acc > limit:
-                    return idx
+        if leaves_cones(w.reshape((n_feet, 6)), faces, start, tolerance):
+            return idx
         for v in range(nv):
             out[k, v] = w[v]
     return samples.shape[0]

@@ -8,40 +8,46 @@ from .jit import jit, jit_reassoc
 
 
 @jit_reassoc
-def outside_cones(wrench, faces, start, tolerance):
-    """Whether each sample's wrenches leave a foot's cone, shape (N,).
+def leaves_cones(wrench, faces, start, tolerance):
+    """Whether the feet's wrenches leave a cone: some ``A_i @ wrench[i]`` above ``tolerance * |w|``.
 
-    A sample leaves when some ``A_i @ wrench[k, i]`` exceeds ``tolerance * |wrench[k]|``.
-    ``wrench`` (N, n_feet, 6) are contact-frame wrenches; ``faces`` (M, 6) the feet's face normals
-    stacked, foot ``i`` in rows ``start[i]:start[i + 1]``. A kernel rather
-    than a (N, 6) x (6, M) product (which a threaded BLAS would spread over threads that cost more
-    than they save), and it stops at a sample's first face outside.
+    ``wrench`` (n_feet, 6) are contact-frame wrenches, ``|w|`` their norm over all feet; ``faces``
+    (M, 6) the feet's face normals stacked, foot ``i`` in rows ``start[i]:start[i + 1]``. Stops at
+    the first face outside.
     """
-    n, feet = wrench.shape[0], wrench.shape[1]
-    out = np.zeros(n, dtype=np.bool_)
-    for k in range(n):
-        norm2 = 0.0
-        for i in range(feet):
-            for a in range(6):
-                norm2 += wrench[k, i, a] * wrench[k, i, a]
-        limit = tolerance * np.sqrt(norm2)
-        for i in range(feet):
-            w0, w1, w2 = wrench[k, i, 0], wrench[k, i, 1], wrench[k, i, 2]
-            w3, w4, w5 = wrench[k, i, 3], wrench[k, i, 4], wrench[k, i, 5]
-            for r in range(start[i], start[i + 1]):
-                acc = (
-                    faces[r, 0] * w0
-                    + faces[r, 1] * w1
-                    + faces[r, 2] * w2
-                    + faces[r, 3] * w3
-                    + faces[r, 4] * w4
-                    + faces[r, 5] * w5
-                )
-                if acc > limit:
-                    out[k] = True
-                    break
-            if out[k]:
-                break
+    feet = wrench.shape[0]
+    norm2 = 0.0
+    for i in range(feet):
+        for a in range(6):
+            norm2 += wrench[i, a] * wrench[i, a]
+    limit = tolerance * np.sqrt(norm2)
+    for i in range(feet):
+        w0, w1, w2 = wrench[i, 0], wrench[i, 1], wrench[i, 2]
+        w3, w4, w5 = wrench[i, 3], wrench[i, 4], wrench[i, 5]
+        for r in range(start[i], start[i + 1]):
+            acc = (
+                faces[r, 0] * w0
+                + faces[r, 1] * w1
+                + faces[r, 2] * w2
+                + faces[r, 3] * w3
+                + faces[r, 4] * w4
+                + faces[r, 5] * w5
+            )
+            if acc > limit:
+                return True
+    return False
+
+
+@jit_reassoc
+def outside_cones(wrench, faces, start, tolerance):
+    """Whether each sample's wrenches leave a foot's cone (:func:`leaves_cones`), shape (N,).
+
+    ``wrench`` (N, n_feet, 6) are contact-frame wrenches. A kernel rather than a (N, 6) x (6, M)
+    product, which a threaded BLAS would spread over threads that cost more than they save.
+    """
+    out = np.zeros(wrench.shape[0], dtype=np.bool_)
+    for k in range(wrench.shape[0]):
+        out[k] = leaves_cones(wrench[k], faces, start, tolerance)
     return out
 
 
