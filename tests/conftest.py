@@ -22,6 +22,12 @@ STANDING = {
     "wrist": 0,
 }
 SUPPORT = (-0.05, 0.25)
+TALOS_LOCKED = ["gripper_left_joint", "gripper_right_joint", "head_1_joint", "head_2_joint"]
+TALOS_ROBOT = {  # a config's robot: section for Talos, grippers and head locked
+    "example_robot_data": "talos",
+    "end_effector": "gripper_right_base_link",
+    "locked_joints": TALOS_LOCKED,
+}
 
 
 @pytest.fixture(scope="session")
@@ -42,8 +48,8 @@ def humanoid():
 def talos():
     return pp.Robot.from_example_robot_data(
         "talos",
-        "gripper_right_base_link",
-        locked_joints=["gripper_left_joint", "gripper_right_joint", "head_1_joint", "head_2_joint"],
+        TALOS_ROBOT["end_effector"],
+        locked_joints=TALOS_LOCKED,
     )
 
 

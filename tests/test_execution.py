@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from conftest import ROOT, random_q
+from conftest import ROOT, TALOS_ROBOT, random_q
 from test_cli import QUIET, one_error_line, planar_config
 
 pytest.importorskip("mujoco")
@@ -42,16 +42,7 @@ EXECUTION_KEYS = (
 )
 TALOS_STANDING = {  # half-sitting, grippers and head locked, both soles on the ground
     "name": "talos_standing",
-    "robot": {
-        "example_robot_data": "talos",
-        "end_effector": "gripper_right_base_link",
-        "locked_joints": [
-            "gripper_left_joint",
-            "gripper_right_joint",
-            "head_1_joint",
-            "head_2_joint",
-        ],
-    },
+    "robot": TALOS_ROBOT,
     "support": {"feet": ["left_sole_link", "right_sole_link"]},
     "task": {"offset": [0.1, 0.0, 0.0]},
     "execution": {"hold": 0.0},

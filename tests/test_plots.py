@@ -7,7 +7,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from conftest import STANDING
+from conftest import STANDING, TALOS_ROBOT
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from pmp_pin import plots
@@ -114,16 +114,7 @@ def test_only_the_largest_joints_get_colours():
 
 TALOS = {
     "name": "talos_plots",
-    "robot": {
-        "example_robot_data": "talos",
-        "end_effector": "gripper_right_base_link",
-        "locked_joints": [
-            "gripper_left_joint",
-            "gripper_right_joint",
-            "head_1_joint",
-            "head_2_joint",
-        ],
-    },
+    "robot": TALOS_ROBOT,
     "support": {"feet": ["left_sole_link", "right_sole_link"]},
     "task": {"offset": [0.15, 0.0, -0.1], "duration": 1.0},
     "integrator": {"method": "implicit", "dt": 0.01},
